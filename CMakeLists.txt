@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.18)
+project(skelmo VERSION 0.1.0 LANGUAGES CXX)
+
+# Another LibTorch (e.g. a CUDA build) is picked up with -DCMAKE_PREFIX_PATH=/path/to/libtorch.
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "build type" FORCE)
+endif()
+
+find_package(Torch REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(TinyGLTF REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_program(SKELMO_CCACHE ccache)
+
+# Flags, compiler launcher and precompiled torch header, set per target.
+function(skelmo_target_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(SKELMO_CCACHE)
+    # ccache caches precompiled-header builds only with this sloppiness.
+    set_target_properties(${target} PROPERTIES CXX_COMPILER_LAUNCHER
+      "${CMAKE_COMMAND};-E;env;CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime;${SKELMO_CCACHE}")
+  endif()
+endfunction()
+
+# Sources that include <torch/torch.h> (~20 s each to compile) get the precompiled header;
+# the others skip it so they stay fast. Keep torch out of headers that do not need it.
+set(SKELMO_TORCH_SOURCES
+  skelmo/core/machine.cpp
+)
+set(SKELMO_PLAIN_SOURCES
+  skelmo/core/build_info.cpp
+  skelmo/core/config.cpp
+  skelmo/core/config_io.cpp
+  skelmo/core/files.cpp
+  skelmo/core/log.cpp
+  skelmo/core/progress.cpp
+  skelmo/core/run_dir.cpp
+)
+set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+
+add_library(skelmo STATIC ${SKELMO_TORCH_SOURCES} ${SKELMO_PLAIN_SOURCES})
+skelmo_target_defaults(skelmo)
+target_include_directories(skelmo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(skelmo
+  PUBLIC torch spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
+target_precompile_headers(skelmo PRIVATE <torch/torch.h>)
+set_source_files_properties(skelmo/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SKELMO_VERSION=\"${PROJECT_VERSION}\";SKELMO_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\";SKELMO_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+
+add_executable(skelmo_cli
+  skelmo/cli/main.cpp
+  skelmo/cli/common.cpp
+  skelmo/cli/bench.cpp
+  skelmo/cli/config_cmd.cpp
+  skelmo/cli/version.cpp
+)
+skelmo_target_defaults(skelmo_cli)
+set_target_properties(skelmo_cli PROPERTIES OUTPUT_NAME skelmo)
+target_link_libraries(skelmo_cli PRIVATE skelmo CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Tests: one Catch2 binary, each TEST_CASE a CTest test. Files that include torch use the PCH.
+set(SKELMO_TEST_TORCH_SOURCES
+)
+set(SKELMO_TEST_PLAIN_SOURCES
+  tests/test_cli.cpp
+  tests/test_config.cpp
+  tests/test_core.cpp
+)
+set_source_files_properties(${SKELMO_TEST_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOURCES})
+skelmo_target_defaults(skelmo_tests)
+target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
+set_source_files_properties(tests/test_cli.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")
+add_dependencies(skelmo_tests skelmo_cli)
+
+include(CTest)
+include(Catch)
+catch_discover_tests(skelmo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

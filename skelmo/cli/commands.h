@@ -1,0 +1,31 @@
+#pragma once
+// The `skelmo` subcommands. Each file in skelmo/cli/ adds one subcommand; its callback is a thin
+// layer over the library and throws skelmo errors, which main() turns into exit codes.
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "skelmo/core/config_io.h"
+
+namespace skelmo::cli {
+
+// -c/--config FILE (repeatable) and --set section.key=value (repeatable), shared by every program.
+struct ConfigOptions {
+  std::vector<std::string> files, overrides;
+  void add_to(CLI::App* command);
+  ResolvedConfig resolve() const;
+};
+
+// Applies run.* to this process (log level, threads); returns the thread count in use.
+int start_program(const Config& config);
+
+// argv as given to main, recorded in run directories.
+const std::vector<std::string>& command_line();
+void set_command_line(int argc, char** argv);
+
+void add_config_command(CLI::App& app);
+void add_version_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
+
+}  // namespace skelmo::cli

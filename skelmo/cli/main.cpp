@@ -1,0 +1,38 @@
+// skelmo: one binary, one subcommand per program. Exit codes: 0 ok, 2 bad input or config
+// (including bad arguments), 1 anything else; errors are one line on stderr.
+#include <iostream>
+
+#include "skelmo/cli/commands.h"
+#include "skelmo/core/error.h"
+
+namespace {
+
+std::string first_line(const std::string& text) {
+  return text.substr(0, text.find('\n'));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"SkelMo: skeletal animation for any rigged 3D shape from a monocular driving video.",
+               "skelmo"};
+  app.require_subcommand(1);
+  skelmo::cli::set_command_line(argc, argv);
+  skelmo::cli::add_config_command(app);
+  skelmo::cli::add_version_command(app);
+  skelmo::cli::add_bench_command(app);
+  try {
+    app.parse(argc, argv);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "skelmo: error: " << e.what() << " (see skelmo --help)\n";
+    return 2;
+  } catch (const skelmo::InputError& e) {
+    std::cerr << "skelmo: error: " << first_line(e.what()) << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "skelmo: failed: " << first_line(e.what()) << "\n";
+    return 1;
+  }
+}

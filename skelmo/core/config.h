@@ -1,0 +1,292 @@
+#pragma once
+// The one configuration of every SkelMo program (train, eval, sample, dataset, render, ...).
+//
+// Each field is listed once, in its section's `visit()`, with its YAML name, its default, a comment
+// and its rule. That listing drives defaults, YAML reading (with file:line:col errors), dumping,
+// `skelmo config --keys` and equality. Cross-field rules live in `validate()` (config.cpp).
+// Nothing below the CLI sees YAML: programs get a typed `Config`.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "skelmo/core/enum.h"
+#include "skelmo/core/rule.h"
+
+namespace skelmo {
+
+SKELMO_ENUM(Device, cpu, cuda, auto_)
+SKELMO_ENUM(LogLevel, trace, debug, info, warn, error)
+SKELMO_ENUM(Representation, global, relative)
+SKELMO_ENUM(TopologyBias, embedding, scalar)
+SKELMO_ENUM(Backbone, conv, dinov2)
+SKELMO_ENUM(FusionMode, bidirectional, one_way, none)
+SKELMO_ENUM(Schedule, cosine, linear)
+SKELMO_ENUM(Prediction, eps, x0, v)
+SKELMO_ENUM(Objective, diffusion, regression)
+SKELMO_ENUM(Sampler, ddpm, ddim)
+SKELMO_ENUM(Split, train, val, test)
+
+namespace detail {
+// Sets every field to its declared default; used by the section constructors.
+struct DefaultSetter {
+  template <class T, class D>
+  void operator()(const char*, T& field, const D& def, const char*, const Rule& = {}) {
+    field = T(def);
+  }
+  template <class S>
+  void section(const char*, S& sub, const char*) {
+    sub.visit(*this);
+  }
+};
+}  // namespace detail
+
+#define SKELMO_SECTION_DEFAULTS(Name) \
+  Name() {                            \
+    detail::DefaultSetter setter;     \
+    visit(setter);                    \
+  }
+
+struct RunConfig {
+  std::string name, dir;
+  int64_t seed, threads;
+  Device device;
+  LogLevel log_level;
+  SKELMO_SECTION_DEFAULTS(RunConfig)
+  template <class V>
+  void visit(V& v) {
+    v("name", name, "", "run directory name under run.dir; empty: <command>-<date>-<time>");
+    v("dir", dir, "runs", "folder that holds run directories");
+    v("seed", seed, 0, "seed of every random choice (data order, noise, init)", at_least(0));
+    v("threads", threads, 0, "CPU threads for torch and BLAS; 0 = all cores", at_least(0));
+    v("device", device, Device::auto_, "compute device; auto = cuda when available");
+    v("log_level", log_level, LogLevel::info, "console and run-log verbosity");
+  }
+};
+
+struct DataConfig {
+  std::string root;
+  int64_t fps, frames, image_size, views, view_size, vertex_samples, max_joints, max_vertices;
+  double topology_augment;
+  SKELMO_SECTION_DEFAULTS(DataConfig)
+  template <class V>
+  void visit(V& v) {
+    v("root", root, "datasets/zoo", "dataset folder written by `skelmo dataset build`");
+    v("fps", fps, 24, "clips are resampled to this frame rate before windows are cut",
+      in_range(1, 240));
+    v("frames", frames, 40, "window length L in frames (paper: at most 40)", in_range(1, 256));
+    v("image_size", image_size, 128, "driving-video frame side in pixels (square)",
+      in_range(16, 1024));
+    v("views", views, 6, "static views N of the rest mesh for texture injection", in_range(1, 32));
+    v("view_size", view_size, 128, "static-view image side in pixels", in_range(16, 1024));
+    v("vertex_samples", vertex_samples, 1024, "fixed vertex subsample V for skin weights",
+      in_range(1, 65536));
+    v("max_joints", max_joints, 64, "assets with more joints are rejected", in_range(1, 1024));
+    v("max_vertices", max_vertices, 500000, "assets with more vertices are rejected",
+      in_range(1, 50000000));
+    v("topology_augment", topology_augment, 0.0,
+      "probability that a training sample's skeleton is augmented (joints removed or inserted)",
+      in_range(0.0, 1.0));
+  }
+};
+
+struct VideoEncoderConfig {
+  Backbone backbone;
+  std::string weights;
+  int64_t patch, layers;
+  bool freeze;
+  SKELMO_SECTION_DEFAULTS(VideoEncoderConfig)
+  template <class V>
+  void visit(V& v) {
+    v("backbone", backbone, Backbone::conv,
+      "image backbone: conv (patch encoder trained jointly) or dinov2 (ViT-S/14, converted "
+      "weights)");
+    v("weights", weights, "", "backbone weights file (dinov2: from scripts/convert_dinov2.py)");
+    v("patch", patch, 8, "patch side in pixels (dinov2 needs 14)", in_range(1, 64));
+    v("layers", layers, 2, "spatial + temporal self-attention layer pairs (paper Sec. 4.3)",
+      in_range(0, 32));
+    v("freeze", freeze, true, "freeze the backbone when weights are loaded");
+  }
+};
+
+struct FusionConfig {
+  FusionMode mode;
+  SKELMO_SECTION_DEFAULTS(FusionConfig)
+  template <class V>
+  void visit(V& v) {
+    v("mode", mode, FusionMode::bidirectional,
+      "video-skeleton fusion per block (paper Sec. 4.3): bidirectional, one_way (S <- X), none "
+      "(pooled video feature added)");
+  }
+};
+
+struct InjectionConfig {
+  bool enabled, mask;
+  int64_t heads;
+  SKELMO_SECTION_DEFAULTS(InjectionConfig)
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, true, "texture-semantic injection (paper Sec. 4.2)");
+    v("mask", mask, true, "joint j attends to joint k only when they share skinned vertices");
+    v("heads", heads, 4, "cross-attention heads", in_range(1, 64));
+  }
+};
+
+struct ModelConfig {
+  int64_t dim, blocks, heads, hop_cap, temporal_window;
+  double mlp_ratio, dropout;
+  TopologyBias topology_bias;
+  Representation representation;
+  VideoEncoderConfig video;
+  FusionConfig fusion;
+  InjectionConfig injection;
+  SKELMO_SECTION_DEFAULTS(ModelConfig)
+  template <class V>
+  void visit(V& v) {
+    v("dim", dim, 256, "hidden width C of joint and video tokens", in_range(8, 4096));
+    v("blocks", blocks, 4, "denoiser blocks M", in_range(1, 64));
+    v("heads", heads, 4, "attention heads", in_range(1, 64));
+    v("mlp_ratio", mlp_ratio, 4.0, "MLP hidden width as a multiple of dim", in_range(0.5, 16.0));
+    v("dropout", dropout, 0.1, "dropout in attention outputs and MLPs", in_range(0.0, 0.9));
+    v("hop_cap", hop_cap, 5, "tree hop distances above this share one embedding", in_range(1, 64));
+    v("temporal_window", temporal_window, 31,
+      "frames each frame attends to in temporal attention (odd; the rest token is always seen)",
+      in_range(1, 1023));
+    v("topology_bias", topology_bias, TopologyBias::embedding,
+      "skeletal attention topology term: embedding (AnyTop q/k embeddings) or scalar (per head)");
+    v("representation", representation, Representation::global,
+      "motion as global xyz (paper) or parent-relative offsets (ablation, Sec. 5.3)");
+    v.section("video", video, "video encoder (paper Sec. 4.3)");
+    v.section("fusion", fusion, "bidirectional video-skeleton fusion (paper Sec. 4.3)");
+    v.section("injection", injection, "skinning-aware texture-semantic injection (paper Sec. 4.2)");
+  }
+};
+
+struct DiffusionConfig {
+  int64_t steps;
+  Schedule schedule;
+  double beta_start, beta_end, cond_dropout;
+  Prediction prediction;
+  Objective objective;
+  SKELMO_SECTION_DEFAULTS(DiffusionConfig)
+  template <class V>
+  void visit(V& v) {
+    v("steps", steps, 1000, "diffusion steps T", in_range(1, 100000));
+    v("schedule", schedule, Schedule::cosine, "noise schedule");
+    v("beta_start", beta_start, 1e-4, "first beta of the linear schedule",
+      in_open_closed(0.0, 1.0));
+    v("beta_end", beta_end, 0.02, "last beta of the linear schedule", in_open_closed(0.0, 1.0));
+    v("prediction", prediction, Prediction::eps, "network target: eps (paper Sec. 4.4), x0 or v");
+    v("objective", objective, Objective::diffusion,
+      "diffusion, or regression: one step from pure noise to x0, to check the video pathway fast");
+    v("cond_dropout", cond_dropout, 0.0,
+      "probability of dropping the video in training (for classifier-free guidance)",
+      in_range(0.0, 1.0));
+  }
+};
+
+struct TrainConfig {
+  int64_t steps, batch_size, warmup_steps, lr_decay_every, log_every, val_every, val_samples,
+      val_steps, checkpoint_every, keep_checkpoints;
+  double lr, weight_decay, beta1, beta2, lr_decay, grad_clip, ema_decay;
+  SKELMO_SECTION_DEFAULTS(TrainConfig)
+  template <class V>
+  void visit(V& v) {
+    v("steps", steps, 80000, "optimizer steps (paper: 80k)", in_range(1, 100000000));
+    v("batch_size", batch_size, 16, "samples per step over all processes (paper: 16)",
+      in_range(1, 65536));
+    v("lr", lr, 1e-4, "AdamW learning rate (paper: 1e-4)", in_open_closed(0.0, 1.0));
+    v("weight_decay", weight_decay, 0.01, "AdamW weight decay", in_range(0.0, 1.0));
+    v("beta1", beta1, 0.9, "AdamW beta1", in_closed_open(0.0, 1.0));
+    v("beta2", beta2, 0.999, "AdamW beta2", in_closed_open(0.0, 1.0));
+    v("warmup_steps", warmup_steps, 0, "linear learning-rate warmup", at_least(0));
+    v("lr_decay", lr_decay, 0.99, "learning-rate factor applied every lr_decay_every steps",
+      in_open_closed(0.0, 1.0));
+    v("lr_decay_every", lr_decay_every, 10000, "steps between learning-rate decays (paper: 10k)",
+      at_least(1));
+    v("grad_clip", grad_clip, 1.0, "gradient norm clip; 0 = off", at_least(0.0));
+    v("ema_decay", ema_decay, 0.999, "EMA of the weights; 0 = off", in_closed_open(0.0, 1.0));
+    v("log_every", log_every, 50, "steps between metrics.jsonl lines", at_least(1));
+    v("val_every", val_every, 1000, "steps between validations", at_least(1));
+    v("val_samples", val_samples, 32, "fixed validation subset size", in_range(1, 100000));
+    v("val_steps", val_steps, 10, "DDIM steps for validation samples", in_range(1, 100000));
+    v("checkpoint_every", checkpoint_every, 1000, "steps between checkpoints", at_least(1));
+    v("keep_checkpoints", keep_checkpoints, 3, "latest checkpoints kept besides the best",
+      in_range(1, 1000));
+  }
+};
+
+struct EvalConfig {
+  Split split;
+  int64_t limit, samples, steps, chamfer_points;
+  SKELMO_SECTION_DEFAULTS(EvalConfig)
+  template <class V>
+  void visit(V& v) {
+    v("split", split, Split::test, "dataset split to evaluate");
+    v("limit", limit, 100, "test cases, a fixed seeded list (paper Sec. 5.1: 100)",
+      in_range(1, 1000000));
+    v("samples", samples, 1, "samples per case; best-of-k and mean are both reported",
+      in_range(1, 1000));
+    v("steps", steps, 50, "DDIM steps per sample", in_range(1, 100000));
+    v("chamfer_points", chamfer_points, 2048, "surface points per mesh for Chamfer distance",
+      in_range(16, 1000000));
+  }
+};
+
+struct SampleConfig {
+  Sampler sampler;
+  int64_t steps, ik_iterations;
+  double eta, guidance, ik_tolerance;
+  bool ik;
+  SKELMO_SECTION_DEFAULTS(SampleConfig)
+  template <class V>
+  void visit(V& v) {
+    v("sampler", sampler, Sampler::ddim, "ancestral ddpm or ddim");
+    v("steps", steps, 50, "denoising steps (respaced from diffusion.steps)", in_range(1, 100000));
+    v("eta", eta, 0.0, "DDIM stochasticity; 0 = deterministic", in_range(0.0, 1.0));
+    v("guidance", guidance, 1.0, "classifier-free guidance scale on the video; 1 = off",
+      in_range(0.0, 100.0));
+    v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
+    v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
+    v("ik_tolerance", ik_tolerance, 1e-5, "IK stops when the mean joint error falls below this",
+      at_least(0.0));
+  }
+};
+
+struct Config {
+  RunConfig run;
+  DataConfig data;
+  ModelConfig model;
+  DiffusionConfig diffusion;
+  TrainConfig train;
+  EvalConfig eval;
+  SampleConfig sample;
+  template <class V>
+  void visit(V& v) {
+    v.section("run", run, "where and how a program runs");
+    v.section("data", data, "datasets, videos and renders");
+    v.section("model", model, "the denoiser (paper Sec. 4)");
+    v.section("diffusion", diffusion, "noise schedule and training target (paper Sec. 4.4)");
+    v.section("train", train, "optimization (paper Sec. 5.1)");
+    v.section("eval", eval, "benchmark protocol (paper Sec. 5.1)");
+    v.section("sample", sample, "sampling and IK post-processing");
+  }
+};
+
+#undef SKELMO_SECTION_DEFAULTS
+
+// A cross-field rule that does not hold: `key` is the field the message is about.
+struct ConfigProblem {
+  std::string key, message;
+};
+
+// Cross-field rules (single-field rules are checked while reading). Empty when the config is valid.
+std::vector<ConfigProblem> validate(const Config& config);
+
+// Every field as (dotted key, exact YAML text of its value), in declaration order.
+std::vector<std::pair<std::string, std::string>> flatten(const Config& config);
+bool operator==(const Config& a, const Config& b);
+inline bool operator!=(const Config& a, const Config& b) {
+  return !(a == b);
+}
+
+}  // namespace skelmo
