@@ -29,12 +29,10 @@ function(skelmo_target_defaults target)
   endif()
 endfunction()
 
-# Sources that include <torch/torch.h> (~20 s each to compile) get the precompiled header;
-# the others skip it so they stay fast. Keep torch out of headers that do not need it.
-set(SKELMO_TORCH_SOURCES
-  skelmo/core/machine.cpp
-)
-set(SKELMO_PLAIN_SOURCES
+# One explicit list per area (folder). Sources that include <torch/torch.h> (~20 s each to compile)
+# get the precompiled header; the others skip it so they stay fast. Keep torch out of headers
+# that do not need it.
+set(SKELMO_CORE_SOURCES
   skelmo/core/build_info.cpp
   skelmo/core/config.cpp
   skelmo/core/config_io.cpp
@@ -42,6 +40,21 @@ set(SKELMO_PLAIN_SOURCES
   skelmo/core/log.cpp
   skelmo/core/progress.cpp
   skelmo/core/run_dir.cpp
+)
+set(SKELMO_ASSET_SOURCES
+)
+set(SKELMO_MODEL_SOURCES
+)
+set(SKELMO_DIFFUSION_SOURCES
+)
+set(SKELMO_TORCH_SOURCES
+  skelmo/core/machine.cpp
+  ${SKELMO_MODEL_SOURCES}
+  ${SKELMO_DIFFUSION_SOURCES}
+)
+set(SKELMO_PLAIN_SOURCES
+  ${SKELMO_CORE_SOURCES}
+  ${SKELMO_ASSET_SOURCES}
 )
 set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
