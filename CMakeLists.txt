@@ -43,6 +43,11 @@ set(SKELMO_CORE_SOURCES
 )
 set(SKELMO_ASSET_SOURCES
 )
+set(SKELMO_RENDER_SOURCES
+  skelmo/render/camera.cpp
+  skelmo/render/rasterizer.cpp
+  skelmo/render/views.cpp
+)
 set(SKELMO_MODEL_SOURCES
 )
 set(SKELMO_DIFFUSION_SOURCES
@@ -55,6 +60,7 @@ set(SKELMO_TORCH_SOURCES
 set(SKELMO_PLAIN_SOURCES
   ${SKELMO_CORE_SOURCES}
   ${SKELMO_ASSET_SOURCES}
+  ${SKELMO_RENDER_SOURCES}
 )
 set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
@@ -86,6 +92,7 @@ set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_cli.cpp
   tests/test_config.cpp
   tests/test_core.cpp
+  tests/test_render.cpp
 )
 set_source_files_properties(${SKELMO_TEST_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOURCES})

@@ -1,0 +1,176 @@
+#include <catch2/catch.hpp>
+#include <opencv2/core.hpp>
+
+#include <cmath>
+
+#include "skelmo/core/error.h"
+#include "skelmo/render/rasterizer.h"
+#include "skelmo/render/views.h"
+
+using namespace skelmo::render;
+using Catch::Matchers::Contains;
+
+namespace {
+
+// A camera at the origin looking down +z (camera = world axes), 100x100, f = 100.
+Camera axis_camera() {
+  Camera cam;
+  cam.width = cam.height = 100;
+  cam.fx = cam.fy = 100;
+  cam.cx = cam.cy = 50;
+  return cam;
+}
+
+// An axis-aligned square facing axis_camera at depth z, as two triangles; it covers the pixels
+// [50 - 100 half, 50 + 100 half)^2 (default [25, 75)^2).
+RenderMesh square(float z, float half = 0.25f) {
+  RenderMesh m;
+  const float s = half * z;  // projects to 100 * half pixels from the centre
+  m.positions = {{-s, -s, z}, {s, -s, z}, {s, s, z}, {-s, s, z}};
+  m.faces = {{0, 2, 1}, {0, 3, 2}};  // counter-clockwise seen from the camera (at -z of the square)
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("a single triangle covers the pixels whose centres it contains, at its depth",
+          "[render]") {
+  RenderMesh m;
+  m.positions = {{-0.5f, -0.5f, 2.0f},
+                 {0.5f, -0.5f, 2.0f},
+                 {-0.5f, 0.5f, 2.0f}};  // pixels (25,25) (75,25) (25,75)
+  m.faces = {{0, 1, 2}};
+  const Frame f = render(m, axis_camera());
+  CHECK(f.triangle.at<int>(30, 30) == 0);
+  CHECK(f.depth.at<float>(30, 30) == Approx(2.0f));
+  CHECK(f.mask.at<uchar>(30, 30) == 255);
+  CHECK(f.triangle.at<int>(70, 70) == -1);  // beyond the hypotenuse
+  CHECK(std::isinf(f.depth.at<float>(70, 70)));
+  CHECK(f.triangle.at<int>(24, 30) == -1);  // above the top edge
+  CHECK(f.triangle.at<int>(25, 25) == 0);   // first pixel inside the corner
+  const int covered = cv::countNonZero(f.mask);
+  CHECK(std::abs(covered - 1250) <= 50);  // half of a 50 x 50 square
+}
+
+TEST_CASE("triangles sharing an edge cover each pixel exactly once", "[render]") {
+  const Frame f = render(square(2.0f), axis_camera());
+  CHECK(cv::countNonZero(f.mask) == 50 * 50);
+  CHECK(cv::countNonZero(f.mask(cv::Rect(25, 25, 50, 50))) == 50 * 50);
+  const int first = cv::countNonZero(f.triangle == 0), second = cv::countNonZero(f.triangle == 1);
+  CHECK(first + second == 2500);  // the diagonal's pixel centres go to exactly one triangle
+  CHECK(std::abs(first - second) <= 50);
+}
+
+TEST_CASE("UVs are interpolated perspective-correctly", "[render]") {
+  // A quad receding in depth: its left edge at z = 1, its right edge at z = 4. The texture is a
+  // horizontal ramp, so a pixel's red value tells the u it sampled.
+  RenderMesh m;
+  m.positions = {
+      {-0.5f, -0.5f, 1.0f}, {2.0f, -2.0f, 4.0f}, {2.0f, 2.0f, 4.0f}, {-0.5f, 0.5f, 1.0f}};
+  m.uvs = {{0.0f, 0.0f}, {1.0f, 0.0f}, {1.0f, 1.0f}, {0.0f, 1.0f}};
+  m.faces = {{0, 1, 2}, {0, 2, 3}};
+  cv::Mat ramp(1, 256, CV_8UC3);
+  for (int i = 0; i < 256; ++i) ramp.at<cv::Vec3b>(0, i) = {0, 0, uchar(i)};  // BGR: red = i
+  m.materials = {{Eigen::Vector3f(1, 1, 1), ramp}};
+  RenderOptions opt;
+  opt.shading = false;
+  const Frame f = render(m, axis_camera(), opt);
+  // Along the row through the image centre: the ray at pixel x hits the quad where
+  // x_world / z = (x + 0.5 - 50) / 100 on the line from (-0.5, 1) to (2, 4): x_w = -0.5 + 2.5 u, z
+  // = 1 + 3 u.
+  double max_error = 0.0, max_affine_gap = 0.0;
+  for (int x = 5; x < 75; x += 5) {
+    if (f.triangle.at<int>(50, x) < 0) continue;
+    const double r = (x + 0.5 - 50.0) / 100.0;
+    const double u_true = (0.5 + r) / (2.5 - 3.0 * r);  // solve -0.5 + 2.5u = r (1 + 3u)
+    const double u_seen = (f.rgb.at<cv::Vec3b>(50, x)[2] + 0.5) / 256.0;
+    // Affine (screen-space) interpolation would give u linear in x between the edge pixels.
+    const double x_left = 50.0 - 50.0, x_right = 50.0 + 50.0;  // edges project to x = 0 and x = 100
+    const double u_screen = ((x + 0.5) - x_left) / (x_right - x_left);
+    max_error = std::max(max_error, std::abs(u_seen - u_true));
+    max_affine_gap = std::max(max_affine_gap, std::abs(u_screen - u_true));
+  }
+  CHECK(max_error < 0.01);      // 8-bit ramp: about 1/256 is the resolution
+  CHECK(max_affine_gap > 0.1);  // the test would catch affine interpolation
+}
+
+TEST_CASE("projection follows the pinhole formula of the front camera", "[render]") {
+  const Camera cam = front_camera(256, 2.0f, 0.0f, 50.0f);
+  const float f = 128.0f / std::tan(25.0f * float(M_PI) / 180.0f);
+  CHECK(cam.fy == Approx(f));
+  const Eigen::Vector2f p = cam.project({0.1f, 0.2f, 0.0f});  // right of and above the centre
+  CHECK(p.x() == Approx(128.0f + f * 0.1f / 2.0f));
+  CHECK(p.y() == Approx(128.0f - f * 0.2f / 2.0f));
+  CHECK((cam.position() - Eigen::Vector3f(0, 0, 2)).norm() < 1e-6f);
+  CHECK_THAT(cam.to_json(), Contains("\"world_to_camera\""));
+  CHECK_THROWS_AS(Camera::look_at({0, 0, 2}, {0, 0, 0}, {0, 0, 1}, 50, 64, 64), skelmo::InputError);
+}
+
+TEST_CASE("an occluded vertex is invisible and an exposed one visible", "[render]") {
+  RenderMesh m = square(1.0f, 0.2f);     // front square, pixels [30, 70)^2
+  RenderMesh back = square(3.0f, 0.4f);  // back square, pixels [10, 90)^2
+  const int offset = int(m.positions.size());
+  for (auto& p : back.positions) m.positions.push_back(p);
+  for (auto& t : back.faces) m.faces.push_back(t + Eigen::Vector3i::Constant(offset));
+  m.positions.push_back({0.0f, 0.0f, 3.0f});  // a vertex of the back plane hidden behind the front
+  const ViewSet views = render_views(m, {axis_camera()});
+  const size_t V = m.positions.size();
+  REQUIRE(views.visible.size() == V);
+  CHECK(views.visible[0] == 1);       // front corner
+  CHECK(views.visible[offset] == 1);  // back corner, outside the front square
+  CHECK(views.visible[V - 1] == 0);   // hidden centre of the back plane
+  // Projections use grid_sample coordinates: the image centre is (0, 0).
+  CHECK(views.projections[(V - 1) * 2] == Approx(0.0f).margin(1e-6));
+  CHECK(views.projections[0] == Approx(2.0f * 30.0f / 100.0f - 1.0f));
+}
+
+TEST_CASE("triangles crossing the near plane are clipped, not dropped or crashed", "[render]") {
+  RenderMesh m;
+  m.positions = {
+      {-1.0f, 0.2f, -1.0f}, {1.0f, 0.2f, -1.0f}, {0.0f, 0.2f, 3.0f}};  // a floor under the camera
+  m.faces = {{0, 1, 2}};
+  const Frame f = render(m, axis_camera());
+  CHECK(cv::countNonZero(f.mask) > 100);
+  double min_depth = 0;
+  cv::minMaxLoc(f.depth, &min_depth);
+  CHECK(min_depth >= 0.01);
+  RenderMesh behind;
+  behind.positions = {{-1, -1, -2}, {1, -1, -2}, {0, 1, -2}};
+  behind.faces = {{0, 1, 2}};
+  CHECK(cv::countNonZero(render(behind, axis_camera()).mask) == 0);
+}
+
+TEST_CASE("back faces are drawn two-sided unless culled", "[render]") {
+  RenderMesh m = square(2.0f);
+  RenderOptions cull;
+  cull.cull_back_faces = true;
+  CHECK(cv::countNonZero(render(m, axis_camera(), cull).mask) == 2500);
+  for (auto& t : m.faces) std::swap(t[1], t[2]);  // now facing away
+  CHECK(cv::countNonZero(render(m, axis_camera()).mask) == 2500);
+  CHECK(cv::countNonZero(render(m, axis_camera(), cull).mask) == 0);
+}
+
+TEST_CASE("rendering is deterministic and supersampling keeps coverage", "[render]") {
+  RenderMesh m = square(2.0f);
+  m.colors = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}};
+  const Frame a = render(m, axis_camera()), b = render(m, axis_camera());
+  CHECK(cv::norm(a.rgb, b.rgb, cv::NORM_INF) == 0);
+  CHECK(cv::norm(a.depth, b.depth, cv::NORM_INF) == 0);
+  RenderOptions opt;
+  opt.supersample = 3;
+  const Frame s = render(m, axis_camera(), opt);
+  CHECK(s.rgb.size() == a.rgb.size());
+  CHECK(std::abs(cv::countNonZero(s.mask) - 2500) <= 100);
+  CHECK(s.rgb.at<cv::Vec3b>(0, 0) == cv::Vec3b(255, 255, 255));  // background
+}
+
+TEST_CASE("a mesh that cannot be drawn is a clear input error", "[render]") {
+  RenderMesh empty;
+  CHECK_THROWS_WITH(check_mesh(empty, "a.glb"), Contains("a.glb: nothing to render"));
+  RenderMesh m = square(2.0f);
+  m.faces.push_back({0, 1, 9});
+  CHECK_THROWS_WITH(check_mesh(m), Contains("face 2 vertex index 9 out of range (4 vertices)"));
+  m = square(2.0f);
+  m.uvs = {{0, 0}};
+  CHECK_THROWS_WITH(check_mesh(m), Contains("uvs has 1 entries for 4 vertices"));
+}
