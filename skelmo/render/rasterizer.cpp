@@ -12,18 +12,12 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// The G-buffer of pass 1, at the (possibly supersampled) render size.
+// The G-buffer of pass 1: views into a Frame's depth, triangle and barycentric images.
 struct GBuffer {
   int width, height;
-  std::vector<float> depth;  // [H*W] camera z
-  std::vector<int> tri;      // [H*W] face index or -1
-  std::vector<float> bary;   // [H*W*2] barycentrics (b1, b2) of the face's vertices 1 and 2
-  GBuffer(int w, int h)
-      : width(w),
-        height(h),
-        depth(size_t(w) * h, kInf),
-        tri(size_t(w) * h, -1),
-        bary(size_t(w) * h * 2, 0.0f) {}
+  float* depth;  // [H*W] camera z
+  int* tri;      // [H*W] face index or -1
+  float* bary;   // [H*W*2] barycentrics (b1, b2) of the face's vertices 1 and 2
 };
 
 // A vertex of a triangle to raster: image position, 1/z, and its barycentric coordinates in the
@@ -88,16 +82,16 @@ void raster_triangle(GBuffer& g, ScreenVertex p0, ScreenVertex p1, ScreenVertex 
 
 // Pass 1: every triangle into the G-buffer; triangles crossing the near plane are clipped in
 // camera space (Sutherland-Hodgman against z = near) and fanned.
-void rasterize(GBuffer& g, const RenderMesh& mesh, const Camera& cam, const RenderOptions& opt) {
+void rasterize(GBuffer& g, const RenderMesh& mesh, const Camera& cam, const RenderOptions& opt,
+               std::vector<Eigen::Vector3f>& cpos, std::vector<Eigen::Vector3f>& screen) {
   const size_t V = mesh.positions.size();
-  std::vector<Eigen::Vector3f> cpos(V);
-  std::vector<ScreenVertex> screen(V);
+  cpos.resize(V);
+  screen.resize(V);  // (u, v, 1/z)
   for (size_t i = 0; i < V; ++i) {
     cpos[i] = cam.to_camera(mesh.positions[i]);
-    const float z = cpos[i].z();
-    const float inv_z = 1.0f / z;
+    const float inv_z = 1.0f / cpos[i].z();
     screen[i] = {cam.fx * cpos[i].x() * inv_z + cam.cx, cam.fy * cpos[i].y() * inv_z + cam.cy,
-                 inv_z, 0.0f, 0.0f};
+                 inv_z};
   }
   const ScreenVertex corner_bary[3] = {{0, 0, 0, 0, 0}, {0, 0, 0, 1, 0}, {0, 0, 0, 0, 1}};
   const float near = opt.near;
@@ -105,10 +99,9 @@ void rasterize(GBuffer& g, const RenderMesh& mesh, const Camera& cam, const Rend
     const Eigen::Vector3i& tri = mesh.faces[f];
     const float z0 = cpos[tri[0]].z(), z1 = cpos[tri[1]].z(), z2 = cpos[tri[2]].z();
     if (z0 > near && z1 > near && z2 > near) {
-      ScreenVertex s0 = screen[tri[0]], s1 = screen[tri[1]], s2 = screen[tri[2]];
-      s1.b1 = 1.0f;
-      s2.b2 = 1.0f;
-      raster_triangle(g, s0, s1, s2, int(f), opt.cull_back_faces);
+      const Eigen::Vector3f &a = screen[tri[0]], &b = screen[tri[1]], &c = screen[tri[2]];
+      raster_triangle(g, {a.x(), a.y(), a.z(), 0.0f, 0.0f}, {b.x(), b.y(), b.z(), 1.0f, 0.0f},
+                      {c.x(), c.y(), c.z(), 0.0f, 1.0f}, int(f), opt.cull_back_faces);
       continue;
     }
     if (!(z0 > near || z1 > near || z2 > near)) continue;  // wholly behind (or NaN)
@@ -165,7 +158,7 @@ cv::Vec3b to_bgr(const Eigen::Vector3f& rgb) {
 }
 
 // Pass 2: one shading per covered pixel.
-void shade(cv::Mat& rgb, const GBuffer& g, const RenderMesh& mesh, const Camera& cam,
+void shade(cv::Mat& rgb, cv::Mat& mask, const GBuffer& g, const RenderMesh& mesh, const Camera& cam,
            const RenderOptions& opt) {
   static const Material kGrey;
   const bool has_normals = !mesh.normals.empty(), has_uvs = !mesh.uvs.empty();
@@ -174,9 +167,11 @@ void shade(cv::Mat& rgb, const GBuffer& g, const RenderMesh& mesh, const Camera&
   const Eigen::Vector3f eye = cam.position();
   for (int y = 0; y < g.height; ++y) {
     cv::Vec3b* row = rgb.ptr<cv::Vec3b>(y);
+    uchar* mask_row = mask.ptr<uchar>(y);
     for (int x = 0; x < g.width; ++x) {
       const size_t idx = size_t(y) * g.width + x;
       const int f = g.tri[idx];
+      mask_row[x] = f < 0 ? 0 : 255;
       if (f < 0) continue;
       const Eigen::Vector3i& tri = mesh.faces[f];
       const float b1 = g.bary[2 * idx], b2 = g.bary[2 * idx + 1], b0 = 1.0f - b1 - b2;
@@ -246,42 +241,51 @@ void check_mesh(const RenderMesh& mesh, const std::string& what) {
   }
 }
 
-Frame render(const RenderMesh& mesh, const Camera& camera, const RenderOptions& options) {
+const Frame& Rasterizer::render(const RenderMesh& mesh, const Camera& camera,
+                                const RenderOptions& options) {
   const int s = std::max(1, options.supersample);
   const Camera cam = s > 1 ? camera.scaled(s) : camera;
-  GBuffer g(cam.width, cam.height);
-  rasterize(g, mesh, cam, options);
+  Frame& g = s > 1 ? samples_ : frame_;
+  g.depth.create(cam.height, cam.width, CV_32F);
+  g.depth.setTo(kInf);
+  g.triangle.create(cam.height, cam.width, CV_32S);
+  g.triangle.setTo(-1);
+  g.barycentric.create(cam.height, cam.width, CV_32FC2);
+  GBuffer view{cam.width, cam.height, g.depth.ptr<float>(), g.triangle.ptr<int>(),
+               g.barycentric.ptr<float>()};
+  rasterize(view, mesh, cam, options, camera_positions_, screen_positions_);
 
-  cv::Mat rgb(cam.height, cam.width, CV_8UC3, to_bgr(options.background));
-  if (!options.background_image.empty())
-    cv::resize(options.background_image, rgb, rgb.size(), 0, 0, cv::INTER_AREA);
-  shade(rgb, g, mesh, cam, options);
+  g.rgb.create(cam.height, cam.width, CV_8UC3);
+  if (options.background_image.empty())
+    g.rgb.setTo(to_bgr(options.background));
+  else
+    cv::resize(options.background_image, g.rgb, g.rgb.size(), 0, 0, cv::INTER_AREA);
+  g.mask.create(cam.height, cam.width, CV_8U);
+  shade(g.rgb, g.mask, view, mesh, cam, options);
+  if (s == 1) return frame_;
 
-  Frame frame;
-  const cv::Mat depth(cam.height, cam.width, CV_32F, g.depth.data());
-  const cv::Mat tri(cam.height, cam.width, CV_32S, g.tri.data());
-  if (s == 1) {
-    frame.rgb = rgb;
-    frame.depth = depth.clone();
-    frame.triangle = tri.clone();
-    frame.mask = tri >= 0;
-    return frame;
-  }
-  // Colour and coverage are averaged over the k x k samples; depth and face id are the samples
-  // nearest each pixel's centre.
+  // Colour and coverage are averaged over the k x k samples; depth, face and barycentrics are
+  // those of the sample nearest each pixel's centre.
   const cv::Size out(camera.width, camera.height);
-  cv::resize(rgb, frame.rgb, out, 0, 0, cv::INTER_AREA);
-  cv::Mat coverage;
-  cv::resize(cv::Mat(tri >= 0), coverage, out, 0, 0, cv::INTER_AREA);
-  frame.mask = coverage >= 128;
-  frame.depth.create(out, CV_32F);
-  frame.triangle.create(out, CV_32S);
+  cv::resize(g.rgb, frame_.rgb, out, 0, 0, cv::INTER_AREA);
+  cv::resize(g.mask, frame_.mask, out, 0, 0, cv::INTER_AREA);
+  cv::compare(frame_.mask, 128, frame_.mask, cv::CMP_GE);
+  frame_.depth.create(out, CV_32F);
+  frame_.triangle.create(out, CV_32S);
+  frame_.barycentric.create(out, CV_32FC2);
   for (int y = 0; y < out.height; ++y)
     for (int x = 0; x < out.width; ++x) {
-      frame.depth.at<float>(y, x) = depth.at<float>(y * s + s / 2, x * s + s / 2);
-      frame.triangle.at<int>(y, x) = tri.at<int>(y * s + s / 2, x * s + s / 2);
+      const int sy = y * s + s / 2, sx = x * s + s / 2;
+      frame_.depth.at<float>(y, x) = g.depth.at<float>(sy, sx);
+      frame_.triangle.at<int>(y, x) = g.triangle.at<int>(sy, sx);
+      frame_.barycentric.at<cv::Vec2f>(y, x) = g.barycentric.at<cv::Vec2f>(sy, sx);
     }
-  return frame;
+  return frame_;
+}
+
+Frame render(const RenderMesh& mesh, const Camera& camera, const RenderOptions& options) {
+  Rasterizer rasterizer;
+  return rasterizer.render(mesh, camera, options);
 }
 
 }  // namespace skelmo::render

@@ -42,17 +42,31 @@ struct RenderOptions {
 };
 
 struct Frame {
-  cv::Mat rgb;       // CV_8UC3 BGR
-  cv::Mat depth;     // CV_32F camera-space z; +inf where nothing was drawn
-  cv::Mat mask;      // CV_8U 255 where covered
-  cv::Mat triangle;  // CV_32S face index; -1 where nothing was drawn
+  cv::Mat rgb;          // CV_8UC3 BGR
+  cv::Mat depth;        // CV_32F camera-space z; +inf where nothing was drawn
+  cv::Mat mask;         // CV_8U 255 where covered
+  cv::Mat triangle;     // CV_32S face index; -1 where nothing was drawn
+  cv::Mat barycentric;  // CV_32FC2 (b1, b2) of the face's vertices 1 and 2 (b0 = 1 - b1 - b2)
 };
 
 // Throws InputError for a mesh that cannot be drawn (no triangles, an index out of range,
 // array sizes that disagree); `what` names the mesh in the message.
 void check_mesh(const RenderMesh& mesh, const std::string& what = "mesh");
 
-// Renders with `camera` (its size is the output size). The mesh must pass check_mesh.
+// Keeps its buffers between calls: a video's frames then cost no allocation (fresh pages
+// dominated the frame time at 256x256). The returned frame is overwritten by the next call.
+class Rasterizer {
+ public:
+  // Renders with `camera` (its size is the output size). The mesh must pass check_mesh.
+  const Frame& render(const RenderMesh& mesh, const Camera& camera,
+                      const RenderOptions& options = {});
+
+ private:
+  Frame frame_, samples_;  // samples_: the k x k supersampled frame
+  std::vector<Eigen::Vector3f> camera_positions_, screen_positions_;  // [V] scratch
+};
+
+// One-off render (allocates its own buffers).
 Frame render(const RenderMesh& mesh, const Camera& camera, const RenderOptions& options = {});
 
 }  // namespace skelmo::render

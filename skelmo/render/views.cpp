@@ -31,9 +31,10 @@ ViewSet render_views(const RenderMesh& mesh, const std::vector<Camera>& cameras,
   set.cameras = cameras;
   set.projections.assign(N * V * 2, 0.0f);
   set.visible.assign(N * V, 0);
+  Rasterizer rasterizer;
   for (size_t i = 0; i < N; ++i) {
     const Camera& cam = cameras[i];
-    Frame frame = render(mesh, cam, options);
+    const Frame& frame = rasterizer.render(mesh, cam, options);
     for (size_t v = 0; v < V; ++v) {
       const Eigen::Vector3f c = cam.to_camera(mesh.positions[v]);
       if (!(c.z() > options.near)) continue;
@@ -45,7 +46,7 @@ ViewSet render_views(const RenderMesh& mesh, const std::vector<Camera>& cameras,
       // A vertex on a silhouette may fall on a background pixel: nothing hides it there.
       set.visible[i * V + v] = c.z() <= frame.depth.at<float>(y, x) + tolerance;
     }
-    set.images.push_back(std::move(frame.rgb));
+    set.images.push_back(frame.rgb.clone());
   }
   return set;
 }
