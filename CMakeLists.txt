@@ -42,6 +42,19 @@ set(SKELMO_CORE_SOURCES
   skelmo/core/run_dir.cpp
 )
 set(SKELMO_ASSET_SOURCES
+  skelmo/asset/animation_sampling.cpp
+  skelmo/asset/bvh.cpp
+  skelmo/asset/gltf_accessor.cpp
+  skelmo/asset/gltf_animation.cpp
+  skelmo/asset/gltf_clip.cpp
+  skelmo/asset/gltf_export.cpp
+  skelmo/asset/gltf_import.cpp
+  skelmo/asset/gltf_mesh.cpp
+  skelmo/asset/joints_json.cpp
+  skelmo/asset/motion.cpp
+  skelmo/asset/normalize.cpp
+  skelmo/asset/skeleton.cpp
+  skelmo/asset/transform.cpp
 )
 set(SKELMO_RENDER_SOURCES
   skelmo/render/camera.cpp
@@ -79,6 +92,7 @@ add_executable(skelmo_cli
   skelmo/cli/common.cpp
   skelmo/cli/bench.cpp
   skelmo/cli/config_cmd.cpp
+  skelmo/cli/info.cpp
   skelmo/cli/version.cpp
 )
 skelmo_target_defaults(skelmo_cli)
@@ -89,6 +103,7 @@ target_link_libraries(skelmo_cli PRIVATE skelmo CLI11::CLI11 nlohmann_json::nloh
 set(SKELMO_TEST_TORCH_SOURCES
 )
 set(SKELMO_TEST_PLAIN_SOURCES
+  tests/test_asset.cpp
   tests/test_cli.cpp
   tests/test_config.cpp
   tests/test_core.cpp
@@ -99,7 +114,7 @@ add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOU
 skelmo_target_defaults(skelmo_tests)
 target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
 target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
-set_source_files_properties(tests/test_cli.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")
 add_dependencies(skelmo_tests skelmo_cli)
 

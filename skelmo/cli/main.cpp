@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   skelmo::cli::add_config_command(app);
   skelmo::cli::add_version_command(app);
   skelmo::cli::add_bench_command(app);
+  skelmo::cli::add_info_command(app);
   try {
     app.parse(argc, argv);
     return 0;

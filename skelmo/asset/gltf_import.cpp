@@ -1,0 +1,299 @@
+#include "skelmo/asset/gltf_import.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "skelmo/asset/gltf_source.h"
+#include "skelmo/core/config.h"
+#include "skelmo/core/error.h"
+#include "skelmo/core/log.h"
+
+namespace skelmo {
+namespace {
+
+std::string first_line(const std::string& text) {
+  std::string line = text.substr(0, text.find('\n'));
+  while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+  return line;
+}
+
+// tinygltf decodes images with stb by default; we keep the encoded bytes instead (export writes
+// them back unchanged) and decode base colour textures with OpenCV.
+bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  image->as_is = true;
+  return true;
+}
+
+void load_model(const std::string& path, tinygltf::Model& model) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  if (bytes.empty()) throw InputError(path + ": empty file");
+  if (bytes.size() >= 0xffffffffu) throw InputError(path + ": file larger than 4 GiB");
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(keep_image_bytes, nullptr);
+  std::string err, warn;
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const bool binary = bytes.size() >= 4 && std::equal(bytes.begin(), bytes.begin() + 4, "glTF");
+  bool ok;
+  if (binary) {
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
+                                     static_cast<unsigned>(bytes.size()), dir);
+  } else {
+    ok =
+        loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
+                                   static_cast<unsigned>(bytes.size()), dir);
+  }
+  if (!ok) {
+    throw InputError(path + ": cannot read " + (binary ? "GLB" : "glTF JSON") + ": " +
+                     (err.empty() ? "unknown error" : first_line(err)));
+  }
+  if (!warn.empty()) log::get("asset")->warn("{}: {}", path, first_line(warn));
+}
+
+// Parents, traversal order and rest transforms of every node; rejects nodes listed twice and
+// cycles (naming the skin joint involved, if any).
+void check_nodes(GltfSource& s) {
+  const auto& model = s.model;
+  const int N = int(model.nodes.size());
+  s.node_parent.assign(N, -1);
+  for (int n = 0; n < N; ++n) {
+    for (int c : model.nodes[n].children) {
+      if (c < 0 || c >= N)
+        throw InputError(s.file + ": node " + std::to_string(n) + ": child " + std::to_string(c) +
+                         " out of range (" + std::to_string(N) + " nodes)");
+      if (s.node_parent[c] >= 0 || c == n)
+        throw InputError(s.file + ": node " + std::to_string(c) + " is used twice (child of node " +
+                         std::to_string(c == n ? n : s.node_parent[c]) + " and node " +
+                         std::to_string(n) + ")");
+      s.node_parent[c] = n;
+    }
+  }
+  for (int n = 0; n < N; ++n) {
+    int p = n;
+    for (int steps = 0; p >= 0 && steps <= N; ++steps) p = s.node_parent[p];
+    if (p < 0) continue;
+    std::string where = s.file + ": node " + std::to_string(n);
+    for (size_t k = 0; k < model.skins.size(); ++k) {
+      const auto& joints = model.skins[k].joints;
+      const auto it = std::find(joints.begin(), joints.end(), n);
+      if (it != joints.end())
+        where = s.file + ": skin " + std::to_string(k) + " joint " +
+                std::to_string(it - joints.begin());
+    }
+    throw InputError(where + ": parent cycle through node " + std::to_string(p));
+  }
+  s.node_order.clear();
+  for (int n = 0; n < N; ++n)
+    if (s.node_parent[n] < 0) s.node_order.push_back(n);
+  for (size_t i = 0; i < s.node_order.size(); ++i)
+    for (int c : model.nodes[s.node_order[i]].children) s.node_order.push_back(c);
+  for (size_t k = 0; k < model.scenes.size(); ++k)
+    for (int n : model.scenes[k].nodes)
+      if (n < 0 || n >= N)
+        throw InputError(s.file + ": scene " + std::to_string(k) + ": node " + std::to_string(n) +
+                         " out of range (" + std::to_string(N) + " nodes)");
+  s.node_rest.clear();
+  for (int n = 0; n < N; ++n) {
+    const auto& node = model.nodes[n];
+    const std::string where = s.file + ": node " + std::to_string(n);
+    if (node.mesh >= int(model.meshes.size()))
+      throw InputError(where + ": mesh " + std::to_string(node.mesh) + " out of range (" +
+                       std::to_string(model.meshes.size()) + " meshes)");
+    if (node.skin >= int(model.skins.size()))
+      throw InputError(where + ": skin " + std::to_string(node.skin) + " out of range (" +
+                       std::to_string(model.skins.size()) + " skins)");
+    s.node_rest.push_back(node_transform(node, where));
+  }
+}
+
+void check_skins(const GltfSource& s) {
+  const auto& model = s.model;
+  for (size_t k = 0; k < model.skins.size(); ++k) {
+    const auto& skin = model.skins[k];
+    const std::string where = s.file + ": skin " + std::to_string(k);
+    if (skin.joints.empty()) throw InputError(where + ": no joints");
+    std::set<int> seen;
+    for (size_t j = 0; j < skin.joints.size(); ++j) {
+      const int n = skin.joints[j];
+      if (n < 0 || n >= int(model.nodes.size()))
+        throw InputError(where + " joint " + std::to_string(j) + ": node " + std::to_string(n) +
+                         " out of range (" + std::to_string(model.nodes.size()) + " nodes)");
+      if (!seen.insert(n).second)
+        throw InputError(where + " joint " + std::to_string(j) + ": node " + std::to_string(n) +
+                         " is listed twice");
+    }
+    if (skin.inverseBindMatrices >= 0) {
+      const int count =
+          accessor_count(model, skin.inverseBindMatrices, where + " inverseBindMatrices");
+      if (count < int(skin.joints.size()))
+        throw InputError(where + " inverseBindMatrices: " + std::to_string(count) +
+                         " matrices for " + std::to_string(skin.joints.size()) + " joints");
+    }
+  }
+}
+
+// The skin behind the most mesh vertices (ties: the most joints, then the first).
+int choose_skin(const GltfSource& s) {
+  const auto& model = s.model;
+  std::vector<std::pair<long, long>> score(model.skins.size(), {0, 0});
+  for (size_t k = 0; k < model.skins.size(); ++k)
+    score[k].second = long(model.skins[k].joints.size());
+  for (const auto& node : model.nodes) {
+    if (node.skin < 0 || node.mesh < 0) continue;
+    for (const auto& prim : model.meshes[node.mesh].primitives) {
+      const auto it = prim.attributes.find("POSITION");
+      if (it != prim.attributes.end() && it->second >= 0 &&
+          it->second < int(model.accessors.size()))
+        score[node.skin].first += long(model.accessors[it->second].count);
+    }
+  }
+  return int(std::max_element(score.begin(), score.end()) - score.begin());
+}
+
+}  // namespace
+
+ImportOptions import_options(const DataConfig& data) {
+  ImportOptions o;
+  o.max_joints = int(data.max_joints);
+  o.max_vertices = int(data.max_vertices);
+  o.fps = float(data.fps);
+  return o;
+}
+
+Asset import_gltf(const std::string& path, const ImportOptions& options) {
+  auto source = std::make_shared<GltfSource>();
+  GltfSource& s = *source;
+  s.file = path;
+  load_model(path, s.model);
+  const auto& model = s.model;
+  for (const auto& ext : model.extensionsRequired)
+    if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression" ||
+        ext == "KHR_texture_basisu")
+      throw InputError(path + ": requires extension " + ext +
+                       ", which SkelMo does not decode (re-export the asset without it)");
+  check_nodes(s);
+  if (model.skins.empty())
+    throw InputError(
+        path + ": no skin" +
+        (model.animations.empty() ? std::string() : " (a plain node animation is not a rig)") +
+        ": SkelMo needs a mesh skinned to joints");
+  check_skins(s);
+  s.skin = choose_skin(s);
+  const auto& skin = model.skins[s.skin];
+  const std::string skin_where = path + ": skin " + std::to_string(s.skin);
+  const int N = int(model.nodes.size());
+
+  // Joint tree: each skin joint's nearest joint ancestor; non-joint nodes between collapse.
+  std::vector<int> skin_joint_of_node(N, -1);
+  for (size_t k = 0; k < skin.joints.size(); ++k) skin_joint_of_node[skin.joints[k]] = int(k);
+  std::vector<int> up(skin.joints.size(), -1);  // ancestor joint node, -1 for tree roots
+  std::vector<int> roots;
+  for (size_t k = 0; k < skin.joints.size(); ++k) {
+    int p = s.node_parent[skin.joints[k]];
+    while (p >= 0 && skin_joint_of_node[p] < 0) p = s.node_parent[p];
+    up[k] = p;
+    if (p < 0) roots.push_back(skin.joints[k]);
+  }
+  int root_node = roots.size() == 1 ? roots[0] : -1;
+  bool added_root = roots.size() > 1;
+  if (added_root) {
+    // The nearest node above every tree root, if they share one.
+    for (int a = s.node_parent[roots[0]]; a >= 0 && root_node < 0; a = s.node_parent[a]) {
+      bool above_all = true;
+      for (int r : roots) {
+        int p = r;
+        while (p >= 0 && p != a) p = s.node_parent[p];
+        above_all = above_all && p == a;
+      }
+      if (above_all) root_node = a;
+    }
+  }
+  // Depth-first order from the root, children in skin order: parents before children.
+  std::map<int, std::vector<int>> kids;  // node (-1: the added origin root) -> joint nodes
+  for (size_t k = 0; k < skin.joints.size(); ++k)
+    if (skin.joints[k] != root_node) kids[up[k] < 0 ? root_node : up[k]].push_back(skin.joints[k]);
+  Asset asset;
+  asset.path = path;
+  Skeleton& sk = asset.skeleton;
+  std::vector<int> stack{root_node}, stack_parent{-1};
+  std::vector<int> joint_of_node(N, -1);
+  while (!stack.empty()) {
+    const int n = stack.back(), parent = stack_parent.back();
+    stack.pop_back();
+    stack_parent.pop_back();
+    const int j = sk.num_joints();
+    if (n >= 0) joint_of_node[n] = j;
+    asset.joint_nodes.push_back(n);
+    sk.parents.push_back(parent);
+    std::string name = n < 0 ? "root" : model.nodes[n].name;
+    if (name.empty()) name = "node_" + std::to_string(n);
+    if (std::find(sk.names.begin(), sk.names.end(), name) != sk.names.end())
+      name += "_" + std::to_string(j);
+    sk.names.push_back(name);
+    const auto& c = kids[n];
+    for (auto it = c.rbegin(); it != c.rend(); ++it) {
+      stack.push_back(*it);
+      stack_parent.push_back(j);
+    }
+  }
+  const int J = sk.num_joints();
+  if (J > options.max_joints)
+    throw InputError(skin_where + ": " + std::to_string(J) +
+                     " joints, more than data.max_joints = " + std::to_string(options.max_joints));
+
+  // Rest pose in the asset's space: every node transform applied.
+  const auto node_global = s.node_globals(s.node_rest);
+  std::vector<Eigen::Matrix4f> rest_global(J);
+  for (int j = 0; j < J; ++j) {
+    const int n = asset.joint_nodes[j];
+    rest_global[j] = n < 0 ? Eigen::Matrix4f::Identity() : node_global[n];
+    const int p = sk.parents[j];
+    const Eigen::Matrix4f local =
+        p < 0 ? rest_global[j] : Eigen::Matrix4f(rest_global[p].inverse() * rest_global[j]);
+    sk.rest_local.push_back(Transform::from_matrix(local));
+  }
+
+  // Inverse bind matrices per joint; joints outside the skin are bound at rest.
+  SkinnedMesh& mesh = asset.mesh;
+  mesh.inverse_bind.resize(J);
+  std::vector<float> ibm;
+  if (skin.inverseBindMatrices >= 0)
+    ibm = read_floats(model, skin.inverseBindMatrices, TINYGLTF_TYPE_MAT4,
+                      skin_where + " inverseBindMatrices");
+  for (int j = 0; j < J; ++j) {
+    const int n = asset.joint_nodes[j];
+    const int k = n < 0 ? -1 : skin_joint_of_node[n];
+    if (k < 0)
+      mesh.inverse_bind[j] = rest_global[j].inverse();
+    else if (ibm.empty())
+      mesh.inverse_bind[j] = Eigen::Matrix4f::Identity();
+    else
+      mesh.inverse_bind[j] = Eigen::Map<const Eigen::Matrix4f>(&ibm[size_t(k) * 16]);
+  }
+
+  // Geometry: every mesh node of the scene, merged (gltf_mesh.cpp).
+  merge_meshes(s, joint_of_node, rest_global, node_global, options.max_vertices, mesh);
+
+  // Normalization (paper Sec. 3).
+  asset.normalization = compute_normalization(mesh.vertices, options.yaw_degrees);
+  if (!options.normalize) {
+    asset.normalization.scale = 1;
+    asset.normalization.translation.setZero();
+  }
+  apply_normalization(asset.normalization, sk, mesh);
+  sk.check(skin_where);
+
+  parse_animations(s, asset.clips);
+  asset.source = source;
+  return asset;
+}
+
+}  // namespace skelmo
