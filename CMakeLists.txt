@@ -46,6 +46,7 @@ set(SKELMO_ASSET_SOURCES
   skelmo/asset/bvh.cpp
   skelmo/asset/gltf_accessor.cpp
   skelmo/asset/gltf_animation.cpp
+  skelmo/asset/gltf_build.cpp
   skelmo/asset/gltf_clip.cpp
   skelmo/asset/gltf_export.cpp
   skelmo/asset/gltf_import.cpp
@@ -58,8 +59,26 @@ set(SKELMO_ASSET_SOURCES
 )
 set(SKELMO_RENDER_SOURCES
   skelmo/render/camera.cpp
+  skelmo/render/preview.cpp
   skelmo/render/rasterizer.cpp
+  skelmo/render/skinned.cpp
+  skelmo/render/video.cpp
   skelmo/render/views.cpp
+)
+set(SKELMO_ZOO_SOURCES
+  skelmo/zoo/actions.cpp
+  skelmo/zoo/builder.cpp
+  skelmo/zoo/character.cpp
+  skelmo/zoo/families_legged.cpp
+  skelmo/zoo/families_other.cpp
+  skelmo/zoo/gait.cpp
+  skelmo/zoo/motion.cpp
+  skelmo/zoo/pose.cpp
+  skelmo/zoo/texture.cpp
+  skelmo/zoo/tube.cpp
+)
+set(SKELMO_IK_SOURCES
+  skelmo/ik/ik.cpp
 )
 set(SKELMO_MODEL_SOURCES
 )
@@ -74,6 +93,8 @@ set(SKELMO_PLAIN_SOURCES
   ${SKELMO_CORE_SOURCES}
   ${SKELMO_ASSET_SOURCES}
   ${SKELMO_RENDER_SOURCES}
+  ${SKELMO_ZOO_SOURCES}
+  ${SKELMO_IK_SOURCES}
 )
 set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
@@ -91,9 +112,12 @@ add_executable(skelmo_cli
   skelmo/cli/main.cpp
   skelmo/cli/common.cpp
   skelmo/cli/bench.cpp
+  skelmo/cli/bench_render.cpp
   skelmo/cli/config_cmd.cpp
+  skelmo/cli/render.cpp
   skelmo/cli/info.cpp
   skelmo/cli/version.cpp
+  skelmo/cli/zoo.cpp
 )
 skelmo_target_defaults(skelmo_cli)
 set_target_properties(skelmo_cli PROPERTIES OUTPUT_NAME skelmo)
@@ -104,10 +128,13 @@ set(SKELMO_TEST_TORCH_SOURCES
 )
 set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_asset.cpp
+  tests/test_asset_build.cpp
   tests/test_cli.cpp
   tests/test_config.cpp
   tests/test_core.cpp
+  tests/test_ik.cpp
   tests/test_render.cpp
+  tests/test_zoo.cpp
 )
 set_source_files_properties(${SKELMO_TEST_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOURCES})

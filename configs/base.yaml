@@ -37,6 +37,8 @@ data:
   max_joints: 64
   # assets with more vertices are rejected; must be in [1, 5e+07]
   max_vertices: 500000
+  # largest frame side `skelmo render` accepts; must be in [16, 16384]
+  max_render_size: 2048
   # probability that a training sample's skeleton is augmented (joints removed or inserted); must be in [0, 1]
   topology_augment: 0.0
 

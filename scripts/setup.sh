@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything SkelMo needs on Debian 12, as root, non-interactively. Safe to run again:
 # packages already present are skipped, and the BLAS selection is re-applied.
+#   scripts/setup.sh          build, test and run
+#   scripts/setup.sh --bench  also Blender (headless, under Xvfb) for `skelmo bench render`
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,6 +13,9 @@ packages=(
   nlohmann-json3-dev libcli11-dev libeigen3-dev libbenchmark-dev
   ffmpeg
 )
+if [[ ${1:-} == --bench ]]; then
+  packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy)
+fi
 # Node.js may come from another source than Debian (its npm then conflicts with Debian's npm).
 command -v npm >/dev/null || packages+=(nodejs npm)
 

@@ -70,7 +70,7 @@ TEST_CASE("UVs are interpolated perspective-correctly", "[render]") {
   m.uvs = {{0.0f, 0.0f}, {1.0f, 0.0f}, {1.0f, 1.0f}, {0.0f, 1.0f}};
   m.faces = {{0, 1, 2}, {0, 2, 3}};
   cv::Mat ramp(1, 256, CV_8UC3);
-  for (int i = 0; i < 256; ++i) ramp.at<cv::Vec3b>(0, i) = {0, 0, uchar(i)};  // BGR: red = i
+  for (int i = 0; i < 256; ++i) ramp.at<cv::Vec3b>(0, i) = {uchar(i), 0, 0};  // red = i
   m.materials = {{Eigen::Vector3f(1, 1, 1), ramp}};
   RenderOptions opt;
   opt.shading = false;
@@ -83,7 +83,7 @@ TEST_CASE("UVs are interpolated perspective-correctly", "[render]") {
     if (f.triangle.at<int>(50, x) < 0) continue;
     const double r = (x + 0.5 - 50.0) / 100.0;
     const double u_true = (0.5 + r) / (2.5 - 3.0 * r);  // solve -0.5 + 2.5u = r (1 + 3u)
-    const double u_seen = (f.rgb.at<cv::Vec3b>(50, x)[2] + 0.5) / 256.0;
+    const double u_seen = (f.rgb.at<cv::Vec3b>(50, x)[0] + 0.5) / 256.0;
     // Affine (screen-space) interpolation would give u linear in x between the edge pixels.
     const double x_left = 50.0 - 50.0, x_right = 50.0 + 50.0;  // edges project to x = 0 and x = 100
     const double u_screen = ((x + 0.5) - x_left) / (x_right - x_left);
@@ -173,4 +173,134 @@ TEST_CASE("a mesh that cannot be drawn is a clear input error", "[render]") {
   m = square(2.0f);
   m.uvs = {{0, 0}};
   CHECK_THROWS_WITH(check_mesh(m), Contains("uvs has 1 entries for 4 vertices"));
+}
+
+// ---- skinned rendering and driving videos ----
+
+#include <opencv2/videoio.hpp>
+
+#include "helpers.h"
+#include "skelmo/asset/motion.h"
+#include "skelmo/render/preview.h"
+#include "skelmo/render/skinned.h"
+#include "skelmo/render/video.h"
+
+namespace {
+
+// A 2-joint vertical chain (root at y = -0.25, second joint at y = 0.25) skinning a box column:
+// vertices below y = 0 follow the root, the others the second joint.
+struct Column {
+  skelmo::Skeleton skeleton;
+  skelmo::SkinnedMesh mesh;
+  Column() {
+    skeleton.names = {"root", "top"};
+    skeleton.parents = {-1, 0};
+    skeleton.rest_local.resize(2);
+    skeleton.rest_local[0].translation = {0.0f, -0.25f, 0.0f};
+    skeleton.rest_local[1].translation = {0.0f, 0.5f, 0.0f};
+    for (int level = 0; level < 3; ++level)
+      for (int corner = 0; corner < 4; ++corner) {
+        const float x = (corner == 1 || corner == 2) ? 0.1f : -0.1f;
+        const float z = corner >= 2 ? 0.1f : -0.1f;
+        mesh.vertices.push_back({x, -0.5f + 0.5f * level, z});
+        mesh.add_influences({{level == 0 ? 0 : 1, 1.0f}});
+      }
+    for (int level = 0; level < 2; ++level)
+      for (int side = 0; side < 4; ++side) {
+        const int a = level * 4 + side, b = level * 4 + (side + 1) % 4;
+        mesh.faces.push_back({a, b, b + 4});
+        mesh.faces.push_back({a, b + 4, a + 4});
+      }
+    mesh.face_materials.assign(mesh.faces.size(), 0);
+    mesh.materials.resize(1);
+    mesh.bind_to_rest(skeleton.rest_global());
+  }
+};
+
+}  // namespace
+
+TEST_CASE("skinning with the rest motion reproduces the rest mesh", "[render]") {
+  const Column c;
+  const skelmo::Motion rest = skelmo::Motion::rest(c.skeleton, 1, 24);
+  RenderMesh posed = to_render_mesh(c.mesh);
+  pose(posed, c.mesh, skelmo::global_transforms(c.skeleton, rest, 0));
+  REQUIRE(posed.positions.size() == c.mesh.vertices.size());
+  for (size_t v = 0; v < posed.positions.size(); ++v)
+    CHECK((posed.positions[v] - c.mesh.vertices[v]).norm() < 1e-5f);
+  // Bending the top joint moves only the vertices it skins.
+  skelmo::Motion bent = rest;
+  bent.rotation(0, 1) = Eigen::AngleAxisf(float(M_PI) / 2, Eigen::Vector3f::UnitZ());
+  pose(posed, c.mesh, skelmo::global_transforms(c.skeleton, bent, 0));
+  CHECK((posed.positions[0] - c.mesh.vertices[0]).norm() < 1e-5f);
+  CHECK((posed.positions[11] - c.mesh.vertices[11]).norm() > 0.1f);
+}
+
+TEST_CASE("a driving video has the motion's frames, its joints and a camera", "[render]") {
+  const Column c;
+  skelmo::Motion motion = skelmo::Motion::rest(c.skeleton, 12, 24);
+  for (int l = 0; l < 12; ++l)
+    motion.rotation(l, 1) = Eigen::AngleAxisf(0.1f * l, Eigen::Vector3f::UnitZ());
+  VideoOptions options;
+  options.size = 64;
+  options.frames = 8;
+  const Video video = render_video(c.mesh, c.skeleton, motion, options);
+  REQUIRE(video.frames.size() == 8);
+  CHECK(video.joints.frames == 8);
+  CHECK(video.joints.joints == 2);
+  CHECK(video.frames[0].size() == cv::Size(64, 64));
+  CHECK(cv::norm(video.frames[0], video.frames[7], cv::NORM_L1) > 0);  // it moves
+  // The character is in frame and centred: the first frame's covered pixels straddle the centre.
+  cv::Mat grey;
+  cv::extractChannel(video.frames[0], grey, 0);
+  CHECK(grey.at<uchar>(32, 32) < 250);
+
+  skelmo::test::TempDir dir;
+  write_video(dir.path("v"), video, c.skeleton, skelmo::Normalization{});
+  cv::VideoCapture capture(dir.path("v/video.mp4"));
+  REQUIRE(capture.isOpened());
+  CHECK(int(capture.get(cv::CAP_PROP_FRAME_COUNT)) == 8);
+  for (const char* file : {"v/camera.json", "v/joints.json", "v/frames/0007.png"})
+    CHECK(std::filesystem::exists(dir.path(file)));
+  CHECK(std::distance(std::filesystem::directory_iterator(dir.path("v")), {}) ==
+        4);  // no temp files
+}
+
+TEST_CASE("driving videos refuse zero frames, bad sizes and unwritable folders", "[render]") {
+  const Column c;
+  const skelmo::Motion motion = skelmo::Motion::rest(c.skeleton, 4, 24);
+  VideoOptions options;
+  options.frames = 0;
+  CHECK_THROWS_WITH(render_video(c.mesh, c.skeleton, motion, options),
+                    Contains("no frames to render"));
+  options.frames = 4;
+  options.size = 0;
+  CHECK_THROWS_WITH(render_video(c.mesh, c.skeleton, motion, options),
+                    Contains("size 0 must be in [1, 4096]"));
+  options.size = 600;
+  CHECK_THROWS_WITH(render_video(c.mesh, c.skeleton, motion, options, 512), Contains("size 600"));
+  skelmo::SkinnedMesh empty = c.mesh;
+  empty.faces.clear();
+  empty.face_materials.clear();
+  options.size = 32;
+  CHECK_THROWS_WITH(render_video(empty, c.skeleton, motion, options),
+                    Contains("nothing to render"));
+
+  skelmo::test::TempDir dir;
+  const Video video = render_video(c.mesh, c.skeleton, motion, options);
+  const auto file = dir.write("file", "x");
+  CHECK_THROWS_AS(write_video(file + "/out", video, c.skeleton, skelmo::Normalization{}),
+                  skelmo::InputError);
+}
+
+TEST_CASE("previews compose columns and sheets", "[render]") {
+  const cv::Mat a(32, 32, CV_8UC3, cv::Scalar(255, 0, 0)),
+      b(64, 64, CV_8UC3, cv::Scalar(0, 255, 0));
+  const auto frames = side_by_side({{a, a, a}, {b}});
+  REQUIRE(frames.size() == 3);
+  CHECK(frames[2].size() == cv::Size(64, 32));
+  CHECK(frames[2].at<cv::Vec3b>(16, 48) == cv::Vec3b(0, 255, 0));  // the short column repeats
+  const cv::Mat sheet = contact_sheet({a, b, a}, 2, 16, {"x", "y", "z"});
+  CHECK(sheet.size() == cv::Size(32, 32));
+  CHECK(sheet.at<cv::Vec3b>(24, 24) == cv::Vec3b(255, 255, 255));  // the empty fourth cell
+  CHECK_THROWS_AS(contact_sheet({}, 2, 16), skelmo::InputError);
 }

@@ -84,6 +84,8 @@ void add_bench_command(CLI::App& app) {
   matmul->add_option("--sizes", options->sizes, "square matrix sides")->delimiter(',');
   matmul->add_option("--seconds", options->seconds, "time per size")->check(CLI::Range(0.01, 60.0));
   matmul->callback([options] { run_matmul(*options); });
+
+  add_bench_render_command(*bench);
 }
 
 }  // namespace skelmo::cli

@@ -27,6 +27,9 @@ void set_command_line(int argc, char** argv);
 void add_config_command(CLI::App& app);
 void add_version_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_bench_render_command(CLI::App& bench);  // under `bench`
 void add_info_command(CLI::App& app);
+void add_render_command(CLI::App& app);
+void add_zoo_command(CLI::App& app);
 
 }  // namespace skelmo::cli

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   skelmo::cli::add_version_command(app);
   skelmo::cli::add_bench_command(app);
   skelmo::cli::add_info_command(app);
+  skelmo::cli::add_render_command(app);
+  skelmo::cli::add_zoo_command(app);
   try {
     app.parse(argc, argv);
     return 0;

@@ -65,7 +65,8 @@ struct RunConfig {
 
 struct DataConfig {
   std::string root;
-  int64_t fps, frames, image_size, views, view_size, vertex_samples, max_joints, max_vertices;
+  int64_t fps, frames, image_size, views, view_size, vertex_samples, max_joints, max_vertices,
+      max_render_size;
   double topology_augment;
   SKELMO_SECTION_DEFAULTS(DataConfig)
   template <class V>
@@ -83,6 +84,8 @@ struct DataConfig {
     v("max_joints", max_joints, 64, "assets with more joints are rejected", in_range(1, 1024));
     v("max_vertices", max_vertices, 500000, "assets with more vertices are rejected",
       in_range(1, 50000000));
+    v("max_render_size", max_render_size, 2048, "largest frame side `skelmo render` accepts",
+      in_range(16, 16384));
     v("topology_augment", topology_augment, 0.0,
       "probability that a training sample's skeleton is augmented (joints removed or inserted)",
       in_range(0.0, 1.0));

@@ -145,16 +145,16 @@ Eigen::Vector3f sample_texture(const cv::Mat& tex, const Eigen::Vector2f& uv) {
   const cv::Vec3b *ra = tex.ptr<cv::Vec3b>(ya), *rb = tex.ptr<cv::Vec3b>(yb);
   Eigen::Vector3f rgb;
   for (int c = 0; c < 3; ++c) {
-    const float top = ra[xa][2 - c] * (1 - tx) + ra[xb][2 - c] * tx;
-    const float bottom = rb[xa][2 - c] * (1 - tx) + rb[xb][2 - c] * tx;
+    const float top = ra[xa][c] * (1 - tx) + ra[xb][c] * tx;
+    const float bottom = rb[xa][c] * (1 - tx) + rb[xb][c] * tx;
     rgb[c] = (top * (1 - ty) + bottom * ty) * (1.0f / 255.0f);
   }
   return rgb;
 }
 
-cv::Vec3b to_bgr(const Eigen::Vector3f& rgb) {
+cv::Vec3b to_pixel(const Eigen::Vector3f& rgb) {
   auto byte = [](float v) { return uchar(std::clamp(v * 255.0f + 0.5f, 0.0f, 255.0f)); };
-  return {byte(rgb.z()), byte(rgb.y()), byte(rgb.x())};
+  return {byte(rgb.x()), byte(rgb.y()), byte(rgb.z())};
 }
 
 // Pass 2: one shading per covered pixel.
@@ -200,7 +200,7 @@ void shade(cv::Mat& rgb, cv::Mat& mask, const GBuffer& g, const RenderMesh& mesh
         const float lambert = len > 0.0f ? std::max(0.0f, n.dot(light) / len) : 0.0f;
         color *= opt.ambient + opt.diffuse * lambert;
       }
-      row[x] = to_bgr(color);
+      row[x] = to_pixel(color);
     }
   }
 }
@@ -237,7 +237,7 @@ void check_mesh(const RenderMesh& mesh, const std::string& what) {
   for (size_t m = 0; m < mesh.materials.size(); ++m) {
     const cv::Mat& t = mesh.materials[m].texture;
     if (!t.empty() && t.type() != CV_8UC3)
-      throw InputError(what + ": material " + std::to_string(m) + " texture must be 8-bit BGR");
+      throw InputError(what + ": material " + std::to_string(m) + " texture must be 8-bit RGB");
   }
 }
 
@@ -257,7 +257,7 @@ const Frame& Rasterizer::render(const RenderMesh& mesh, const Camera& camera,
 
   g.rgb.create(cam.height, cam.width, CV_8UC3);
   if (options.background_image.empty())
-    g.rgb.setTo(to_bgr(options.background));
+    g.rgb.setTo(to_pixel(options.background));
   else
     cv::resize(options.background_image, g.rgb, g.rgb.size(), 0, 0, cv::INTER_AREA);
   g.mask.create(cam.height, cam.width, CV_8U);

@@ -3,7 +3,8 @@
 // Two passes: (1) every triangle writes depth, triangle id and perspective-correct barycentrics
 // into a G-buffer (z-buffer test, near-plane clipping); (2) each covered pixel is shaded once
 // (texture, vertex colour, Lambert + ambient), so overdraw costs no shading.
-// Images are cv::Mat in OpenCV's BGR order; colours given as Eigen vectors are RGB in [0, 1].
+// Images are cv::Mat in RGB order (as textures and tensors; convert to BGR only where OpenCV
+// writes files); colours given as Eigen vectors are RGB in [0, 1].
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -14,7 +15,7 @@ namespace skelmo::render {
 
 struct Material {
   Eigen::Vector3f base_color{0.8f, 0.8f, 0.8f};  // RGB; multiplies the texture (glTF)
-  cv::Mat texture;                               // CV_8UC3 BGR, or empty
+  cv::Mat texture;                               // CV_8UC3 RGB, or empty
 };
 
 // What the rasterizer draws, in world space. Optional arrays are empty or have one entry per
@@ -31,7 +32,7 @@ struct RenderMesh {
 
 struct RenderOptions {
   Eigen::Vector3f background{1.0f, 1.0f, 1.0f};  // RGB
-  cv::Mat background_image;                      // BGR, resized to the image; replaces the colour
+  cv::Mat background_image;                      // RGB, resized to the image; replaces the colour
   Eigen::Vector3f light_direction{-0.4f, 0.6f, 0.7f};  // world space, towards the light
   float ambient = 0.35f, diffuse = 0.65f;
   bool shading = true;  // false: unlit material colours
@@ -42,7 +43,7 @@ struct RenderOptions {
 };
 
 struct Frame {
-  cv::Mat rgb;          // CV_8UC3 BGR
+  cv::Mat rgb;          // CV_8UC3 RGB
   cv::Mat depth;        // CV_32F camera-space z; +inf where nothing was drawn
   cv::Mat mask;         // CV_8U 255 where covered
   cv::Mat triangle;     // CV_32S face index; -1 where nothing was drawn

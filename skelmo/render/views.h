@@ -19,7 +19,7 @@ std::vector<Camera> orbit_cameras(int n, int size, float distance = 2.0f, float 
 
 struct ViewSet {
   std::vector<Camera> cameras;     // [N]
-  std::vector<cv::Mat> images;     // [N] BGR
+  std::vector<cv::Mat> images;     // [N] RGB
   std::vector<float> projections;  // [N, V, 2] in [-1, 1], grid_sample with align_corners=false
   std::vector<uint8_t> visible;    // [N, V] 1 where the vertex is seen (not occluded, in frame)
 };
