@@ -81,8 +81,21 @@ set(SKELMO_IK_SOURCES
   skelmo/ik/ik.cpp
 )
 set(SKELMO_MODEL_SOURCES
+  skelmo/model/attention.cpp
+  skelmo/model/benchmark.cpp
+  skelmo/model/cost.cpp
+  skelmo/model/denoiser.cpp
+  skelmo/model/dinov2.cpp
+  skelmo/model/injection.cpp
+  skelmo/model/representation.cpp
+  skelmo/model/safetensors.cpp
+  skelmo/model/synthetic.cpp
+  skelmo/model/topology.cpp
+  skelmo/model/video.cpp
 )
 set(SKELMO_DIFFUSION_SOURCES
+  skelmo/diffusion/gaussian.cpp
+  skelmo/diffusion/sampler.cpp
 )
 set(SKELMO_TORCH_SOURCES
   skelmo/core/machine.cpp
@@ -125,6 +138,8 @@ target_link_libraries(skelmo_cli PRIVATE skelmo CLI11::CLI11 nlohmann_json::nloh
 
 # Tests: one Catch2 binary, each TEST_CASE a CTest test. Files that include torch use the PCH.
 set(SKELMO_TEST_TORCH_SOURCES
+  tests/test_diffusion.cpp
+  tests/test_model.cpp
 )
 set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_asset.cpp

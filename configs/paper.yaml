@@ -11,7 +11,7 @@ data:
 model:
   video:
     backbone: dinov2
-    weights: weights/dinov2_vits14.pt
+    weights: weights/dinov2_vits14.safetensors
     patch: 14
 train:
   steps: 80000

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 
@@ -14,6 +15,7 @@
 #include "skelmo/asset/joints_json.h"
 #include "skelmo/cli/commands.h"
 #include "skelmo/core/error.h"
+#include "skelmo/model/cost.h"
 
 namespace skelmo::cli {
 namespace {
@@ -22,8 +24,40 @@ struct InfoArgs {
   ConfigOptions config;
   std::string asset, anim, joints_out, glb_out, bvh_out;
   float fps = 0, yaw = 0;
-  bool json = false;
+  bool json = false, model = false;
 };
+
+// Parameters and FLOPs per forward of config.model at the config's data sizes.
+void print_model(const Config& config, bool json) {
+  const model::ModelSummary m = model::describe_model(config);
+  const auto& d = m.dims;
+  nlohmann::json parts = nlohmann::json::object();
+  for (const auto& p : m.cost.parts) parts[p.name] = p.flops;
+  const nlohmann::json j = {{"parameters", m.parameters},
+                            {"trainable", m.trainable},
+                            {"dims",
+                             {{"batch", d.batch},
+                              {"frames", d.frames},
+                              {"joints", d.joints},
+                              {"image", d.image},
+                              {"views", d.views},
+                              {"view_size", d.view_size},
+                              {"vertices", d.vertices}}},
+                            {"forward_flops", m.cost.total()},
+                            {"parts", parts}};
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::printf("model: %ld parameters (%ld trainable)\n", long(m.parameters), long(m.trainable));
+  std::printf(
+      "forward at B=%ld L=%ld J=%ld, %ldx%ld frames, %ld views of %ldx%ld, V=%ld: %.3f GFLOP\n",
+      long(d.batch), long(d.frames), long(d.joints), long(d.image), long(d.image), long(d.views),
+      long(d.view_size), long(d.view_size), long(d.vertices), m.cost.total() * 1e-9);
+  for (const auto& p : m.cost.parts)
+    std::printf("  %-20s %8.3f GFLOP %5.1f%%\n", p.name.c_str(), p.flops * 1e-9,
+                100.0 * p.flops / m.cost.total());
+}
 
 nlohmann::json describe(const Asset& a, float fps) {
   nlohmann::json j;
@@ -100,7 +134,9 @@ void add_info_command(CLI::App& app) {
       "show a rigged asset's joints, clips, mesh and normalization; export joint positions");
   auto args = std::make_shared<InfoArgs>();
   args->config.add_to(command);
-  command->add_option("asset", args->asset, "rigged asset (.glb or .gltf)")->required();
+  command->add_option("asset", args->asset, "rigged asset (.glb or .gltf)");
+  command->add_flag("--model", args->model,
+                    "instead of an asset: the configured model's parameters and FLOPs per forward");
   command->add_flag("--json", args->json, "print JSON instead of text");
   command->add_option("--anim", args->anim, "clip name or index for --joints-out");
   command->add_option("--fps", args->fps, "resampling rate (default: data.fps)");
@@ -119,6 +155,11 @@ void add_info_command(CLI::App& app) {
   command->callback([args] {
     const Config config = args->config.resolve().config;
     start_program(config);
+    if (args->model) {
+      print_model(config, args->json);
+      return;
+    }
+    if (args->asset.empty()) throw InputError("info: give an ASSET, or --model");
     ImportOptions options = import_options(config.data);
     options.yaw_degrees = args->yaw;
     if (args->fps < 0) throw InputError("--fps must be positive");

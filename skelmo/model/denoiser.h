@@ -1,0 +1,171 @@
+#pragma once
+// The SkelMo denoiser (paper Sec. 4): joint tokens [B, L+1, J, C] (the rest-pose token at temporal
+// index 0, then one token per joint per frame) pass M blocks of
+//   skeletal attention (per frame, over joints, with topology terms)
+//   temporal attention (per joint, over frames, windowed; the rest token always visible)
+//   video-skeleton fusion (per frame: S <- X and X <- S cross-attention, Sec. 4.3)
+//   texture-semantic injection (masked cross-attention to the joints' texture features, Sec. 4.2)
+//   MLP
+// and an output projection to the diffusion target (eps, x0 or v).
+//
+// What depends only on the sample (video tokens, joint texture features, masks) is computed once
+// by `condition()` and reused by every denoising step's `forward()`:
+//   const Condition cond = model->condition(in);
+//   const diffusion::DenoiseFn fn = [&](auto& x_t, auto& t, auto& drop) {
+//     return model->forward(x_t, t, in, cond, drop); };
+//   training: diffusion.loss(fn, model->encode_motion(motion, cond),
+//   SkelMoModelImpl::motion_mask(in)) sampling: model->decode_motion(diffusion::sample(diffusion,
+//   fn, x_T, mask, options), cond)
+#include <torch/torch.h>
+
+#include <cstdint>
+
+#include "skelmo/core/config.h"
+#include "skelmo/model/attention.h"
+#include "skelmo/model/dinov2.h"
+#include "skelmo/model/topology.h"
+#include "skelmo/model/video.h"
+
+namespace skelmo::model {
+
+// One batch as the model sees it (DESIGN.md, "Tensor layouts"). Masks are bool, true = real.
+struct ModelInputs {
+  torch::Tensor rest;        // [B, J, 3] rest-pose joint positions P0
+  torch::Tensor joint_mask;  // [B, J]
+  torch::Tensor frame_mask;  // [B, L]
+  torch::Tensor hops;        // [B, J, J] int64 tree distance
+  torch::Tensor relations;   // [B, J, J] int64 RelationType of j seen from i (topology.h)
+  torch::Tensor video;       // [B, L, 3, H, W] driving video
+  // Texture injection (when model.injection.enabled).
+  torch::Tensor views;        // [B, N, 3, H, W] static views of the rest mesh
+  torch::Tensor projections;  // [B, N, V, 2] vertex projections in [-1, 1]
+  torch::Tensor visibility;   // [B, N, V]
+  torch::Tensor skin;         // [B, J, V] skinning weights
+  // Optional precomputed backbone tokens (a frozen DINOv2): used instead of video / views.
+  torch::Tensor video_features;  // [B, L, P, C_backbone]
+  torch::Tensor view_features;   // [B, N, P, C_backbone]
+};
+
+// Everything the denoiser needs that does not change across denoising steps.
+struct Condition {
+  torch::Tensor video;           // [B, L, P, C] video encoder output F_X^global
+  torch::Tensor joint_features;  // [B, J, C] texture features F_S (undefined: injection off)
+  torch::Tensor injection_mask;  // [B, J, J] bool
+  torch::Tensor parents;         // [B, J] int64, -1 for roots and padding
+};
+
+struct DenoiserBlockOptions {
+  DenoiserBlockOptions(int64_t dim, int64_t heads) : dim_(dim), heads_(heads) {}
+  TORCH_ARG(int64_t, dim);
+  TORCH_ARG(int64_t, heads);
+  TORCH_ARG(double, mlp_ratio) = 4.0;
+  TORCH_ARG(double, dropout) = 0.0;
+  TORCH_ARG(FusionMode, fusion) = FusionMode::bidirectional;
+  TORCH_ARG(bool, injection) = true;
+  TORCH_ARG(int64_t, injection_heads) = 4;
+};
+
+// Per-forward tensors shared by every block.
+struct BlockContext {
+  TopologyTerm topology;         // skeletal attention terms, index [B, 1, 1, J, J]
+  torch::Tensor joint_keys;      // [B, 1, 1, 1, J] bool: real joints as keys
+  torch::Tensor temporal_mask;   // [B, 1, 1, L+1, L+1] bool: window, rest token, real frames
+  torch::Tensor joint_features;  // [B, J, C] F_S
+  torch::Tensor injection_keys;  // [B, 1, (L+1) J, J] bool
+};
+
+// The two streams a block reads and writes.
+struct Streams {
+  torch::Tensor joints;  // [B, L+1, J, C]
+  torch::Tensor video;   // [B, L, P, C]
+};
+
+class DenoiserBlockImpl : public torch::nn::Module {
+ public:
+  explicit DenoiserBlockImpl(const DenoiserBlockOptions& options);
+  Streams forward(const Streams& in, const BlockContext& context);
+
+  // The parts, each callable alone (the benchmark times them one by one).
+  // x [B, L+1, J, C] -> residual update of the same shape.
+  torch::Tensor skeletal_update(const torch::Tensor& h, const BlockContext& context);
+  torch::Tensor temporal_update(const torch::Tensor& h, const BlockContext& context);
+  torch::Tensor injection_update(const torch::Tensor& h, const BlockContext& context);
+  torch::Tensor mlp_update(const torch::Tensor& h);
+  // frames [B, L, J, C] (the rest token excluded) and video [B, L, P, C] -> new streams.
+  Streams fusion_update(const torch::Tensor& frames, const torch::Tensor& video,
+                        const BlockContext& context);
+
+  torch::nn::LayerNorm norm_skeletal{nullptr}, norm_temporal{nullptr}, norm_joints{nullptr},
+      norm_video{nullptr}, norm_video_query{nullptr}, norm_video_mlp{nullptr}, norm_inject{nullptr},
+      norm_mlp{nullptr};
+  MultiHeadAttention skeletal{nullptr}, temporal{nullptr}, s_from_x{nullptr}, x_from_s{nullptr},
+      inject{nullptr};
+  Mlp mlp{nullptr}, video_mlp{nullptr};
+  torch::nn::Linear video_pool{nullptr};
+
+ private:
+  DenoiserBlockOptions options_;
+};
+TORCH_MODULE(DenoiserBlock);
+
+// The whole model; the only module that reads the config.
+class SkelMoModelImpl : public torch::nn::Module {
+ public:
+  explicit SkelMoModelImpl(const ModelConfig& config);
+
+  // Once per sample: video tokens, joint texture features, injection mask, parents.
+  Condition condition(const ModelInputs& in);
+
+  // One denoising step. x_t [B, L, J, 3] in the model's representation, t [B] int64 diffusion
+  // steps, drop_video [B] bool (optional): replace that sample's video by the learned null token
+  // (classifier-free guidance). Returns the prediction [B, L, J, 3], zero on padding.
+  torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const ModelInputs& in,
+                        const Condition& condition, const torch::Tensor& drop_video = {});
+
+  // The two halves of condition(): the video encoder output [B, L, P, C], and a Condition with
+  // only joint_features [B, J, C] and injection_mask [B, J, J] set.
+  torch::Tensor video_condition(const ModelInputs& in);
+  Condition texture_condition(const ModelInputs& in);
+
+  // Backbone patch tokens of images [B, 3, H, W] -> [B, P, C_backbone] (what a dataset may store
+  // for a frozen DINOv2). Runs without autograd when the backbone is frozen.
+  torch::Tensor backbone_features(const torch::Tensor& images);
+
+  // Global positions [B, L, J, 3] <-> the representation the model works in (model.representation).
+  torch::Tensor encode_motion(const torch::Tensor& global, const Condition& condition) const;
+  torch::Tensor decode_motion(const torch::Tensor& motion, const Condition& condition) const;
+
+  // The real (frame, joint) entries: [B, L, J] bool.
+  static torch::Tensor motion_mask(const ModelInputs& in);
+
+  // Joint tokens of step t before the first block: [B, L+1, J, C]; and the per-forward context.
+  torch::Tensor embed(const torch::Tensor& x_t, const torch::Tensor& t, const ModelInputs& in,
+                      const Condition& condition);
+  BlockContext context(const ModelInputs& in, const Condition& condition, int64_t frames);
+  torch::Tensor video_stream(const Condition& condition, const torch::Tensor& drop_video);
+
+  const ModelConfig& config() const { return config_; }
+
+  torch::nn::Linear motion_in{nullptr}, rest_in{nullptr}, video_in{nullptr}, view_in{nullptr},
+      out{nullptr};
+  torch::nn::Sequential time_embed{nullptr};
+  TopologyEmbedding topology{nullptr};
+  ConvBackbone backbone{nullptr};  // model.video.backbone = conv
+  DinoV2 dinov2{nullptr};          // model.video.backbone = dinov2 (registered as "backbone")
+  VideoEncoder video_encoder{nullptr};
+  torch::nn::ModuleList blocks{nullptr};
+  torch::nn::LayerNorm norm_out{nullptr};
+  torch::Tensor null_video, unskinned;  // [C] each
+
+ private:
+  ModelConfig config_;
+};
+TORCH_MODULE(SkelMoModel);
+
+// Parameters of a module: all and trainable (requires_grad).
+struct ParameterCount {
+  int64_t total = 0, trainable = 0;
+};
+ParameterCount count_parameters(const torch::nn::Module& module);
+
+}  // namespace skelmo::model

@@ -1,0 +1,80 @@
+#pragma once
+// The video pathway (paper Sec. 4.3): an image backbone gives patch tokens per frame, then layers
+// of spatial (within a frame) and temporal (per patch, over frames) self-attention.
+// The convolutional patch encoder here is the default backbone (trained jointly); DINOv2 is in
+// dinov2.h.
+#include <torch/torch.h>
+
+#include <cstdint>
+
+#include "skelmo/model/attention.h"
+
+namespace skelmo::model {
+
+// Fixed 2D sine-cosine position embedding of a grid, row-major: -> [h * w, C].
+torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
+                                      const torch::TensorOptions& options);
+
+struct ConvBackboneOptions {
+  ConvBackboneOptions(int64_t dim, int64_t patch) : dim_(dim), patch_(patch) {}
+  TORCH_ARG(int64_t, dim);
+  TORCH_ARG(int64_t, patch);
+};
+
+// Strided 3x3 convolutions (up to two, each halving the resolution) and a final patchifying
+// convolution, so each token covers patch x patch pixels; then a 2D position embedding and a norm.
+class ConvBackboneImpl : public torch::nn::Module {
+ public:
+  explicit ConvBackboneImpl(const ConvBackboneOptions& options);
+  // images [B, 3, H, W] (H, W multiples of patch) -> tokens [B, P, C], P = (H / patch) * (W /
+  // patch).
+  torch::Tensor forward(const torch::Tensor& images);
+  int64_t dim() const { return options_.dim(); }
+
+  torch::nn::Sequential stem{nullptr};
+  torch::nn::Conv2d proj{nullptr};
+  torch::nn::LayerNorm norm{nullptr};
+
+ private:
+  ConvBackboneOptions options_;
+};
+TORCH_MODULE(ConvBackbone);
+
+struct VideoEncoderOptions {
+  VideoEncoderOptions(int64_t dim, int64_t heads) : dim_(dim), heads_(heads) {}
+  TORCH_ARG(int64_t, dim);
+  TORCH_ARG(int64_t, heads);
+  TORCH_ARG(int64_t, layers) = 2;
+  TORCH_ARG(double, mlp_ratio) = 4.0;
+  TORCH_ARG(double, dropout) = 0.0;
+};
+
+// One spatial + temporal self-attention layer pair with an MLP (pre-norm residual).
+class VideoEncoderLayerImpl : public torch::nn::Module {
+ public:
+  explicit VideoEncoderLayerImpl(const VideoEncoderOptions& options);
+  // x [B, L, P, C], frame_key_mask [B, 1, 1, 1, L] bool -> [B, L, P, C]
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& frame_key_mask);
+
+  torch::nn::LayerNorm norm1{nullptr}, norm2{nullptr}, norm3{nullptr};
+  MultiHeadAttention spatial{nullptr}, temporal{nullptr};
+  Mlp mlp{nullptr};
+};
+TORCH_MODULE(VideoEncoderLayer);
+
+class VideoEncoderImpl : public torch::nn::Module {
+ public:
+  explicit VideoEncoderImpl(const VideoEncoderOptions& options);
+  // tokens [B, L, P, C], frame_mask [B, L] bool -> [B, L, P, C] (F_X^global, paper Sec. 4.3).
+  // Frame l gets the temporal position embedding of index l + 1 (index 0 is the rest token).
+  torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& frame_mask);
+
+  torch::nn::ModuleList layers{nullptr};
+  torch::nn::LayerNorm norm{nullptr};
+
+ private:
+  VideoEncoderOptions options_;
+};
+TORCH_MODULE(VideoEncoder);
+
+}  // namespace skelmo::model
