@@ -1,8 +1,11 @@
 #pragma once
 // Small fixtures shared by the tests: a temporary folder and running the `skelmo` binary.
 // Tests run with the source tree as working directory (catch_discover_tests WORKING_DIRECTORY).
+#include <sys/wait.h>
 #include <filesystem>
 #include <fstream>
+
+#include <cstdlib>
 #include <random>
 #include <sstream>
 #include <string>
@@ -42,5 +45,22 @@ inline std::string read_file(const std::string& path) {
   ss << in.rdbuf();
   return ss.str();
 }
+
+#ifdef SKELMO_BINARY  // defined for the test files that run the binary (CMakeLists.txt)
+struct Run {
+  int code;
+  std::string out, err;
+};
+
+// Runs `skelmo ARGS` and returns its exit code, stdout and stderr.
+inline Run run_skelmo(const std::string& args) {
+  TempDir dir;
+  const std::string command =
+      std::string(SKELMO_BINARY) + " " + args + " >" + dir.path("out") + " 2>" + dir.path("err");
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir.path("out")),
+          read_file(dir.path("err"))};
+}
+#endif
 
 }  // namespace skelmo::test

@@ -874,23 +874,8 @@ TEST_CASE("bad input: a zero-length clip", "[asset]") {
 
 // ---- skelmo info ----
 
-namespace {
-
-struct Run {
-  int code;
-  std::string out, err;
-};
-
-Run run_skelmo(const std::string& args) {
-  TempDir dir;
-  const std::string command =
-      std::string(SKELMO_BINARY) + " " + args + " >" + dir.path("out") + " 2>" + dir.path("err");
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir.path("out")),
-          read_file(dir.path("err"))};
-}
-
-}  // namespace
+using skelmo::test::Run;
+using skelmo::test::run_skelmo;
 
 TEST_CASE("skelmo info describes an asset and writes a clip's joint positions", "[asset]") {
   TempDir dir;

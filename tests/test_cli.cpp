@@ -2,9 +2,6 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include <sys/wait.h>
-#include <cstdlib>
-
 #include "helpers.h"
 #include "skelmo/core/config_io.h"
 
@@ -12,26 +9,11 @@ using Catch::Matchers::Contains;
 using skelmo::test::read_file;
 using skelmo::test::TempDir;
 
-namespace {
-
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result run(const std::string& args) {
-  TempDir dir;
-  const std::string command =
-      std::string(SKELMO_BINARY) + " " + args + " >" + dir.path("out") + " 2>" + dir.path("err");
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir.path("out")),
-          read_file(dir.path("err"))};
-}
-
-}  // namespace
+using skelmo::test::Run;
+using skelmo::test::run_skelmo;
 
 TEST_CASE("skelmo config: a --set typo exits 2 and names the key", "[cli]") {
-  const Result r = run("config -c configs/base.yaml --set train.lrr=1");
+  const Run r = run_skelmo("config -c configs/base.yaml --set train.lrr=1");
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Contains("train.lrr"));
   CHECK_THAT(r.err, Contains("unknown key"));
@@ -40,36 +22,36 @@ TEST_CASE("skelmo config: a --set typo exits 2 and names the key", "[cli]") {
 }
 
 TEST_CASE("skelmo config: a value out of range exits 2 and names the rule", "[cli]") {
-  const Result r = run("config -c configs/base.yaml --set train.lr=-1");
+  const Run r = run_skelmo("config -c configs/base.yaml --set train.lr=-1");
   CHECK(r.code == 2);
   CHECK_THAT(r.err,
              Contains("--set train.lr=-1: train.lr: -1 is out of range (must be in (0, 1])"));
 }
 
 TEST_CASE("skelmo config prints YAML that loads back to the same config", "[cli]") {
-  const Result r = run("config -c configs/small.yaml --set train.lr=0.002");
+  const Run r = run_skelmo("config -c configs/small.yaml --set train.lr=0.002");
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Contains("# SkelMo config, resolved"));
   TempDir dir;
   const auto dumped = dir.write("resolved.yaml", r.out);
   CHECK(skelmo::load_config({dumped}).config ==
         skelmo::load_config({"configs/small.yaml"}, {"train.lr=0.002"}).config);
-  CHECK_THAT(run("config --keys").out, Contains("model.injection.enabled = true"));
+  CHECK_THAT(run_skelmo("config --keys").out, Contains("model.injection.enabled = true"));
 }
 
 TEST_CASE("bad arguments and bad files exit 2, --help exits 0", "[cli]") {
-  CHECK(run("").code == 2);
-  CHECK(run("frobnicate").code == 2);
-  CHECK(run("config --no-such-flag").code == 2);
-  const Result missing = run("config -c /nonexistent.yaml");
+  CHECK(run_skelmo("").code == 2);
+  CHECK(run_skelmo("frobnicate").code == 2);
+  CHECK(run_skelmo("config --no-such-flag").code == 2);
+  const Run missing = run_skelmo("config -c /nonexistent.yaml");
   CHECK(missing.code == 2);
   CHECK_THAT(missing.err, Contains("/nonexistent.yaml"));
-  CHECK(run("--help").code == 0);
-  CHECK(run("config --help").code == 0);
+  CHECK(run_skelmo("--help").code == 0);
+  CHECK(run_skelmo("config --help").code == 0);
 }
 
 TEST_CASE("skelmo version names the build and LibTorch", "[cli]") {
-  const Result r = run("version");
+  const Run r = run_skelmo("version");
   CHECK(r.code == 0);
   CHECK_THAT(r.out, Contains("libtorch    1."));
   CHECK_THAT(r.out, Contains("git commit"));
@@ -77,17 +59,17 @@ TEST_CASE("skelmo version names the build and LibTorch", "[cli]") {
 
 TEST_CASE("skelmo bench matmul writes its figures into a run directory", "[cli]") {
   TempDir dir;
-  const Result r =
-      run("bench matmul -c configs/ci.yaml --sizes 32,64 --seconds 0.01 --set run.dir=" +
-          dir.path("runs") + " --set run.name=b");
+  const Run r =
+      run_skelmo("bench matmul -c configs/ci.yaml --sizes 32,64 --seconds 0.01 --set run.dir=" +
+                 dir.path("runs") + " --set run.name=b");
   REQUIRE(r.code == 0);
   const auto results = nlohmann::json::parse(read_file(dir.path("runs/b/results.json")));
   CHECK(results["rows"].size() == 4);  // 2 sizes x (1 thread, 2 threads)
   CHECK(results["peak_gflops"].get<double>() > 0.0);
   CHECK(std::filesystem::exists(dir.path("runs/b/config.yaml")));
-  const Result again =
-      run("bench matmul --sizes 32 --seconds 0.01 --set run.dir=" + dir.path("runs") +
-          " --set run.name=b");
+  const Run again =
+      run_skelmo("bench matmul --sizes 32 --seconds 0.01 --set run.dir=" + dir.path("runs") +
+                 " --set run.name=b");
   CHECK(again.code == 2);  // a named run is not overwritten
-  CHECK(run("bench matmul --sizes 0 --set run.dir=" + dir.path("runs")).code == 2);
+  CHECK(run_skelmo("bench matmul --sizes 0 --set run.dir=" + dir.path("runs")).code == 2);
 }

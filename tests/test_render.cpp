@@ -259,10 +259,10 @@ TEST_CASE("a driving video has the motion's frames, its joints and a camera", "[
   cv::VideoCapture capture(dir.path("v/video.mp4"));
   REQUIRE(capture.isOpened());
   CHECK(int(capture.get(cv::CAP_PROP_FRAME_COUNT)) == 8);
-  for (const char* file : {"v/camera.json", "v/joints.json", "v/frames/0007.png"})
+  for (const char* file : {"v/camera.json", "v/joints.json", "v/frames/0007.png", "v/preview.mp4"})
     CHECK(std::filesystem::exists(dir.path(file)));
-  CHECK(std::distance(std::filesystem::directory_iterator(dir.path("v")), {}) ==
-        4);  // no temp files
+  // video.mp4, camera.json, joints.json, preview.mp4, frames/: no temporary files left.
+  CHECK(std::distance(std::filesystem::directory_iterator(dir.path("v")), {}) == 5);
 }
 
 TEST_CASE("driving videos refuse zero frames, bad sizes and unwritable folders", "[render]") {

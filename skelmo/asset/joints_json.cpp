@@ -22,15 +22,18 @@ std::string joints_json(const Skeleton& skeleton, const JointPositions& position
     frames.push_back(std::move(frame));
   }
   j["frames"] = std::move(frames);
-  const auto& n = normalization;
+  j["normalization"] = normalization_json(normalization);
+  return j.dump() + "\n";
+}
+
+nlohmann::json normalization_json(const Normalization& n) {
   auto rotation = nlohmann::json::array();
   for (int r = 0; r < 3; ++r)
     rotation.push_back({n.rotation(r, 0), n.rotation(r, 1), n.rotation(r, 2)});
-  j["normalization"] = {{"scale", n.scale},
-                        {"rotation", rotation},
-                        {"translation", {n.translation.x(), n.translation.y(), n.translation.z()}},
-                        {"maps", "normalized = scale * rotation * asset + translation"}};
-  return j.dump() + "\n";
+  return {{"scale", n.scale},
+          {"rotation", rotation},
+          {"translation", {n.translation.x(), n.translation.y(), n.translation.z()}},
+          {"maps", "normalized = scale * rotation * asset + translation"}};
 }
 
 void write_joints_json(const std::string& path, const Skeleton& skeleton,

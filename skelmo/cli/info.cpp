@@ -35,14 +35,7 @@ void print_model(const Config& config, bool json) {
   for (const auto& p : m.cost.parts) parts[p.name] = p.flops;
   const nlohmann::json j = {{"parameters", m.parameters},
                             {"trainable", m.trainable},
-                            {"dims",
-                             {{"batch", d.batch},
-                              {"frames", d.frames},
-                              {"joints", d.joints},
-                              {"image", d.image},
-                              {"views", d.views},
-                              {"view_size", d.view_size},
-                              {"vertices", d.vertices}}},
+                            {"dims", model::to_json(d)},
                             {"forward_flops", m.cost.total()},
                             {"parts", parts}};
   if (json) {
@@ -85,14 +78,7 @@ nlohmann::json describe(const Asset& a, float fps) {
                {"texture", texture},
                {"uvs", !a.mesh.uvs.empty()},
                {"vertex_colors", !a.mesh.colors.empty()}};
-  const auto& n = a.normalization;
-  auto rotation = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r)
-    rotation.push_back({n.rotation(r, 0), n.rotation(r, 1), n.rotation(r, 2)});
-  j["normalization"] = {{"scale", n.scale},
-                        {"rotation", rotation},
-                        {"translation", {n.translation.x(), n.translation.y(), n.translation.z()}},
-                        {"maps", "normalized = scale * rotation * asset + translation"}};
+  j["normalization"] = normalization_json(a.normalization);
   return j;
 }
 

@@ -42,14 +42,9 @@ void run_render(const RenderArgs& args) {
   options.render.supersample = args.supersample;
   const render::Video video = render::render_video(asset.mesh, asset.skeleton, motion, options,
                                                    int(resolved.config.data.max_render_size));
-  render::write_video(args.out, video, asset.skeleton, asset.normalization, args.png);
-
-  std::vector<cv::Mat> skeletons;
-  for (int l = 0; l < video.joints.frames; ++l)
-    skeletons.push_back(
-        render::skeleton_image(video.cameras[l], video.joints, l, asset.skeleton.parents));
-  render::write_mp4(args.out + "/preview.mp4", render::side_by_side({video.frames, skeletons}),
-                    video.fps);
+  render::VideoFiles files;
+  files.png_frames = args.png;
+  render::write_video(args.out, video, asset.skeleton, asset.normalization, files);
   logger->info(
       "{}: clip {} '{}', {} of {} frames at {} fps, {}x{} {} view -> {}/video.mp4{}, "
       "camera.json, joints.json, preview.mp4",

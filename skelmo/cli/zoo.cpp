@@ -72,12 +72,6 @@ void run_sample(const SampleArgs& args) {
       render::render_video(character.mesh, character.skeleton, motion, video_options,
                            int(resolved.config.data.max_render_size));
   render::write_video(args.out, video, character.skeleton, asset.normalization);
-  std::vector<cv::Mat> skeletons;
-  for (int l = 0; l < video.joints.frames; ++l)
-    skeletons.push_back(
-        render::skeleton_image(video.cameras[l], video.joints, l, character.skeleton.parents));
-  render::write_mp4(args.out + "/preview.mp4", render::side_by_side({video.frames, skeletons}),
-                    video.fps);
   logger->info(
       "{} ({}, seed {}): {} joints, {} triangles, motion {} of {} frames -> {}/character.glb, "
       "video.mp4, frames/, camera.json, joints.json, preview.mp4",

@@ -66,6 +66,12 @@ CostDims cost_dims(const Config& config) {
   return d;
 }
 
+nlohmann::json to_json(const CostDims& d) {
+  return {{"batch", d.batch},      {"frames", d.frames}, {"joints", d.joints},
+          {"image", d.image},      {"views", d.views},   {"view_size", d.view_size},
+          {"vertices", d.vertices}};
+}
+
 double ModelCost::total() const {
   double sum = 0.0;
   for (const auto& p : parts) sum += p.flops;

@@ -3,6 +3,7 @@
 // analytically here, the one place that mirrors the implementation's matmuls and convolutions).
 // A backward pass costs about twice its forward.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,8 @@ struct CostDims {
 };
 // data.* and train.batch_size of a config; joints = min(data.max_joints, 24).
 CostDims cost_dims(const Config& config);
+// {"batch", "frames", "joints", "image", "views", "view_size", "vertices"} (results files).
+nlohmann::json to_json(const CostDims& dims);
 
 struct PartCost {
   std::string

@@ -11,6 +11,7 @@
 #include "skelmo/asset/joints_json.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
+#include "skelmo/render/preview.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/views.h"
 
@@ -82,10 +83,10 @@ void write_mp4(const std::string& path, const std::vector<cv::Mat>& frames, floa
 }
 
 void write_video(const std::string& dir, const Video& video, const Skeleton& skeleton,
-                 const Normalization& normalization, bool png_frames) {
+                 const Normalization& normalization, const VideoFiles& files) {
   create_directories_or_throw(dir, "video output");
   write_mp4(dir + "/video.mp4", video.frames, video.fps);
-  if (png_frames) {
+  if (files.png_frames) {
     create_directories_or_throw(dir + "/frames", "video frames");
     cv::Mat bgr;
     for (size_t l = 0; l < video.frames.size(); ++l) {
@@ -105,6 +106,12 @@ void write_video(const std::string& dir, const Video& video, const Skeleton& ske
                                        : nlohmann::json{{"fps", video.fps}, {"camera", cameras[0]}};
   write_file_atomic(dir + "/camera.json", camera.dump(2) + "\n");
   write_joints_json(dir + "/joints.json", skeleton, video.joints, video.fps, normalization);
+  if (files.preview) {
+    std::vector<cv::Mat> skeletons;
+    for (int l = 0; l < video.joints.frames; ++l)
+      skeletons.push_back(skeleton_image(video.cameras[l], video.joints, l, skeleton.parents));
+    write_mp4(dir + "/preview.mp4", side_by_side({video.frames, skeletons}), video.fps);
+  }
 }
 
 }  // namespace skelmo::render

@@ -33,11 +33,17 @@ struct Video {
 Video render_video(const SkinnedMesh& mesh, const Skeleton& skeleton, const Motion& motion,
                    const VideoOptions& options, int size_limit = 4096);
 
-// Writes `dir`/video.mp4 (mp4v), `dir`/frames/%04d.png, `dir`/camera.json and `dir`/joints.json,
-// each to a temporary name renamed into place. Throws InputError if `dir` cannot be written.
+// Which files write_video makes besides video.mp4, camera.json and joints.json.
+struct VideoFiles {
+  bool png_frames = true;  // frames/%04d.png
+  bool preview = true;     // preview.mp4: the video beside its skeleton
+};
+
+// Writes `dir`/video.mp4 (mp4v), camera.json, joints.json and the `files` asked for, each to a
+// temporary name renamed into place. Throws InputError if `dir` cannot be written.
 // joints.json records `normalization`, the map back to the asset's space.
 void write_video(const std::string& dir, const Video& video, const Skeleton& skeleton,
-                 const Normalization& normalization, bool png_frames = true);
+                 const Normalization& normalization, const VideoFiles& files = {});
 
 // MP4 of RGB frames, written atomically.
 void write_mp4(const std::string& path, const std::vector<cv::Mat>& frames, float fps);
