@@ -73,3 +73,44 @@ TEST_CASE("skelmo bench matmul writes its figures into a run directory", "[cli]"
   CHECK(again.code == 2);  // a named run is not overwritten
   CHECK(run_skelmo("bench matmul --sizes 0 --set run.dir=" + dir.path("runs")).code == 2);
 }
+
+TEST_CASE("skelmo zoo sample and skelmo render write a character and its videos", "[cli]") {
+  TempDir dir;
+  const Run made =
+      run_skelmo("zoo sample --family spider --motion walk --seed 2 --frames 6 --size 48 --out " +
+                 dir.path("spider"));
+  REQUIRE(made.code == 0);
+  for (const char* file : {"spider/character.glb", "spider/video.mp4", "spider/joints.json",
+                           "spider/camera.json", "spider/preview.mp4", "spider/frames/0005.png"})
+    CHECK(std::filesystem::exists(dir.path(file)));
+  const Run rendered = run_skelmo("render " + dir.path("spider/character.glb") +
+                                  " --view orbit --size 32 --no-png --out " + dir.path("orbit"));
+  REQUIRE(rendered.code == 0);
+  CHECK(std::filesystem::exists(dir.path("orbit/video.mp4")));
+  CHECK_FALSE(std::filesystem::exists(dir.path("orbit/frames")));
+  const auto camera = nlohmann::json::parse(read_file(dir.path("orbit/camera.json")));
+  CHECK(camera["per_frame"].size() == 6);  // the orbit moves the camera every frame
+}
+
+TEST_CASE("skelmo zoo and render refuse bad input with exit 2 and one line", "[cli]") {
+  TempDir dir;
+  const Run motion = run_skelmo("zoo sample --family fish --motion walk --out " + dir.path("f"));
+  CHECK(motion.code == 2);
+  CHECK_THAT(motion.err, Contains("walk"));
+  const Run kind = run_skelmo("zoo sample --family fish --motion fly --out " + dir.path("f"));
+  CHECK(kind.code == 2);
+  CHECK_THAT(kind.err, Contains("--motion: 'fly' is not allowed (allowed: walk, trot"));
+  CHECK(run_skelmo("zoo sample --family dragon --out " + dir.path("f")).code == 2);
+  const Run missing = run_skelmo("render /nonexistent.glb --out " + dir.path("r"));
+  CHECK(missing.code == 2);
+  CHECK_THAT(missing.err, Contains("/nonexistent.glb: cannot open file"));
+  const Run size = run_skelmo("render /nonexistent.glb --size 0 --out " + dir.path("r"));
+  CHECK(size.code == 2);
+  CHECK_THAT(size.err, Contains("--size: 0 must be in [1, 2048] (data.max_render_size)"));
+  const auto file = dir.write("file", "x");
+  const Run unwritable = run_skelmo("zoo sample --family fish --frames 2 --out " + file + "/sub");
+  CHECK(unwritable.code == 2);
+  CHECK_THAT(unwritable.err, Contains("cannot create folder"));
+  for (const Run* r : {&motion, &kind, &missing, &size, &unwritable})
+    CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
+}
