@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "skelmo/core/config_io.h"
+#include "skelmo/core/error.h"
 
 namespace skelmo::cli {
 
@@ -16,6 +17,16 @@ struct ConfigOptions {
   void add_to(CLI::App* command);
   ResolvedConfig resolve() const;
 };
+
+// The value of enum E named by an option's text; InputError naming the flag and the allowed values.
+template <class E>
+E enum_option(const std::string& text, const char* flag) {
+  E value{};
+  if (!enum_from_string(text, value))
+    throw InputError(std::string(flag) + ": '" + text +
+                     "' is not allowed (allowed: " + enum_list<E>() + ")");
+  return value;
+}
 
 // Applies run.* to this process (log level, threads); returns the thread count in use.
 int start_program(const Config& config);

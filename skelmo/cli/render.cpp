@@ -36,9 +36,7 @@ void run_render(const RenderArgs& args) {
   render::VideoOptions options;
   options.frames = args.frames;
   options.size = args.size;
-  options.view = render::View(
-      std::find(enum_names(render::View{}).begin(), enum_names(render::View{}).end(), args.view) -
-      enum_names(render::View{}).begin());
+  options.view = enum_option<render::View>(args.view, "--view");
   options.render.supersample = args.supersample;
   const render::Video video = render::render_video(asset.mesh, asset.skeleton, motion, options,
                                                    int(resolved.config.data.max_render_size));

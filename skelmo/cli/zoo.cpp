@@ -26,19 +26,6 @@
 namespace skelmo::cli {
 namespace {
 
-template <class E>
-E parse_enum(const std::string& text, const char* flag) {
-  const auto& names = enum_names(E{});
-  const auto it = std::find(names.begin(), names.end(), text);
-  if (it == names.end()) {
-    std::string allowed;
-    for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
-    throw InputError(std::string(flag) + ": '" + text + "' is not allowed (allowed: " + allowed +
-                     ")");
-  }
-  return E(it - names.begin());
-}
-
 struct SampleArgs {
   ConfigOptions config;
   std::string family = "quadruped", motion, out;
@@ -50,11 +37,11 @@ void run_sample(const SampleArgs& args) {
   const ResolvedConfig resolved = args.config.resolve();
   start_program(resolved.config);
   auto logger = log::get("zoo");
-  const auto family = parse_enum<zoo::Family>(args.family, "--family");
+  const auto family = enum_option<zoo::Family>(args.family, "--family");
   const zoo::Character character = zoo::make_character(family, args.seed);
   const auto& library = zoo::motions_for(family);
   const zoo::MotionKind kind =
-      args.motion.empty() ? library.front() : parse_enum<zoo::MotionKind>(args.motion, "--motion");
+      args.motion.empty() ? library.front() : enum_option<zoo::MotionKind>(args.motion, "--motion");
   const Motion motion =
       zoo::make_motion(character, kind, args.seed, args.frames, float(resolved.config.data.fps));
 
@@ -100,7 +87,7 @@ void run_sheet(const SheetArgs& args) {
   for (const auto& name : enum_names(zoo::Family{}))
     for (int k = 0; k < args.per_family; ++k) {
       const zoo::Character c =
-          zoo::make_character(parse_enum<zoo::Family>(name, "family"), args.seed + k);
+          zoo::make_character(enum_option<zoo::Family>(name, "family"), args.seed + k);
       images.push_back(render::render(render::to_render_mesh(c.mesh), camera, options).rgb.clone());
       labels.push_back(name + " " + std::to_string(c.skeleton.num_joints()) + "j");
     }

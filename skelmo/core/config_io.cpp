@@ -71,9 +71,7 @@ std::string type_text() {
   } else if constexpr (std::is_same_v<T, std::string>) {
     return "string";
   } else {
-    std::string s = "one of ";
-    for (const auto& n : enum_names(T{})) s += (s.size() > 7 ? "|" : "") + n;
-    return s;
+    return "one of " + enum_list<T>("|");
   }
 }
 
@@ -178,12 +176,8 @@ class Reader {
       if (!node.IsScalar()) fail(node, key, "expected a string, got " + shown(node));
       field = node.Scalar();
     } else if constexpr (is_enum_v<T>) {
-      const auto& names = enum_names(T{});
-      auto it =
-          node.IsScalar() ? std::find(names.begin(), names.end(), node.Scalar()) : names.end();
-      if (it == names.end())
-        fail(node, key, shown(node) + " is not allowed (allowed: " + join(names) + ")");
-      field = static_cast<T>(it - names.begin());
+      if (!node.IsScalar() || !enum_from_string(node.Scalar(), field))
+        fail(node, key, shown(node) + " is not allowed (allowed: " + enum_list<T>() + ")");
     } else {
       T value{};
       if (!node.IsScalar() || !YAML::convert<T>::decode(node, value))

@@ -25,6 +25,30 @@ inline std::vector<std::string> split_enum_names(const char* list) {
 
 }  // namespace skelmo::detail
 
+namespace skelmo {
+
+// The value of enum E spelled `name` (as in YAML); false when no value has that name.
+template <class E>
+bool enum_from_string(const std::string& name, E& value) {
+  const auto& names = enum_names(E{});
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) {
+      value = static_cast<E>(i);
+      return true;
+    }
+  return false;
+}
+
+// "cosine, linear": the names of E, for "allowed: ..." in errors.
+template <class E>
+std::string enum_list(const char* separator = ", ") {
+  std::string list;
+  for (const auto& n : enum_names(E{})) list += (list.empty() ? "" : separator) + n;
+  return list;
+}
+
+}  // namespace skelmo
+
 #define SKELMO_ENUM(Name, ...)                              \
   enum class Name { __VA_ARGS__ };                          \
   inline const std::vector<std::string>& enum_names(Name) { \

@@ -19,6 +19,15 @@ Plan action_plan(const Body& b, Rng& r) {
   const std::vector<int>&spine = b.spine, &neck = b.neck;
   const float breath = b.breath, phase0 = b.phase0;
   auto secondary = [&b](Pose& p, float t, float rate) { b.secondary(p, t, rate); };
+  // The limbs wave and strike act with: the front arm of one side, and one tentacle drawn from r.
+  auto front_arm = [&arm_l](int side) -> const Limb* {
+    for (const Limb* l : arm_l)
+      if (l->side == side && l->index == 0) return l;
+    return nullptr;
+  };
+  auto random_tentacle = [&]() -> const Limb* {
+    return tent_l.empty() ? nullptr : tent_l[r.integer(0, int(tent_l.size()) - 1)];
+  };
   Plan plan;
   auto planted = [rigs](size_t i, float) { return Foot{rigs[i].home, 0.0f}; };
   if (kind == MotionKind::jump) {
@@ -201,11 +210,8 @@ Plan action_plan(const Body& b, Rng& r) {
                   amp = r.range(0.3f, 0.6f);
       const float start = r.range(0.0f, 0.15f);
       plan.offset = [=](float) { return V3(0, -lower, 0); };
-      const Limb* arm = nullptr;
-      for (const Limb* l : arm_l)
-        if (l->side == side && l->index == 0) arm = l;
-      const Limb* tentacle =
-          tent_l.empty() ? nullptr : tent_l[r.integer(0, int(tent_l.size()) - 1)];
+      const Limb* arm = front_arm(side);
+      const Limb* tentacle = random_tentacle();
       plan.overlay = [=](Pose& p, float t) {
         const float w = window(t / D, start, start + 0.25f, 0.8f, 0.99f);
         const float osc = std::sin(kTau * freq * t);
@@ -240,11 +246,8 @@ Plan action_plan(const Body& b, Rng& r) {
         const float w = curve(t / D);
         return turn((bug ? -0.25f : 0.1f) * w * power, V3::UnitX());
       };
-      const Limb* arm = nullptr;
-      for (const Limb* l : arm_l)
-        if (l->side == side && l->index == 0) arm = l;
-      const Limb* tentacle =
-          tent_l.empty() ? nullptr : tent_l[r.integer(0, int(tent_l.size()) - 1)];
+      const Limb* arm = front_arm(side);
+      const Limb* tentacle = random_tentacle();
       plan.overlay = [=](Pose& p, float t) {
         const float w = curve(t / D), wp = std::max(0.0f, w), wm = std::max(0.0f, -w);
         secondary(p, t, 0.5f);
