@@ -40,6 +40,7 @@ set(SKELMO_CORE_SOURCES
   skelmo/core/log.cpp
   skelmo/core/progress.cpp
   skelmo/core/run_dir.cpp
+  skelmo/core/tensor_file.cpp
 )
 set(SKELMO_ASSET_SOURCES
   skelmo/asset/animation_sampling.cpp
@@ -80,6 +81,17 @@ set(SKELMO_ZOO_SOURCES
 set(SKELMO_IK_SOURCES
   skelmo/ik/ik.cpp
 )
+# Dataset records, shards and the builder are torch-free; batching and the loader use torch.
+set(SKELMO_DATA_SOURCES
+  skelmo/data/build.cpp
+  skelmo/data/dataset.cpp
+  skelmo/data/sample.cpp
+  skelmo/data/stats.cpp
+)
+set(SKELMO_DATA_TORCH_SOURCES
+  skelmo/data/batch.cpp
+  skelmo/data/loader.cpp
+)
 set(SKELMO_MODEL_SOURCES
   skelmo/model/attention.cpp
   skelmo/model/benchmark.cpp
@@ -101,6 +113,7 @@ set(SKELMO_TORCH_SOURCES
   skelmo/core/machine.cpp
   ${SKELMO_MODEL_SOURCES}
   ${SKELMO_DIFFUSION_SOURCES}
+  ${SKELMO_DATA_TORCH_SOURCES}
 )
 set(SKELMO_PLAIN_SOURCES
   ${SKELMO_CORE_SOURCES}
@@ -108,6 +121,7 @@ set(SKELMO_PLAIN_SOURCES
   ${SKELMO_RENDER_SOURCES}
   ${SKELMO_ZOO_SOURCES}
   ${SKELMO_IK_SOURCES}
+  ${SKELMO_DATA_SOURCES}
 )
 set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
@@ -127,6 +141,7 @@ add_executable(skelmo_cli
   skelmo/cli/bench.cpp
   skelmo/cli/bench_render.cpp
   skelmo/cli/config_cmd.cpp
+  skelmo/cli/dataset.cpp
   skelmo/cli/render.cpp
   skelmo/cli/info.cpp
   skelmo/cli/version.cpp
@@ -138,6 +153,7 @@ target_link_libraries(skelmo_cli PRIVATE skelmo CLI11::CLI11 nlohmann_json::nloh
 
 # Tests: one Catch2 binary, each TEST_CASE a CTest test. Files that include torch use the PCH.
 set(SKELMO_TEST_TORCH_SOURCES
+  tests/test_data.cpp
   tests/test_diffusion.cpp
   tests/test_model.cpp
 )

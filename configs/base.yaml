@@ -21,6 +21,22 @@ run:
 data:
   # dataset folder written by `skelmo dataset build`
   root: "datasets/zoo"
+  # zoo samples `skelmo dataset build` makes (--count); must be in [0, 1e+08]
+  zoo_count: 2000
+  # samples per shard file (the unit of resuming a build); must be in [1, 100000]
+  shard_size: 64
+  # zoo families held out for the test split (paper Sec. 5: unseen categories)
+  test_families: ["spider", "fish"]
+  # zoo families held out for the val split (unseen categories to choose models on)
+  val_families: ["insect"]
+  # motion kinds held out for the test split (unseen motions of seen families)
+  test_motions: ["jump"]
+  # share of the remaining characters held out for val (unseen characters, seen families); must be in [0, 0.5]
+  val_fraction: 0.05
+  # JPEG quality of stored video frames and views; must be in [10, 100]
+  jpeg_quality: 90
+  # loader threads that read and collate batches ahead; must be in [0, 64]
+  workers: 1
   # clips are resampled to this frame rate before windows are cut; must be in [1, 240]
   fps: 24
   # window length L in frames (paper: at most 40); must be in [1, 256]

@@ -36,6 +36,7 @@ const std::vector<std::string>& command_line();
 void set_command_line(int argc, char** argv);
 
 void add_config_command(CLI::App& app);
+void add_dataset_command(CLI::App& app);
 void add_version_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_bench_render_command(CLI::App& bench);  // under `bench`

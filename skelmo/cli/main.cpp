@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   skelmo::cli::add_info_command(app);
   skelmo::cli::add_render_command(app);
   skelmo::cli::add_zoo_command(app);
+  skelmo::cli::add_dataset_command(app);
   try {
     app.parse(argc, argv);
     return 0;

@@ -14,6 +14,9 @@
 
 namespace skelmo {
 
+// A list of names (families, motions) in a config field.
+using Names = std::vector<std::string>;
+
 SKELMO_ENUM(Device, cpu, cuda, auto_)
 SKELMO_ENUM(LogLevel, trace, debug, info, warn, error)
 SKELMO_ENUM(Representation, global, relative)
@@ -65,6 +68,9 @@ struct RunConfig {
 
 struct DataConfig {
   std::string root;
+  Names test_families, val_families, test_motions;
+  double val_fraction;
+  int64_t zoo_count, shard_size, jpeg_quality, workers;
   int64_t fps, frames, image_size, views, view_size, vertex_samples, max_joints, max_vertices,
       max_render_size;
   double topology_augment;
@@ -72,6 +78,23 @@ struct DataConfig {
   template <class V>
   void visit(V& v) {
     v("root", root, "datasets/zoo", "dataset folder written by `skelmo dataset build`");
+    v("zoo_count", zoo_count, 2000, "zoo samples `skelmo dataset build` makes (--count)",
+      in_range(0, 100000000));
+    v("shard_size", shard_size, 64, "samples per shard file (the unit of resuming a build)",
+      in_range(1, 100000));
+    v("test_families", test_families, Names{"spider", "fish"},
+      "zoo families held out for the test split (paper Sec. 5: unseen categories)");
+    v("val_families", val_families, Names{"insect"},
+      "zoo families held out for the val split (unseen categories to choose models on)");
+    v("test_motions", test_motions, Names{"jump"},
+      "motion kinds held out for the test split (unseen motions of seen families)");
+    v("val_fraction", val_fraction, 0.05,
+      "share of the remaining characters held out for val (unseen characters, seen families)",
+      in_range(0.0, 0.5));
+    v("jpeg_quality", jpeg_quality, 90, "JPEG quality of stored video frames and views",
+      in_range(10, 100));
+    v("workers", workers, 1, "loader threads that read and collate batches ahead",
+      in_range(0, 64));
     v("fps", fps, 24, "clips are resampled to this frame rate before windows are cut",
       in_range(1, 240));
     v("frames", frames, 40, "window length L in frames (paper: at most 40)", in_range(1, 256));

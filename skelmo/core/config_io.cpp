@@ -54,6 +54,10 @@ std::string value_text(const T& value) {
     return format_double(value);
   } else if constexpr (std::is_same_v<T, std::string>) {
     return quote(value);
+  } else if constexpr (std::is_same_v<T, Names>) {
+    std::string s = "[";
+    for (const auto& name : value) s += (s.size() > 1 ? ", " : "") + quote(name);
+    return s + "]";
   } else {
     static_assert(is_enum_v<T>, "unsupported config field type");
     return to_string(value);
@@ -70,6 +74,8 @@ std::string type_text() {
     return "number";
   } else if constexpr (std::is_same_v<T, std::string>) {
     return "string";
+  } else if constexpr (std::is_same_v<T, Names>) {
+    return "list of strings";
   } else {
     return "one of " + enum_list<T>("|");
   }
@@ -175,6 +181,14 @@ class Reader {
       }
       if (!node.IsScalar()) fail(node, key, "expected a string, got " + shown(node));
       field = node.Scalar();
+    } else if constexpr (std::is_same_v<T, Names>) {
+      field.clear();
+      if (node.IsNull()) return;
+      if (!node.IsSequence()) fail(node, key, "expected a list of strings, got " + shown(node));
+      for (const auto& item : node) {
+        if (!item.IsScalar()) fail(item, key, "expected a string in the list, got " + shown(item));
+        field.push_back(item.Scalar());
+      }
     } else if constexpr (is_enum_v<T>) {
       if (!node.IsScalar() || !enum_from_string(node.Scalar(), field))
         fail(node, key, shown(node) + " is not allowed (allowed: " + enum_list<T>() + ")");

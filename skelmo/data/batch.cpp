@@ -1,0 +1,255 @@
+#include "skelmo/data/batch.h"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "skelmo/asset/skeleton.h"
+#include "skelmo/core/error.h"
+
+namespace skelmo::data {
+namespace {
+
+void recompute_topology(Sample& s) {
+  Skeleton skeleton;
+  skeleton.names = s.names;
+  skeleton.parents = s.parents;
+  skeleton.rest_local.assign(s.parents.size(), Transform{});
+  const auto hops = hop_distances(skeleton, 255);
+  const auto relations = skelmo::relations(skeleton);
+  s.hops.assign(hops.begin(), hops.end());
+  s.relations.resize(relations.size());
+  for (size_t i = 0; i < relations.size(); ++i) s.relations[i] = uint8_t(relations[i]);
+}
+
+template <class T>
+void erase_column(std::vector<T>& rows, int columns, int width, int column) {
+  // rows: [R, columns, width] -> [R, columns - 1, width] without `column`.
+  std::vector<T> out;
+  out.reserve(rows.size());
+  for (size_t r = 0; r < rows.size() / size_t(columns * width); ++r)
+    for (int c = 0; c < columns; ++c)
+      if (c != column)
+        out.insert(out.end(), rows.begin() + (r * columns + c) * width,
+                   rows.begin() + (r * columns + c + 1) * width);
+  rows.swap(out);
+}
+
+// [R, columns, 3] -> [R, columns + 1, 3] with the midpoint of columns a and b inserted at `at`.
+void insert_midpoint(std::vector<float>& rows, int columns, int at, int a, int b) {
+  std::vector<float> out;
+  out.reserve(rows.size() / columns * (columns + 1));
+  for (size_t r = 0; r < rows.size() / size_t(columns * 3); ++r) {
+    const float* row = rows.data() + r * columns * 3;
+    for (int c = 0; c <= columns; ++c) {
+      if (c == at)
+        for (int k = 0; k < 3; ++k) out.push_back(0.5f * (row[a * 3 + k] + row[b * 3 + k]));
+      if (c < columns) out.insert(out.end(), row + c * 3, row + c * 3 + 3);
+    }
+  }
+  rows.swap(out);
+}
+
+void remove_leaf(Sample& s, int j) {
+  const int J = s.num_joints(), parent = s.parents[size_t(j)];
+  s.names.erase(s.names.begin() + j);
+  s.parents.erase(s.parents.begin() + j);
+  for (int& p : s.parents)
+    if (p > j) --p;
+  erase_column(s.rest, J, 3, j);
+  erase_column(s.positions, J, 3, j);
+  for (int32_t& k : s.skin_joints) k = k == j ? parent - (parent > j) : k - (k > j);
+}
+
+cv::Mat resized(const cv::Mat& rgb, int size) {
+  if (rgb.rows == size && rgb.cols == size) return rgb;
+  cv::Mat out;
+  cv::resize(rgb, out, {size, size}, 0, 0, rgb.rows > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return out;
+}
+
+// RGB 8-bit -> [3, H, W] float in [0, 1], with a colour gain and offset per channel.
+void write_image(const cv::Mat& rgb, float* out, const float gain[3], const float offset[3]) {
+  const int H = rgb.rows, W = rgb.cols;
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* row = rgb.ptr<uint8_t>(y);
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < 3; ++c)
+        out[(size_t(c) * H + y) * W + x] =
+            std::clamp(row[x * 3 + c] / 255.0f * gain[c] + offset[c], 0.0f, 1.0f);
+  }
+}
+
+struct Jitter {
+  float gain[3] = {1, 1, 1}, offset[3] = {0, 0, 0};
+  static Jitter random(std::mt19937_64& rng) {
+    std::uniform_real_distribution<float> brightness(0.8f, 1.2f), tint(0.93f, 1.07f),
+        shift(-0.05f, 0.05f);
+    Jitter j;
+    const float b = brightness(rng), o = shift(rng);
+    for (int c = 0; c < 3; ++c) {
+      j.gain[c] = b * tint(rng);
+      j.offset[c] = o;
+    }
+    return j;
+  }
+};
+
+}  // namespace
+
+BatchOptions BatchOptions::from(const DataConfig& data) {
+  BatchOptions options;
+  options.frames = int(data.frames);
+  options.image_size = int(data.image_size);
+  options.view_size = int(data.view_size);
+  return options;
+}
+
+void drop_end_joints(Sample& s, int count, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  for (int n = 0; n < count && s.num_joints() > 2; ++n) {
+    std::vector<int> leaves;
+    std::vector<int> children(s.parents.size(), 0);
+    for (int p : s.parents)
+      if (p >= 0) ++children[size_t(p)];
+    for (int j = 1; j < s.num_joints(); ++j)
+      if (children[size_t(j)] == 0) leaves.push_back(j);
+    if (leaves.empty()) break;
+    remove_leaf(s, leaves[std::uniform_int_distribution<size_t>(0, leaves.size() - 1)(rng)]);
+  }
+  s.rotations.clear();
+  s.root_translations.clear();
+  recompute_topology(s);
+  s.info.joints = s.num_joints();
+}
+
+void insert_joint(Sample& s, int child) {
+  const int J = s.num_joints(), parent = s.parents[size_t(child)];
+  if (parent < 0) throw Error("insert_joint: joint " + std::to_string(child) + " is a root");
+  insert_midpoint(s.rest, J, child, parent, child);
+  insert_midpoint(s.positions, J, child, parent, child);
+  for (int& p : s.parents)
+    if (p >= child) ++p;
+  s.parents.insert(s.parents.begin() + child, parent);
+  s.parents[size_t(child) + 1] = child;
+  s.names.insert(s.names.begin() + child, s.names[size_t(child)] + "_in");
+  for (int32_t& k : s.skin_joints)
+    if (k >= child) ++k;
+  s.rotations.clear();
+  s.root_translations.clear();
+  recompute_topology(s);
+  s.info.joints = s.num_joints();
+}
+
+Batch collate(std::vector<Sample> samples, const BatchOptions& options,
+              const std::vector<uint64_t>& seeds) {
+  if (samples.empty()) throw Error("collate: no samples");
+  if (seeds.size() != samples.size()) throw Error("collate: one seed per sample");
+  const int64_t B = int64_t(samples.size()), L = options.frames;
+  const int64_t N = samples[0].num_views(), V = samples[0].num_vertices();
+  const int64_t S = options.image_size, Sv = options.view_size;
+  std::vector<std::mt19937_64> rngs;
+  for (uint64_t seed : seeds) rngs.emplace_back(seed);
+
+  int64_t J = 0;
+  for (int64_t b = 0; b < B; ++b) {
+    Sample& s = samples[size_t(b)];
+    std::mt19937_64& rng = rngs[size_t(b)];
+    if (s.num_views() != N || s.num_vertices() != V)
+      throw InputError(s.info.id + ": " + std::to_string(s.num_views()) + " views and " +
+                       std::to_string(s.num_vertices()) + " vertices, the batch has " +
+                       std::to_string(N) + " and " + std::to_string(V));
+    if (options.topology_augment > 0 &&
+        std::uniform_real_distribution<double>(0, 1)(rng) < options.topology_augment &&
+        s.num_joints() > 3) {
+      if (std::uniform_int_distribution<int>(0, 1)(rng) == 0) {
+        int leaves = 0;
+        std::vector<int> children(s.parents.size(), 0);
+        for (int p : s.parents)
+          if (p >= 0) ++children[size_t(p)];
+        for (int j = 1; j < s.num_joints(); ++j) leaves += children[size_t(j)] == 0;
+        const double share = std::uniform_real_distribution<double>(0.1, 0.3)(rng);
+        drop_end_joints(s, std::max(1, int(share * leaves + 0.5)), rng());
+      } else {
+        insert_joint(s, std::uniform_int_distribution<int>(1, s.num_joints() - 1)(rng));
+      }
+    }
+    J = std::max<int64_t>(J, s.num_joints());
+  }
+
+  Batch batch;
+  model::ModelInputs& in = batch.inputs;
+  in.rest = torch::zeros({B, J, 3});
+  in.joint_mask = torch::zeros({B, J}, torch::kBool);
+  in.frame_mask = torch::zeros({B, L}, torch::kBool);
+  in.hops = torch::zeros({B, J, J}, torch::kLong);
+  in.relations = torch::full({B, J, J}, int64_t(Relation::none), torch::kLong);
+  in.video = torch::zeros({B, L, 3, S, S});
+  in.views = torch::zeros({B, N, 3, Sv, Sv});
+  in.projections = torch::zeros({B, N, V, 2});
+  in.visibility = torch::zeros({B, N, V}, torch::kBool);
+  in.skin = torch::zeros({B, J, V});
+  batch.motion = torch::zeros({B, L, J, 3});
+
+  auto rest = in.rest.accessor<float, 3>();
+  auto joint_mask = in.joint_mask.accessor<bool, 2>();
+  auto frame_mask = in.frame_mask.accessor<bool, 2>();
+  auto hops = in.hops.accessor<int64_t, 3>();
+  auto relations = in.relations.accessor<int64_t, 3>();
+  auto projections = in.projections.accessor<float, 4>();
+  auto visibility = in.visibility.accessor<bool, 3>();
+  auto skin = in.skin.accessor<float, 3>();
+  auto motion = batch.motion.accessor<float, 4>();
+  for (int64_t b = 0; b < B; ++b) {
+    const Sample& s = samples[size_t(b)];
+    std::mt19937_64& rng = rngs[size_t(b)];
+    const int64_t Js = s.num_joints(), Ls = s.num_frames();
+    if (int64_t(s.positions.size()) != Ls * Js * 3)
+      throw InputError(s.info.id + ": " + std::to_string(s.positions.size() / 3) +
+                       " joint positions for " + std::to_string(Ls) + " frames of " +
+                       std::to_string(Js) + " joints");
+    const int64_t start =
+        options.random_crop && Ls > L ? std::uniform_int_distribution<int64_t>(0, Ls - L)(rng) : 0;
+    const int64_t frames = std::min(L, Ls - start);
+    for (int64_t j = 0; j < Js; ++j) {
+      joint_mask[b][j] = true;
+      for (int k = 0; k < 3; ++k) rest[b][j][k] = s.rest[size_t(j * 3 + k)];
+      for (int64_t i = 0; i < Js; ++i) {
+        hops[b][j][i] = s.hops[size_t(j * Js + i)];
+        relations[b][j][i] = s.relations[size_t(j * Js + i)];
+      }
+    }
+    for (int64_t l = 0; l < frames; ++l) {
+      frame_mask[b][l] = true;
+      for (int64_t j = 0; j < Js; ++j)
+        for (int k = 0; k < 3; ++k)
+          motion[b][l][j][k] = s.positions[size_t(((start + l) * Js + j) * 3 + k)];
+    }
+    for (int64_t n = 0; n < N; ++n)
+      for (int64_t v = 0; v < V; ++v) {
+        projections[b][n][v][0] = s.projections[size_t((n * V + v) * 2)];
+        projections[b][n][v][1] = s.projections[size_t((n * V + v) * 2 + 1)];
+        visibility[b][n][v] = s.visible[size_t(n * V + v)] != 0;
+      }
+    for (int64_t v = 0; v < V; ++v)
+      for (int k = 0; k < s.influences; ++k) {
+        const int32_t j = s.skin_joints[size_t(v * s.influences + k)];
+        if (j >= 0) skin[b][j][v] += s.skin_weights[size_t(v * s.influences + k)];
+      }
+
+    const Jitter video_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
+    const Jitter view_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
+    float* video = in.video[b].data_ptr<float>();
+    for (int64_t l = 0; l < frames; ++l)
+      write_image(resized(decode_image(s.video[size_t(start + l)], s.info.id), int(S)),
+                  video + l * 3 * S * S, video_jitter.gain, video_jitter.offset);
+    float* views = in.views[b].data_ptr<float>();
+    for (int64_t n = 0; n < N; ++n)
+      write_image(resized(decode_image(s.views[size_t(n)], s.info.id), int(Sv)),
+                  views + n * 3 * Sv * Sv, view_jitter.gain, view_jitter.offset);
+    batch.infos.push_back(s.info);
+  }
+  return batch;
+}
+
+}  // namespace skelmo::data

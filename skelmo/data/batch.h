@@ -1,0 +1,43 @@
+#pragma once
+// Samples -> one padded batch as the model sees it (DESIGN.md, "Tensor layouts"): joints padded to
+// the batch maximum with joint masks, frames to the window with frame masks, the skin weights
+// densified to [J, V], images decoded and resized to the config's sizes.
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "skelmo/data/sample.h"
+#include "skelmo/model/denoiser.h"
+
+namespace skelmo::data {
+
+struct BatchOptions {
+  int frames = 40;  // window L; shorter samples are padded (frame mask)
+  int image_size = 128, view_size = 128;
+  bool random_crop = false;       // random window start; false: the first frames
+  double topology_augment = 0.0;  // probability of dropping 10-30% of end joints or
+                                  // inserting a joint on a bone (AnyTop)
+  bool image_augment = false;     // light colour jitter of video and views
+  static BatchOptions from(const DataConfig& data);  // sizes from the config, no augmentation
+};
+
+struct Batch {
+  model::ModelInputs inputs;
+  torch::Tensor motion;  // [B, L, J, 3] global joint positions (zero on padding)
+  std::vector<SampleInfo> infos;
+  int64_t size() const { return int64_t(infos.size()); }
+};
+
+// Every random choice of sample i (crop, augmentation) comes from seeds[i], so a batch is a pure
+// function of its samples and seeds, however a global batch is split over ranks.
+Batch collate(std::vector<Sample> samples, const BatchOptions& options,
+              const std::vector<uint64_t>& seeds);
+
+// Topology augmentation (AnyTop), in place: drop `count` end joints (their skin goes to their
+// parents), or insert a joint in the middle of the bone above joint `child`. Local rotations no
+// longer fit the skeleton afterwards and are cleared; hops and relations are recomputed.
+void drop_end_joints(Sample& sample, int count, uint64_t seed);
+void insert_joint(Sample& sample, int child);
+
+}  // namespace skelmo::data

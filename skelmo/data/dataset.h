@@ -1,0 +1,54 @@
+#pragma once
+// A dataset on disk (format: datasets/README.md): dataset.json (version and build parameters),
+// shards/shard-NNNNN.safetensors (samples, each field a tensor named "<slot>/<field>", the
+// sample records in the metadata) and manifest.json (every sample's SampleInfo), written
+// last. torch-free; reads are thread-safe.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "skelmo/core/tensor_file.h"
+#include "skelmo/data/sample.h"
+
+namespace skelmo::data {
+
+inline constexpr int kFormatVersion = 1;
+
+// Writes a shard atomically; each sample's info.shard/slot must already say where it goes.
+void write_shard(const std::string& path, const std::vector<Sample>& samples);
+// Reads slot `slot` of a shard whose header was read already.
+Sample read_sample(const TensorFileHeader& shard, int slot);
+// Every sample record in a shard's metadata (no tensor data is read).
+std::vector<SampleInfo> read_shard_infos(const TensorFileHeader& shard);
+
+class Dataset {
+ public:
+  // Reads dataset.json and manifest.json; throws InputError naming the file and the problem
+  // (missing, another format version, an unfinished build).
+  static std::shared_ptr<const Dataset> open(const std::string& dir);
+
+  const std::string& dir() const { return dir_; }
+  // dataset.json: {"format": "skelmo-dataset", "version", "fps", "frames", "image_size", "views",
+  // "view_size", "vertex_samples", "count", "shard_size", "splits", "config"}.
+  const nlohmann::json& info() const { return info_; }
+  const std::vector<SampleInfo>& samples() const { return samples_; }
+  // Indices into samples() of one split, in manifest order.
+  std::vector<int64_t> indices(Split split) const;
+  // The full sample `index` (reads its shard's tensors).
+  Sample read(int64_t index) const;
+
+ private:
+  std::string dir_;
+  nlohmann::json info_;
+  std::vector<SampleInfo> samples_;
+  mutable std::mutex mutex_;
+  mutable std::map<int, TensorFileHeader> headers_;  // shard -> header, read on first use
+};
+
+std::string shard_path(const std::string& dir, int shard);
+
+}  // namespace skelmo::data

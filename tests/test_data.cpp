@@ -1,0 +1,330 @@
+// The dataset format, the builder (splits, determinism, resume) and the loader (padding, masks,
+// order, augmentation).
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "helpers.h"
+#include "skelmo/asset/gltf_build.h"
+#include "skelmo/asset/gltf_export.h"
+#include "skelmo/core/config_io.h"
+#include "skelmo/core/error.h"
+#include "skelmo/core/tensor_file.h"
+#include "skelmo/data/build.h"
+#include "skelmo/data/loader.h"
+#include "skelmo/zoo/motion.h"
+
+using namespace skelmo;
+using namespace skelmo::data;
+namespace fs = std::filesystem;
+
+namespace {
+
+Config small_data_config() {
+  Config config = load_config({"configs/ci.yaml"}).config;
+  config.data.shard_size = 4;
+  config.data.max_joints = 64;
+  config.data.val_fraction = 0.2;
+  return config;
+}
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TEST_CASE("tensor files round trip and reject damaged headers", "[data]") {
+  test::TempDir dir;
+  const std::string path = dir.path("t.safetensors");
+  std::map<std::string, RawTensor> tensors;
+  tensors["a"] = RawTensor::of(DType::F32, {2, 3}, std::vector<float>{1, 2, 3, 4, 5, 6});
+  tensors["b"] = RawTensor::of(DType::U8, {0}, std::vector<uint8_t>{});
+  tensors["c"] = RawTensor::of(DType::I64, {1}, std::vector<int64_t>{-7});
+  write_tensor_file(path, tensors, {{"k", "v"}});
+  std::map<std::string, std::string> metadata;
+  const auto back = read_tensor_file(path, &metadata);
+  CHECK(metadata.at("k") == "v");
+  CHECK(back.at("a").values<float>() == std::vector<float>{1, 2, 3, 4, 5, 6});
+  CHECK(back.at("a").shape == std::vector<int64_t>{2, 3});
+  CHECK(back.at("b").numel() == 0);
+  CHECK(back.at("c").values<int64_t>() == std::vector<int64_t>{-7});
+  CHECK_THROWS_AS(RawTensor::of(DType::F32, {4}, std::vector<float>{1, 2}), Error);
+
+  std::string text = bytes_of(path);
+  std::ofstream(dir.path("short.safetensors"), std::ios::binary) << text.substr(0, text.size() - 4);
+  CHECK_THROWS_WITH(read_tensor_file(dir.path("short.safetensors"), nullptr),
+                    Catch::Contains("data_offsets outside"));
+  std::ofstream(dir.path("tiny.safetensors"), std::ios::binary) << "abc";
+  CHECK_THROWS_AS(read_tensor_header(dir.path("tiny.safetensors")), InputError);
+}
+
+TEST_CASE("dataset build: splits, records, determinism and the format round trip", "[data]") {
+  test::TempDir dir;
+  const Config config = small_data_config();
+  BuildOptions options{dir.path("a"), 20};
+  const BuildReport report = build_dataset(config, options);
+  CHECK(report.complete);
+  CHECK(report.samples == 20);
+  CHECK(report.shards_built == 5);
+  const auto dataset = Dataset::open(dir.path("a"));
+  REQUIRE(dataset->samples().size() == 20);
+
+  std::set<std::string> train_families;
+  for (int64_t i = 0; i < 20; ++i) {
+    const SampleInfo& info = dataset->samples()[size_t(i)];
+    if (info.category == "spider" || info.category == "fish")
+      CHECK((info.split == Split::test && info.split_reason == "unseen_family"));
+    else if (info.category == "insect")
+      CHECK((info.split == Split::val && info.split_reason == "unseen_family"));
+    else if (info.motion == "jump")
+      CHECK((info.split == Split::test && info.split_reason == "unseen_motion"));
+    if (info.split == Split::train) train_families.insert(info.category);
+
+    const Sample s = dataset->read(i);
+    const int J = s.num_joints(), L = s.num_frames(), V = s.num_vertices();
+    CHECK(s.info.id == info.id);
+    CHECK(J == info.joints);
+    CHECK(L == config.data.frames);
+    CHECK(s.num_views() == config.data.views);
+    CHECK(V == config.data.vertex_samples);
+    CHECK(s.positions.size() == size_t(L * J * 3));
+    CHECK(s.rotations.size() == size_t(L * J * 4));
+    CHECK(s.names.size() == size_t(J));
+    for (int v = 0; v < V; ++v) {
+      float sum = 0;
+      for (int k = 0; k < s.influences; ++k) sum += s.skin_weights[size_t(v * s.influences + k)];
+      CHECK(sum == Approx(1.0f).margin(1e-5));
+    }
+    const cv::Mat frame = decode_image(s.video.front(), s.info.id);
+    CHECK(frame.rows == config.data.image_size);
+  }
+  CHECK(train_families.count("spider") == 0);
+  CHECK(train_families.count("insect") == 0);
+  CHECK(train_families.size() >= 5);
+
+  // The same seed builds the same bytes; another seed other samples.
+  build_dataset(config, {dir.path("b"), 20});
+  for (int s = 0; s < 5; ++s)
+    CHECK(bytes_of(shard_path(dir.path("a"), s)) == bytes_of(shard_path(dir.path("b"), s)));
+  Config other = config;
+  other.run.seed = 1;
+  build_dataset(other, {dir.path("c"), 4});
+  CHECK(bytes_of(shard_path(dir.path("a"), 0)) != bytes_of(shard_path(dir.path("c"), 0)));
+
+  // Another build into the same folder with other settings is refused, naming the key.
+  Config frames = config;
+  frames.data.frames = 6;
+  CHECK_THROWS_WITH(build_dataset(frames, {dir.path("a"), 20}),
+                    Catch::Contains("frames") && Catch::Contains("dataset was built with"));
+}
+
+TEST_CASE("an interrupted dataset build resumes without redoing finished shards", "[data]") {
+  test::TempDir dir;
+  const Config config = small_data_config();
+  const std::string full = dir.path("full"), cut = dir.path("cut");
+  build_dataset(config, {full, 12});
+  // Another process built shard 1 of 3 only (--shard 1/3): no manifest yet.
+  BuildReport report = build_dataset(config, {cut, 12, "", 1, 3});
+  CHECK_FALSE(report.complete);
+  CHECK_FALSE(fs::exists(cut + "/manifest.json"));
+  CHECK_THROWS_WITH(Dataset::open(cut), Catch::Contains("unfinished"));
+  // An interrupted write leaves a temporary file and a truncated shard 0 (not renamed into place
+  // by a correct build, but a crash of the disk or a copy could).
+  const std::string shard0 = shard_path(cut, 0);
+  std::ofstream(shard0, std::ios::binary) << bytes_of(shard_path(full, 0)).substr(0, 100);
+  report = build_dataset(config, {cut, 12});
+  CHECK(report.complete);
+  CHECK(report.shards_skipped == 1);
+  CHECK(report.shards_built == 2);
+  for (int s = 0; s < 3; ++s) CHECK(bytes_of(shard_path(full, s)) == bytes_of(shard_path(cut, s)));
+  CHECK(bytes_of(full + "/manifest.json") == bytes_of(cut + "/manifest.json"));
+  report = build_dataset(config, {cut, 12});
+  CHECK(report.shards_built == 0);
+  CHECK(report.shards_skipped == 3);
+}
+
+TEST_CASE("dataset build adds real assets and skips files without a rig", "[data]") {
+  test::TempDir dir;
+  const Config config = small_data_config();
+  const zoo::Character c = zoo::make_character(zoo::Family::snake, 3);
+  const Motion motion = zoo::make_motion(c, zoo::MotionKind::slither, 3, 30, 24);
+  fs::create_directories(dir.path("assets"));
+  export_glb(make_asset("snake", c.skeleton, c.mesh), motion, dir.path("assets/snake.glb"), {});
+  dir.write("assets/broken.glb", "not a glb");
+  const BuildReport report = build_dataset(config, {dir.path("ds"), 4, dir.path("assets")});
+  CHECK(report.assets_skipped == 1);
+  const auto dataset = Dataset::open(dir.path("ds"));
+  int windows = 0;
+  for (const SampleInfo& info : dataset->samples())
+    if (info.category == "asset") {
+      ++windows;
+      CHECK(info.source == dir.path("assets/snake.glb"));
+      CHECK(info.frames == std::min<int>(config.data.frames, 30 - info.start_frame));
+    }
+  CHECK(windows ==
+        30 / int(config.data.frames) + (30 % config.data.frames >= config.data.frames / 2));
+  CHECK_THROWS_WITH(build_dataset(config, {dir.path("ds2"), 4, dir.path("missing")}),
+                    Catch::Contains("not a folder"));
+}
+
+TEST_CASE("collate pads mixed joint counts with correct masks", "[data]") {
+  test::TempDir dir;
+  const Config config = small_data_config();
+  build_dataset(config, {dir.path("ds"), 10});
+  const auto dataset = Dataset::open(dir.path("ds"));
+  const Sample a = dataset->read(0), b = dataset->read(6);  // humanoid and snake
+  REQUIRE(a.num_joints() != b.num_joints());
+  BatchOptions options = BatchOptions::from(config.data);
+  options.frames = int(config.data.frames) + 2;  // longer than the samples: padded frames
+  const Batch batch = load_batch(*dataset, {0, 6}, options);
+  const int64_t J = std::max(a.num_joints(), b.num_joints()), L = options.frames;
+  const auto& in = batch.inputs;
+  REQUIRE(in.rest.sizes() == torch::IntArrayRef({2, J, 3}));
+  REQUIRE(batch.motion.sizes() == torch::IntArrayRef({2, L, J, 3}));
+  CHECK(in.video.sizes() ==
+        torch::IntArrayRef({2, L, 3, config.data.image_size, config.data.image_size}));
+  CHECK(in.skin.sizes() == torch::IntArrayRef({2, J, config.data.vertex_samples}));
+  for (int64_t i = 0; i < 2; ++i) {
+    const Sample& s = i == 0 ? a : b;
+    const int64_t Js = s.num_joints(), Ls = s.num_frames();
+    CHECK(in.joint_mask[i].sum().item<int64_t>() == Js);
+    CHECK(in.joint_mask[i].slice(0, 0, Js).all().item<bool>());
+    CHECK(in.frame_mask[i].sum().item<int64_t>() == Ls);
+    CHECK(in.frame_mask[i].slice(0, 0, Ls).all().item<bool>());
+    // Real entries are the sample's; padding is zero.
+    const auto real = torch::from_blob(const_cast<float*>(s.positions.data()), {Ls, Js, 3});
+    CHECK(torch::allclose(batch.motion[i].slice(0, 0, Ls).slice(1, 0, Js), real));
+    CHECK(batch.motion[i].slice(1, Js).abs().sum().item<float>() == 0.0f);
+    CHECK(batch.motion[i].slice(0, Ls).abs().sum().item<float>() == 0.0f);
+    CHECK(in.video[i].slice(0, Ls).abs().sum().item<float>() == 0.0f);
+    CHECK(in.skin[i].slice(0, 0, Js).sum(0).sub(1.0).abs().max().item<float>() < 1e-5f);
+    CHECK(in.skin[i].slice(0, 0, Js).sum().item<float>() ==
+          Approx(double(config.data.vertex_samples)).epsilon(1e-5));
+    CHECK(in.hops[i][0][Js - 1].item<int64_t>() == s.hops[size_t(Js - 1)]);
+  }
+  CHECK((in.relations[1].slice(0, b.num_joints()) == int64_t(Relation::none)).all().item<bool>());
+}
+
+TEST_CASE("the loader's order is seeded, bucketed, resumable and split over ranks", "[data]") {
+  test::TempDir dir;
+  const Config config = small_data_config();
+  build_dataset(config, {dir.path("ds"), 40});
+  const auto dataset = Dataset::open(dir.path("ds"));
+  LoaderOptions options;
+  options.batch_size = 4;
+  options.batch = BatchOptions::from(config.data);
+  options.batch.random_crop = true;
+  options.batch.image_augment = true;
+  options.batch.topology_augment = 0.5;
+  options.workers = 2;
+  options.seed = 7;
+  auto ids = [](const Batch& batch) {
+    std::vector<std::string> out;
+    for (const auto& info : batch.infos) out.push_back(info.id);
+    return out;
+  };
+  Loader first(dataset, options);
+  const int64_t per_epoch = first.batches_per_epoch();
+  REQUIRE(per_epoch == int64_t(dataset->indices(Split::train).size()) / 4);
+  std::vector<std::vector<std::string>> order;
+  std::vector<torch::Tensor> motions;
+  std::set<std::string> seen;
+  for (int64_t k = 0; k < per_epoch + 2; ++k) {
+    const Batch batch = first.next();
+    order.push_back(ids(batch));
+    motions.push_back(batch.motion);
+    for (const auto& info : batch.infos) {
+      CHECK(info.split == Split::train);
+      if (k < per_epoch) CHECK(seen.insert(info.id).second);  // each sample once per epoch
+    }
+  }
+  CHECK(first.state().epoch == 1);
+  CHECK(first.state().batch == 2);
+
+  // Resumed mid-epoch: the same batches, bit for bit (augmentation included).
+  Loader resumed(dataset, options);
+  resumed.restore({0, 3});
+  for (int64_t k = 3; k < per_epoch + 2; ++k) {
+    const Batch batch = resumed.next();
+    CHECK(ids(batch) == order[size_t(k)]);
+    CHECK(torch::equal(batch.motion, motions[size_t(k)]));
+  }
+  // Another seed, another order; the next epoch, another order.
+  options.seed = 8;
+  Loader other(dataset, options);
+  std::vector<std::vector<std::string>> other_order;
+  for (int64_t k = 0; k < per_epoch; ++k) other_order.push_back(ids(other.next()));
+  CHECK(other_order != std::vector<std::vector<std::string>>(order.begin(),
+                                                              order.begin() + per_epoch));
+  CHECK(order[size_t(per_epoch)] != order[0]);
+
+  // Two ranks take the halves of each global batch, with the same augmentation.
+  options.seed = 7;
+  options.world_size = 2;
+  for (int rank = 0; rank < 2; ++rank) {
+    options.rank = rank;
+    Loader part(dataset, options);
+    const Batch batch = part.next();
+    const auto& whole = order[0];
+    CHECK(ids(batch) ==
+          std::vector<std::string>(whole.begin() + 2 * rank, whole.begin() + 2 * rank + 2));
+    const auto expected = motions[0].slice(0, 2 * rank, 2 * rank + 2);
+    const int64_t J = batch.motion.size(2);
+    CHECK(torch::equal(batch.motion, expected.slice(2, 0, J)));
+  }
+}
+
+TEST_CASE("topology augmentation keeps a valid tree, positions and skin", "[data]") {
+  test::TempDir dir;
+  const Config config = small_data_config();
+  build_dataset(config, {dir.path("ds"), 4});
+  const auto dataset = Dataset::open(dir.path("ds"));
+  const Sample original = dataset->read(2);  // a quadruped
+  const int J = original.num_joints(), L = original.num_frames(), V = original.num_vertices();
+
+  Sample dropped = original;
+  drop_end_joints(dropped, 3, 1);
+  REQUIRE(dropped.num_joints() == J - 3);
+  CHECK(dropped.hops.size() == size_t((J - 3) * (J - 3)));
+  for (int j = 0; j < dropped.num_joints(); ++j) {
+    CHECK(dropped.parents[size_t(j)] < j);
+    // The kept joints keep their names and trajectories.
+    const int k =
+        int(std::find(original.names.begin(), original.names.end(), dropped.names[size_t(j)]) -
+            original.names.begin());
+    REQUIRE(k < J);
+    for (int l = 0; l < L; ++l)
+      for (int c = 0; c < 3; ++c)
+        CHECK(dropped.positions[size_t((l * (J - 3) + j) * 3 + c)] ==
+              original.positions[size_t((l * J + k) * 3 + c)]);
+  }
+  for (int32_t joint : dropped.skin_joints) CHECK(joint < J - 3);
+
+  Sample inserted = original;
+  const int child = J - 1, parent = original.parents[size_t(child)];
+  insert_joint(inserted, child);
+  REQUIRE(inserted.num_joints() == J + 1);
+  CHECK(inserted.parents[size_t(child)] == parent);
+  CHECK(inserted.parents[size_t(child) + 1] == child);
+  CHECK(inserted.names[size_t(child)] == original.names[size_t(child)] + "_in");
+  for (int l = 0; l < L; ++l) {
+    auto at = [](const Sample& s, int l, int j) {
+      const float* p = s.positions.data() + (size_t(l) * s.num_joints() + j) * 3;
+      return Eigen::Vector3f(p[0], p[1], p[2]);
+    };
+    const Eigen::Vector3f a = at(original, l, parent), b = at(original, l, child);
+    CHECK((at(inserted, l, child) - (a + b) / 2).norm() < 1e-6f);
+    CHECK((at(inserted, l, child + 1) - b).norm() == 0.0f);
+  }
+  // The skin still sums to one per vertex over the new joints.
+  std::vector<float> sums(size_t(V), 0.0f);
+  for (int v = 0; v < V; ++v)
+    for (int k = 0; k < inserted.influences; ++k)
+      if (inserted.skin_joints[size_t(v * inserted.influences + k)] >= 0)
+        sums[size_t(v)] += inserted.skin_weights[size_t(v * inserted.influences + k)];
+  for (float sum : sums) CHECK(sum == Approx(1.0f).margin(1e-5));
+}
