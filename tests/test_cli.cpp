@@ -114,3 +114,31 @@ TEST_CASE("skelmo zoo and render refuse bad input with exit 2 and one line", "[c
   for (const Run* r : {&motion, &kind, &missing, &size, &unwritable})
     CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
 }
+
+TEST_CASE("skelmo dataset build and stats, and their bad-input exits", "[cli]") {
+  TempDir dir;
+  const std::string ds = dir.path("ds"), report = dir.path("report");
+  const Run built = run_skelmo("dataset build -c configs/ci.yaml --count 10 --out " + ds);
+  REQUIRE(built.code == 0);
+  CHECK(std::filesystem::exists(ds + "/manifest.json"));
+  const Run stats = run_skelmo("dataset stats " + ds + " --out " + report);
+  REQUIRE(stats.code == 0);
+  for (const char* file : {"stats.md", "joints.png", "frames.png", "characters.png", "videos.png"})
+    CHECK(std::filesystem::exists(report + "/" + file));
+  CHECK_THAT(read_file(report + "/stats.md"), Contains("| spider |"));
+
+  const Run missing = run_skelmo("dataset stats " + dir.path("none") + " --out " + report);
+  const Run shard = run_skelmo("dataset build -c configs/ci.yaml --shard 3/2 --out " + ds);
+  const Run family =
+      run_skelmo("dataset build -c configs/ci.yaml --set data.test_families=[spidr] --out " + ds);
+  const Run changed =
+      run_skelmo("dataset build -c configs/ci.yaml --count 10 --set data.fps=30 --out " + ds);
+  CHECK_THAT(missing.err, Contains("not a dataset"));
+  CHECK_THAT(shard.err, Contains("--shard 3/2"));
+  CHECK_THAT(family.err, Contains("data.test_families: 'spidr' is not a zoo family"));
+  CHECK_THAT(changed.err, Contains("dataset.json: fps: the dataset was built with 24"));
+  for (const Run* r : {&missing, &shard, &family, &changed}) {
+    CHECK(r->code == 2);
+    CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
+  }
+}

@@ -3,7 +3,8 @@
 //     zoo samples and windows of every skinned clip of the assets, shard by shard; an
 //     interrupted build resumes where it stopped (finished shards are kept).
 //   skelmo dataset stats DIR --out REPORT_DIR
-//     counts per category and motion (stats.md), joints.png, frames.png, characters.png
+//     counts per category and motion (stats.md), joints.png, frames.png, characters.png,
+//     videos.png
 #include <memory>
 
 #include "skelmo/cli/commands.h"
@@ -50,8 +51,9 @@ struct StatsArgs {
 void run_stats(const StatsArgs& args) {
   const auto dataset = data::Dataset::open(args.dir);
   const data::StatsFiles files = data::write_stats(*dataset, args.out);
-  log::get("dataset")->info("{} samples -> {}, {}, {}, {}", dataset->samples().size(),
-                            files.markdown, files.joints_png, files.frames_png, files.sheet_png);
+  log::get("dataset")->info("{} samples -> {}, {}, {}, {}, {}", dataset->samples().size(),
+                            files.markdown, files.joints_png, files.frames_png, files.sheet_png,
+                            files.videos_png);
 }
 
 }  // namespace

@@ -61,7 +61,8 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
   StatsFiles files{(fs::path(report_dir) / "stats.md").string(),
                    (fs::path(report_dir) / "joints.png").string(),
                    (fs::path(report_dir) / "frames.png").string(),
-                   (fs::path(report_dir) / "characters.png").string()};
+                   (fs::path(report_dir) / "characters.png").string(),
+                   (fs::path(report_dir) / "videos.png").string()};
   const auto& samples = dataset.samples();
   std::map<std::string, std::map<std::string, int>> by_category;  // category -> split -> n
   std::map<std::string, std::map<std::string, int>> by_motion;    // motion -> category -> n
@@ -118,15 +119,17 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
   }
   md << "\n## Splits\n\n| split / reason | samples |\n|---|---:|\n";
   for (const auto& [reason, n] : by_reason) md << "| " << reason << " | " << n << " |\n";
-  md << "\n![joints](joints.png)\n![frames](frames.png)\n![characters](characters.png)\n";
+  md << "\n![joints](joints.png)\n![frames](frames.png)\n![characters](characters.png)\n![videos]("
+        "videos.png)\n";
   write_file_atomic(files.markdown, md.str());
   write_png(files.joints_png, histogram(joints, "samples per joint count", "joints"));
   write_png(files.frames_png, histogram(frames, "samples per window length", "frames"));
 
   // A static view of the first few samples of every category.
-  std::vector<cv::Mat> images;
-  std::vector<std::string> labels;
+  std::vector<cv::Mat> images, frames_shown;
+  std::vector<std::string> labels, frame_labels;
   std::map<std::string, int> shown;
+  constexpr int kFramesShown = 5;
   for (size_t i = 0; i < samples.size(); ++i) {
     const SampleInfo& s = samples[i];
     if (shown[s.category] >= characters_per_category) continue;
@@ -137,7 +140,16 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
     images.push_back(
         decode_image(sample.views[std::min<size_t>(1, sample.views.size() - 1)], sample.info.id));
     labels.push_back(s.category + " " + std::to_string(s.joints) + "j " + s.motion);
+    if (shown[s.category] == 1)  // the category's first sample: frames across its window
+      for (int k = 0; k < kFramesShown; ++k) {
+        const int l = k * (sample.num_frames() - 1) / (kFramesShown - 1);
+        frames_shown.push_back(decode_image(sample.video[size_t(l)], sample.info.id));
+        frame_labels.push_back(k == 0 ? s.category + " " + s.motion : "frame " + std::to_string(l));
+      }
   }
+  if (!frames_shown.empty())
+    write_png(files.videos_png,
+              render::contact_sheet(frames_shown, kFramesShown, 128, frame_labels));
   if (!images.empty())
     write_png(files.sheet_png,
               render::contact_sheet(images, characters_per_category * 2, 160, labels));
