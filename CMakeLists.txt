@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 find_package(Torch REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -92,6 +92,23 @@ set(SKELMO_DATA_TORCH_SOURCES
   skelmo/data/batch.cpp
   skelmo/data/loader.cpp
 )
+# The trainer: optimization, checkpoints, distributed data parallel.
+set(SKELMO_TRAIN_SOURCES
+  skelmo/train/checkpoint.cpp
+  skelmo/train/distributed.cpp
+  skelmo/train/draws.cpp
+  skelmo/train/ema.cpp
+  skelmo/train/run.cpp
+  skelmo/train/source.cpp
+  skelmo/train/trainer.cpp
+  skelmo/train/validation.cpp
+)
+# The trainer's torch-free parts.
+set(SKELMO_TRAIN_PLAIN_SOURCES
+  skelmo/train/interrupt.cpp
+  skelmo/train/metrics.cpp
+  skelmo/train/schedule.cpp
+)
 set(SKELMO_MODEL_SOURCES
   skelmo/model/attention.cpp
   skelmo/model/benchmark.cpp
@@ -114,6 +131,7 @@ set(SKELMO_TORCH_SOURCES
   ${SKELMO_MODEL_SOURCES}
   ${SKELMO_DIFFUSION_SOURCES}
   ${SKELMO_DATA_TORCH_SOURCES}
+  ${SKELMO_TRAIN_SOURCES}
 )
 set(SKELMO_PLAIN_SOURCES
   ${SKELMO_CORE_SOURCES}
@@ -122,6 +140,7 @@ set(SKELMO_PLAIN_SOURCES
   ${SKELMO_ZOO_SOURCES}
   ${SKELMO_IK_SOURCES}
   ${SKELMO_DATA_SOURCES}
+  ${SKELMO_TRAIN_PLAIN_SOURCES}
 )
 set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
@@ -139,11 +158,13 @@ add_executable(skelmo_cli
   skelmo/cli/main.cpp
   skelmo/cli/common.cpp
   skelmo/cli/bench.cpp
+  skelmo/cli/bench_data.cpp
   skelmo/cli/bench_render.cpp
   skelmo/cli/config_cmd.cpp
   skelmo/cli/dataset.cpp
   skelmo/cli/render.cpp
   skelmo/cli/info.cpp
+  skelmo/cli/train.cpp
   skelmo/cli/version.cpp
   skelmo/cli/zoo.cpp
 )
@@ -156,6 +177,7 @@ set(SKELMO_TEST_TORCH_SOURCES
   tests/test_data.cpp
   tests/test_diffusion.cpp
   tests/test_model.cpp
+  tests/test_train.cpp
 )
 set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_asset.cpp
@@ -172,7 +194,7 @@ add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOU
 skelmo_target_defaults(skelmo_tests)
 target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
 target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
-set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp tests/test_train.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")
 add_dependencies(skelmo_tests skelmo_cli)
 

@@ -76,7 +76,7 @@ model:
   temporal_window: 31
   # skeletal attention topology term: embedding (AnyTop q/k embeddings) or scalar (per head); one of embedding|scalar
   topology_bias: embedding
-  # motion as global xyz (paper) or parent-relative offsets (ablation, Sec. 5.3); one of global|relative
+  # motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), or offset: global xyz minus the rest pose (zero = the rest pose held); one of global|relative|offset
   representation: global
   # video encoder (paper Sec. 4.3)
   video:
@@ -156,6 +156,8 @@ train:
   checkpoint_every: 1000
   # latest checkpoints kept besides the best; must be in [1, 1000]
   keep_checkpoints: 3
+  # seconds a training process waits for its peers (joining, each all-reduce) before it fails; must be in [1, 86400]
+  dist_timeout: 6.0e+01
 
 # benchmark protocol (paper Sec. 5.1)
 eval:

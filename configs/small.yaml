@@ -1,13 +1,17 @@
-# The first CPU model (DESIGN.md, "Training on 2 CPU cores"): D=64, 3 blocks, 4x4 patches, L=24.
-# Sized so that a step stays well under a second here and a run of a few hours is thousands of steps.
+# The first CPU model (DESIGN.md, "Training on 2 CPU cores"): D=64, 3 blocks, 4x4 patches, L=16.
+# Sized so that a run of a few hours is thousands of steps. x0 prediction in the offset
+# representation (motion minus the rest pose): an untrained model starts near the rest pose and
+# every step of learning shows in MPJPE (DESIGN.md: an eps prototype learned nothing usable in
+# its first hour). The paper's eps target stays selectable: --set diffusion.prediction=eps.
 extends: base.yaml
 data:
-  frames: 24
+  frames: 16
   image_size: 64
   views: 4
   view_size: 64
   vertex_samples: 512
 model:
+  representation: offset
   dim: 64
   blocks: 3
   heads: 4
@@ -15,9 +19,11 @@ model:
   video:
     patch: 16
     layers: 2
+diffusion:
+  prediction: x0
 train:
   steps: 20000
   lr: 3.0e-4
   warmup_steps: 500
-  val_every: 500
+  val_every: 250
   checkpoint_every: 250

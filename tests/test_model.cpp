@@ -166,7 +166,8 @@ TEST_CASE("padded joints and frames do not change the outputs of real ones", "[m
       {FusionMode::bidirectional, Representation::global},
       {FusionMode::one_way, Representation::global},
       {FusionMode::none, Representation::global},
-      {FusionMode::bidirectional, Representation::relative}};
+      {FusionMode::bidirectional, Representation::relative},
+      {FusionMode::bidirectional, Representation::offset}};
   for (const auto& [fusion, representation] : modes) {
     torch::manual_seed(2);
     ModelConfig config = tiny_config();
@@ -329,6 +330,15 @@ TEST_CASE("relative offsets and global positions convert both ways", "[model]") 
   CHECK(max_abs(to_global(relative, parents), global) < 1e-6);
   const auto motion = torch::randn({1, 5, 4, 3});
   CHECK(max_abs(to_global(to_relative(motion, parents), parents), motion) < 1e-5);
+  // The offset representation is the motion minus the rest pose: the rest pose held is zero.
+  const auto rest = global.view({1, 4, 3});
+  CHECK(max_abs(to_representation(Representation::offset, global, parents, rest),
+                torch::zeros_like(global)) < 1e-7);
+  CHECK(
+      max_abs(from_representation(Representation::offset,
+                                  to_representation(Representation::offset, motion, parents, rest),
+                                  parents, rest),
+              motion) < 1e-6);
 }
 
 TEST_CASE("a tiny model overfits one batch", "[model]") {

@@ -172,6 +172,7 @@ void add_bench_command(CLI::App& app) {
   model->callback([model_options] { run_model(*model_options); });
 
   add_bench_render_command(*bench);
+  add_bench_data_command(*bench);
 }
 
 }  // namespace skelmo::cli

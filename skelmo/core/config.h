@@ -19,7 +19,7 @@ using Names = std::vector<std::string>;
 
 SKELMO_ENUM(Device, cpu, cuda, auto_)
 SKELMO_ENUM(LogLevel, trace, debug, info, warn, error)
-SKELMO_ENUM(Representation, global, relative)
+SKELMO_ENUM(Representation, global, relative, offset)
 SKELMO_ENUM(TopologyBias, embedding, scalar)
 SKELMO_ENUM(Backbone, conv, dinov2)
 SKELMO_ENUM(FusionMode, bidirectional, one_way, none)
@@ -93,8 +93,7 @@ struct DataConfig {
       in_range(0.0, 0.5));
     v("jpeg_quality", jpeg_quality, 90, "JPEG quality of stored video frames and views",
       in_range(10, 100));
-    v("workers", workers, 1, "loader threads that read and collate batches ahead",
-      in_range(0, 64));
+    v("workers", workers, 1, "loader threads that read and collate batches ahead", in_range(0, 64));
     v("fps", fps, 24, "clips are resampled to this frame rate before windows are cut",
       in_range(1, 240));
     v("frames", frames, 40, "window length L in frames (paper: at most 40)", in_range(1, 256));
@@ -180,7 +179,8 @@ struct ModelConfig {
     v("topology_bias", topology_bias, TopologyBias::embedding,
       "skeletal attention topology term: embedding (AnyTop q/k embeddings) or scalar (per head)");
     v("representation", representation, Representation::global,
-      "motion as global xyz (paper) or parent-relative offsets (ablation, Sec. 5.3)");
+      "motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), or offset: "
+      "global xyz minus the rest pose (zero = the rest pose held)");
     v.section("video", video, "video encoder (paper Sec. 4.3)");
     v.section("fusion", fusion, "bidirectional video-skeleton fusion (paper Sec. 4.3)");
     v.section("injection", injection, "skinning-aware texture-semantic injection (paper Sec. 4.2)");
@@ -213,7 +213,7 @@ struct DiffusionConfig {
 struct TrainConfig {
   int64_t steps, batch_size, warmup_steps, lr_decay_every, log_every, val_every, val_samples,
       val_steps, checkpoint_every, keep_checkpoints;
-  double lr, weight_decay, beta1, beta2, lr_decay, grad_clip, ema_decay;
+  double lr, weight_decay, beta1, beta2, lr_decay, grad_clip, ema_decay, dist_timeout;
   SKELMO_SECTION_DEFAULTS(TrainConfig)
   template <class V>
   void visit(V& v) {
@@ -238,6 +238,9 @@ struct TrainConfig {
     v("checkpoint_every", checkpoint_every, 1000, "steps between checkpoints", at_least(1));
     v("keep_checkpoints", keep_checkpoints, 3, "latest checkpoints kept besides the best",
       in_range(1, 1000));
+    v("dist_timeout", dist_timeout, 60.0,
+      "seconds a training process waits for its peers (joining, each all-reduce) before it fails",
+      in_range(1.0, 86400.0));
   }
 };
 

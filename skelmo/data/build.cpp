@@ -116,7 +116,7 @@ Plan make_plan(const Config& config, const BuildOptions& options) {
     try {
       asset = import_gltf(file, import);
     } catch (const InputError& e) {
-      log::get("dataset")->warn("skipping {}: {}", file, e.what());
+      log::get("dataset")->warn("skipping {}", e.what());
       ++plan.assets_skipped;
       continue;
     }

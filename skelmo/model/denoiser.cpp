@@ -166,6 +166,14 @@ SkelMoModelImpl::SkelMoModelImpl(const ModelConfig& config) : config_(config) {
                                         .injection_heads(config.injection.heads)));
   norm_out = register_module("norm_out", layer_norm(dim));
   out = register_module("out", torch::nn::Linear(dim, 3));
+  {
+    // A small output at initialization (DiT zero-initializes it; small keeps every gradient
+    // alive): with x0 prediction in the offset representation the untrained model then starts
+    // near the rest pose held still.
+    torch::NoGradGuard no_grad;
+    out->weight.mul_(0.1);
+    out->bias.zero_();
+  }
 }
 
 torch::Tensor SkelMoModelImpl::backbone_features(const torch::Tensor& images) {
@@ -181,6 +189,7 @@ Condition SkelMoModelImpl::condition(const ModelInputs& in) {
   if (config_.injection.enabled) cond = texture_condition(in);
   cond.video = video_condition(in);
   cond.parents = parents_from_relations(in.relations, in.joint_mask);
+  cond.rest = in.rest;
   return cond;
 }
 
@@ -232,7 +241,10 @@ torch::Tensor SkelMoModelImpl::embed(const torch::Tensor& x_t, const torch::Tens
   TORCH_CHECK(x_t.sizes() == torch::IntArrayRef({B, L, J, 3}), "model: x_t ", x_t.sizes(),
               " must be [B, L, J, 3] = [", B, ", ", L, ", ", J, ", 3]");
   TORCH_CHECK(t.dim() == 1 && t.size(0) == B, "model: t ", t.sizes(), " must be [B] with B = ", B);
-  const auto rest = to_representation(config_.representation, in.rest, condition.parents);
+  // The rest token always carries the rest pose itself (parent-relative for `relative`).
+  const auto rest = config_.representation == Representation::relative
+                        ? to_relative(in.rest, condition.parents)
+                        : in.rest;
   auto h = torch::cat({rest_in->forward(rest).unsqueeze(1), motion_in->forward(x_t)}, 1);
   const auto time = time_embed->forward(sinusoidal_embedding(t, config_.dim).to(h.dtype()));
   const auto frames = torch::arange(L + 1, t.options().dtype(torch::kLong));
@@ -288,12 +300,12 @@ torch::Tensor SkelMoModelImpl::forward(const torch::Tensor& x_t, const torch::Te
 
 torch::Tensor SkelMoModelImpl::encode_motion(const torch::Tensor& global,
                                              const Condition& condition) const {
-  return to_representation(config_.representation, global, condition.parents);
+  return to_representation(config_.representation, global, condition.parents, condition.rest);
 }
 
 torch::Tensor SkelMoModelImpl::decode_motion(const torch::Tensor& motion,
                                              const Condition& condition) const {
-  return from_representation(config_.representation, motion, condition.parents);
+  return from_representation(config_.representation, motion, condition.parents, condition.rest);
 }
 
 torch::Tensor SkelMoModelImpl::motion_mask(const ModelInputs& in) {

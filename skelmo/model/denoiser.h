@@ -52,6 +52,7 @@ struct Condition {
   torch::Tensor joint_features;  // [B, J, C] texture features F_S (undefined: injection off)
   torch::Tensor injection_mask;  // [B, J, J] bool
   torch::Tensor parents;         // [B, J] int64, -1 for roots and padding
+  torch::Tensor rest;            // [B, J, 3] rest pose (the `offset` representation's origin)
 };
 
 struct DenoiserBlockOptions {

@@ -57,13 +57,29 @@ torch::Tensor to_global(const torch::Tensor& relative, const torch::Tensor& pare
 }
 
 torch::Tensor to_representation(Representation representation, const torch::Tensor& global,
-                                const torch::Tensor& parents) {
-  return representation == Representation::relative ? to_relative(global, parents) : global;
+                                const torch::Tensor& parents, const torch::Tensor& rest) {
+  switch (representation) {
+    case Representation::relative:
+      return to_relative(global, parents);
+    case Representation::offset:
+      return global - rest.unsqueeze(1);
+    case Representation::global:
+      break;
+  }
+  return global;
 }
 
 torch::Tensor from_representation(Representation representation, const torch::Tensor& motion,
-                                  const torch::Tensor& parents) {
-  return representation == Representation::relative ? to_global(motion, parents) : motion;
+                                  const torch::Tensor& parents, const torch::Tensor& rest) {
+  switch (representation) {
+    case Representation::relative:
+      return to_global(motion, parents);
+    case Representation::offset:
+      return motion + rest.unsqueeze(1);
+    case Representation::global:
+      break;
+  }
+  return motion;
 }
 
 }  // namespace skelmo::model

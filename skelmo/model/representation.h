@@ -23,10 +23,11 @@ torch::Tensor to_relative(const torch::Tensor& global, const torch::Tensor& pare
 // The inverse: offsets summed along the tree. x [B, L, J, 3] or [B, J, 3].
 torch::Tensor to_global(const torch::Tensor& relative, const torch::Tensor& parents);
 
-// Either direction for a representation switch; `global` is the identity.
+// Either direction for a representation switch; `global` is the identity, `offset` subtracts the
+// rest pose rest [B, J, 3] from every frame of motion [B, L, J, 3].
 torch::Tensor to_representation(Representation representation, const torch::Tensor& global,
-                                const torch::Tensor& parents);
+                                const torch::Tensor& parents, const torch::Tensor& rest);
 torch::Tensor from_representation(Representation representation, const torch::Tensor& motion,
-                                  const torch::Tensor& parents);
+                                  const torch::Tensor& parents, const torch::Tensor& rest);
 
 }  // namespace skelmo::model

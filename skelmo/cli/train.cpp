@@ -1,0 +1,32 @@
+// skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR [--resume]
+// Trains the denoiser on data.root; under torchrun (--no-python) as data-parallel processes.
+#include <memory>
+
+#include "skelmo/cli/commands.h"
+#include "skelmo/train/run.h"
+
+namespace skelmo::cli {
+
+void add_train_command(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "train",
+      "train the denoiser on data.root into a run directory (metrics.jsonl, curves.png, "
+      "checkpoints/); Ctrl-C saves and exits; data-parallel under torchrun --no-python");
+  auto config = std::make_shared<ConfigOptions>();
+  auto options = std::make_shared<train::TrainCommand>();
+  config->add_to(command);
+  command->add_option("--run-dir", options->run_dir, "the run directory (new, or empty)")
+      ->type_name("DIR")
+      ->required();
+  command->add_flag("--resume", options->resume,
+                    "continue the run in --run-dir from its latest checkpoint (its config.yaml "
+                    "unless -c is given; train.steps may be raised)");
+  command->callback([config, options] {
+    options->files = config->files;
+    options->overrides = config->overrides;
+    options->argv = command_line();
+    train::run_training(*options);
+  });
+}
+
+}  // namespace skelmo::cli

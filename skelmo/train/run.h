@@ -1,0 +1,32 @@
+#pragma once
+// `skelmo train`: the run directory, the launcher's environment, the dataset, then the Trainer.
+//   skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR [--resume]
+// Without --resume, DIR must not exist or be empty. With --resume, training continues from DIR's
+// latest checkpoint; the config is DIR/config.yaml unless -c is given, and may differ from the
+// checkpoint's only in train.steps (raised, or lowered to no less than the checkpoint's step) and
+// in run.* other than run.seed (machine settings).
+// torch-free.
+#include <string>
+#include <vector>
+
+#include "skelmo/core/config.h"
+
+namespace skelmo::train {
+
+struct TrainCommand {
+  std::vector<std::string> files, overrides;
+  std::string run_dir;
+  bool resume = false;
+  std::vector<std::string> argv;  // recorded in the run directory
+};
+
+// Trains; returns normally after an interrupt (the checkpoint is written). Throws InputError for
+// bad input (config, run directory, dataset), Error for failures (NaN loss, a dead peer).
+void run_training(const TrainCommand& command);
+
+// The first key where `given` may not differ from the config `run` of a checkpoint at step
+// `step` when resuming, as a sentence naming the key and both values, or "" when resuming is
+// allowed: train.steps may change to any value >= step, run.* but run.seed may change.
+std::string resume_config_mismatch(const Config& run, int64_t step, const Config& given);
+
+}  // namespace skelmo::train

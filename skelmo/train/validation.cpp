@@ -1,0 +1,121 @@
+#include "skelmo/train/validation.h"
+
+#include <chrono>
+
+#include "skelmo/diffusion/sampler.h"
+#include "skelmo/train/draws.h"
+
+namespace skelmo::train {
+
+nlohmann::json ValidationResult::to_json(int64_t step) const {
+  nlohmann::json by = nlohmann::json::object();
+  for (const auto& [reason, g] : by_reason)
+    by[reason] = {{"mpjpe", g.mpjpe}, {"rest", g.rest}, {"swapped", g.swapped}, {"count", g.count}};
+  return {{"step", step},
+          {"val_loss", loss},
+          {"mpjpe", all.mpjpe},
+          {"mpjpe_rest", all.rest},
+          {"mpjpe_swapped", all.swapped},
+          {"mpjpe_by", by},
+          {"val_count", all.count},
+          {"seconds", seconds}};
+}
+
+torch::Tensor mpjpe_per_sample(const torch::Tensor& prediction, const torch::Tensor& truth,
+                               const torch::Tensor& mask) {
+  TORCH_CHECK(prediction.sizes() == truth.sizes() && truth.dim() == 4, "mpjpe: prediction ",
+              prediction.sizes(), " and truth ", truth.sizes(), " must both be [B, L, J, 3]");
+  const auto m = mask.to(torch::kDouble);
+  const auto error = (prediction - truth).to(torch::kDouble).norm(2, -1);  // [B, L, J]
+  return (error * m).sum({1, 2}) / m.sum({1, 2}).clamp_min(1.0);
+}
+
+ValidationResult validate(model::SkelMoModelImpl& model,
+                          const diffusion::GaussianDiffusion& diffusion, const ValidationSet& set,
+                          const Config& config, Distributed& dist, c10::Device device) {
+  const auto start = std::chrono::steady_clock::now();
+  torch::NoGradGuard no_grad;
+  const bool was_training = model.is_training();
+  model.eval();
+  const auto R = int64_t(set.reasons.size());
+  // [loss sum, loss count, then per reason: mpjpe, rest, swapped, samples]
+  auto sums = torch::zeros({2 + 4 * R}, torch::kDouble);
+  if (set.batch.size() > 0) {
+    const auto to_device = [&](const torch::Tensor& x) { return x.to(device); };
+    const auto in = map_inputs(set.batch.inputs, to_device);
+    const auto truth = set.batch.motion.to(device);
+    const auto mask = model::SkelMoModelImpl::motion_mask(in);
+    const auto cond = model.condition(in);
+    const diffusion::DenoiseFn denoise = [&](const torch::Tensor& x, const torch::Tensor& t,
+                                             const torch::Tensor& drop) {
+      return model.forward(x, t, in, cond, drop);
+    };
+    // The same timesteps and noise at every validation, so that the figures compare over time.
+    const auto draws = draw_per_sample(
+        set.batch.infos, mix_seed(uint64_t(config.run.seed), hash_text("validation")), 0,
+        truth.size(1), set.batch.inputs.joint_mask, config.diffusion, false);
+    const auto noise = draws.noise.to(device), t = draws.t.to(device);
+    const auto x0 = model.encode_motion(truth, cond);
+    const auto count = mask.sum().to(torch::kDouble) * double(x0.size(-1));
+    const double loss = diffusion.loss(denoise, x0, mask, t, noise, {}).item<double>();
+    auto s = sums.accessor<double, 1>();
+    s[1] = count.item<double>();
+    s[0] = loss * s[1];
+
+    diffusion::SampleOptions options;
+    options.sampler = Sampler::ddim;
+    options.steps = config.train.val_steps;
+    const auto predicted =
+        model.decode_motion(diffusion::sample(diffusion, denoise, noise, mask, options), cond);
+
+    auto swapped_in = in;  // the same characters, driven by their partners' videos
+    swapped_in.video = to_device(set.swapped_video);
+    if (set.swapped_video_features.defined())
+      swapped_in.video_features = to_device(set.swapped_video_features);
+    auto swapped_cond = cond;
+    swapped_cond.video = model.video_condition(swapped_in);
+    const diffusion::DenoiseFn swapped_denoise =
+        [&](const torch::Tensor& x, const torch::Tensor& step, const torch::Tensor& drop) {
+          return model.forward(x, step, swapped_in, swapped_cond, drop);
+        };
+    const auto swapped = model.decode_motion(
+        diffusion::sample(diffusion, swapped_denoise, noise, mask, options), swapped_cond);
+    const auto rest = in.rest.unsqueeze(1).expand_as(truth);
+
+    const auto e_model = mpjpe_per_sample(predicted, truth, mask).cpu();
+    const auto e_rest = mpjpe_per_sample(rest, truth, mask).cpu();
+    const auto e_swapped = mpjpe_per_sample(swapped, truth, mask).cpu();
+    for (int64_t b = 0; b < set.batch.size(); ++b) {
+      const auto& reason = set.batch.infos[size_t(b)].split_reason;
+      const auto r = int64_t(std::lower_bound(set.reasons.begin(), set.reasons.end(), reason) -
+                             set.reasons.begin());
+      TORCH_CHECK(r < R && set.reasons[size_t(r)] == reason, "validation: reason ", reason,
+                  " is not in the subset's list");
+      s[2 + 4 * r] += e_model[b].item<double>();
+      s[3 + 4 * r] += e_rest[b].item<double>();
+      s[4 + 4 * r] += e_swapped[b].item<double>();
+      s[5 + 4 * r] += 1.0;
+    }
+  }
+  dist.all_reduce_sum(sums, "validation figures");
+  if (was_training) model.train();
+
+  ValidationResult result;
+  auto s = sums.accessor<double, 1>();
+  result.loss = s[0] / std::max(s[1], 1.0);
+  for (int64_t r = 0; r < R; ++r) {
+    MpjpeGroup g;
+    g.count = int64_t(s[5 + 4 * r]);
+    const double n = std::max(s[5 + 4 * r], 1.0);
+    g.mpjpe = s[2 + 4 * r] / n, g.rest = s[3 + 4 * r] / n, g.swapped = s[4 + 4 * r] / n;
+    result.by_reason[set.reasons[size_t(r)]] = g;
+    result.all.mpjpe += s[2 + 4 * r], result.all.rest += s[3 + 4 * r];
+    result.all.swapped += s[4 + 4 * r], result.all.count += g.count;
+  }
+  const double n = std::max<double>(double(result.all.count), 1.0);
+  result.all.mpjpe /= n, result.all.rest /= n, result.all.swapped /= n;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace skelmo::train
