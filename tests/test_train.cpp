@@ -61,14 +61,21 @@ SyntheticOptions synthetic_options(const Config& config) {
   return options;
 }
 
-// A trainer on synthetic batches, alone (world size 1).
+// A trainer on synthetic batches, alone (world size 1); `val_size` validation samples (0: a
+// batch).
+SyntheticOptions validation_options(const Config& config, int64_t val_size) {
+  auto options = synthetic_options(config);
+  if (val_size > 0) options.sizes.batch = val_size;
+  return options;
+}
+
 struct SyntheticRun {
   Distributed dist{DistributedEnv{}, 10.0, torch::kCPU};
   Trainer trainer;
   SyntheticRun(const Config& config, const std::string& dir,
-               std::unique_ptr<BatchSource> source = nullptr)
+               std::unique_ptr<BatchSource> source = nullptr, int64_t val_size = 0)
       : trainer(config, source ? std::move(source) : synthetic_source(synthetic_options(config)),
-                synthetic_validation_set(synthetic_options(config)), dist, dir) {}
+                synthetic_validation_set(validation_options(config, val_size)), dist, dir) {}
 };
 
 // The largest weight difference of two models of one architecture, and where it is.
@@ -236,13 +243,13 @@ TEST_CASE("trainer on synthetic batches: metrics, curves, checkpoints, validatio
   test::TempDir dir;
   Config config = ci_config();
   config.train.lr = 3e-3;
-  SyntheticRun run(config, dir.path());
+  SyntheticRun run(config, dir.path(), nullptr, 7);  // validated in chunks of 4 and 3
   const TrainResult result = run.trainer.run();
   CHECK(result.step == 12);
   CHECK(!result.interrupted);
   REQUIRE(result.last_validation);
   const auto& v = *result.last_validation;
-  CHECK(v.all.count == config.train.batch_size);
+  CHECK(v.all.count == 7);
   CHECK(v.by_reason.size() == 2);  // the synthetic subset has "seen" and "unseen_family"
   CHECK(v.by_reason.at("seen").count + v.by_reason.at("unseen_family").count == v.all.count);
   CHECK(std::isfinite(v.loss));
@@ -455,7 +462,7 @@ TEST_CASE("skelmo train: configs/ci.yaml end to end, and what a run directory re
   const LoadedModel loaded = load_model(a);
   CHECK(loaded.config.data.root == ci_dataset());
 
-  const test::Run again = test::run_skelmo(train_args(a));
+  const test::Run again = test::run_skelmo(train_args(a + "/"));
   CHECK(again.code == 2);
   CHECK_THAT(again.err, Contains("not empty") && Contains("--resume"));
   const test::Run changed = test::run_skelmo(train_args(a, "--resume --set train.lr=0.5"));

@@ -199,12 +199,13 @@ std::vector<std::pair<int64_t, std::string>> list_checkpoints(const std::string&
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(checkpoint_dir(run_dir), ec)) {
     const std::string name = entry.path().filename().string();
-    long step = 0;
-    char tail = 0;
     // Exactly "step-<digits>.pt": temporary files ("...pt.tmp123") do not match.
-    if (name.size() == 16 && std::sscanf(name.c_str(), "step-%8ld.p%c", &step, &tail) == 2 &&
-        tail == 't')
-      out.emplace_back(step, entry.path().string());
+    if (name.size() < 9 || name.rfind("step-", 0) != 0 || name.substr(name.size() - 3) != ".pt")
+      continue;
+    const std::string digits = name.substr(5, name.size() - 8);
+    if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
+    out.emplace_back(std::stoll(digits), entry.path().string());
   }
   std::sort(out.begin(), out.end());
   return out;

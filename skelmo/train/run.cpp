@@ -54,7 +54,8 @@ std::string resume_config_mismatch(const Config& run, int64_t step, const Config
 void run_training(const TrainCommand& command) {
   const DistributedEnv env = DistributedEnv::from_environment();
   if (command.run_dir.empty()) throw InputError("--run-dir: a folder is needed");
-  const fs::path dir = fs::path(command.run_dir).lexically_normal();
+  fs::path dir = fs::path(command.run_dir).lexically_normal();
+  if (!dir.has_filename()) dir = dir.parent_path();  // "runs/a/" -> "runs/a"
   std::vector<std::string> files = command.files;
   if (command.resume && files.empty()) {
     if (!fs::exists(dir / "config.yaml"))

@@ -36,6 +36,15 @@ model::ModelInputs map_inputs(const model::ModelInputs& in,
   return out;
 }
 
+data::Batch slice_batch(const data::Batch& batch, int64_t begin, int64_t end) {
+  data::Batch out;
+  out.inputs =
+      map_inputs(batch.inputs, [&](const torch::Tensor& x) { return x.slice(0, begin, end); });
+  out.motion = batch.motion.slice(0, begin, end);
+  out.infos.assign(batch.infos.begin() + begin, batch.infos.begin() + end);
+  return out;
+}
+
 namespace {
 
 class LoaderSource : public BatchSource {
@@ -113,15 +122,6 @@ data::Batch whole_synthetic_batch(const SyntheticOptions& options, uint64_t seed
     batch.infos.push_back(info);
   }
   return batch;
-}
-
-data::Batch slice_batch(const data::Batch& batch, int64_t begin, int64_t end) {
-  data::Batch out;
-  out.inputs =
-      map_inputs(batch.inputs, [&](const torch::Tensor& x) { return x.slice(0, begin, end); });
-  out.motion = batch.motion.slice(0, begin, end);
-  out.infos.assign(batch.infos.begin() + begin, batch.infos.begin() + end);
-  return out;
 }
 
 std::vector<std::string> unique_reasons(const std::vector<data::SampleInfo>& infos) {

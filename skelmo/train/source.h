@@ -21,6 +21,9 @@ namespace skelmo::train {
 model::ModelInputs map_inputs(const model::ModelInputs& in,
                               const std::function<torch::Tensor(const torch::Tensor&)>& f);
 
+// Samples [begin, end) of a batch.
+data::Batch slice_batch(const data::Batch& batch, int64_t begin, int64_t end);
+
 class BatchSource {
  public:
   virtual ~BatchSource() = default;

@@ -1,5 +1,6 @@
 #include "skelmo/train/validation.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "skelmo/diffusion/sampler.h"
@@ -30,6 +31,69 @@ torch::Tensor mpjpe_per_sample(const torch::Tensor& prediction, const torch::Ten
   return (error * m).sum({1, 2}) / m.sum({1, 2}).clamp_min(1.0);
 }
 
+namespace {
+
+// Adds the figures of `batch` (a chunk of the subset) to `s`, laid out as in validate(). The
+// swapped videos are the chunk's partners' [B, L, 3, H, W] (and features, when defined).
+void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
+               const data::Batch& batch, const torch::Tensor& swapped_video,
+               const torch::Tensor& swapped_features, const std::vector<std::string>& reasons,
+               const Config& config, c10::Device device, double* s) {
+  const auto to_device = [&](const torch::Tensor& x) { return x.to(device); };
+  const auto in = map_inputs(batch.inputs, to_device);
+  const auto truth = batch.motion.to(device);
+  const auto mask = model::SkelMoModelImpl::motion_mask(in);
+  const auto cond = model.condition(in);
+  const diffusion::DenoiseFn denoise = [&](const torch::Tensor& x, const torch::Tensor& t,
+                                           const torch::Tensor& drop) {
+    return model.forward(x, t, in, cond, drop);
+  };
+  // The same timesteps and noise at every validation, so that the figures compare over time.
+  const auto draws =
+      draw_per_sample(batch.infos, mix_seed(uint64_t(config.run.seed), hash_text("validation")), 0,
+                      truth.size(1), batch.inputs.joint_mask, config.diffusion, false);
+  const auto noise = draws.noise.to(device), t = draws.t.to(device);
+  const auto x0 = model.encode_motion(truth, cond);
+  const double count = mask.sum().item<double>() * double(x0.size(-1));
+  s[0] += diffusion.loss(denoise, x0, mask, t, noise, {}).item<double>() * count;
+  s[1] += count;
+
+  diffusion::SampleOptions options;
+  options.sampler = Sampler::ddim;
+  options.steps = config.train.val_steps;
+  const auto predicted =
+      model.decode_motion(diffusion::sample(diffusion, denoise, noise, mask, options), cond);
+
+  auto swapped_in = in;  // the same characters, driven by their partners' videos
+  swapped_in.video = to_device(swapped_video);
+  if (swapped_features.defined()) swapped_in.video_features = to_device(swapped_features);
+  auto swapped_cond = cond;
+  swapped_cond.video = model.video_condition(swapped_in);
+  const diffusion::DenoiseFn swapped_denoise =
+      [&](const torch::Tensor& x, const torch::Tensor& step, const torch::Tensor& drop) {
+        return model.forward(x, step, swapped_in, swapped_cond, drop);
+      };
+  const auto swapped = model.decode_motion(
+      diffusion::sample(diffusion, swapped_denoise, noise, mask, options), swapped_cond);
+  const auto rest = in.rest.unsqueeze(1).expand_as(truth);
+
+  const auto e_model = mpjpe_per_sample(predicted, truth, mask).cpu();
+  const auto e_rest = mpjpe_per_sample(rest, truth, mask).cpu();
+  const auto e_swapped = mpjpe_per_sample(swapped, truth, mask).cpu();
+  for (int64_t b = 0; b < batch.size(); ++b) {
+    const auto& reason = batch.infos[size_t(b)].split_reason;
+    const auto r = std::lower_bound(reasons.begin(), reasons.end(), reason) - reasons.begin();
+    TORCH_CHECK(size_t(r) < reasons.size() && reasons[size_t(r)] == reason,
+                "validation: split_reason ", reason, " is not in the subset's list");
+    s[2 + 4 * r] += e_model[b].item<double>();
+    s[3 + 4 * r] += e_rest[b].item<double>();
+    s[4 + 4 * r] += e_swapped[b].item<double>();
+    s[5 + 4 * r] += 1.0;
+  }
+}
+
+}  // namespace
+
 ValidationResult validate(model::SkelMoModelImpl& model,
                           const diffusion::GaussianDiffusion& diffusion, const ValidationSet& set,
                           const Config& config, Distributed& dist, c10::Device device) {
@@ -40,62 +104,16 @@ ValidationResult validate(model::SkelMoModelImpl& model,
   const auto R = int64_t(set.reasons.size());
   // [loss sum, loss count, then per reason: mpjpe, rest, swapped, samples]
   auto sums = torch::zeros({2 + 4 * R}, torch::kDouble);
-  if (set.batch.size() > 0) {
-    const auto to_device = [&](const torch::Tensor& x) { return x.to(device); };
-    const auto in = map_inputs(set.batch.inputs, to_device);
-    const auto truth = set.batch.motion.to(device);
-    const auto mask = model::SkelMoModelImpl::motion_mask(in);
-    const auto cond = model.condition(in);
-    const diffusion::DenoiseFn denoise = [&](const torch::Tensor& x, const torch::Tensor& t,
-                                             const torch::Tensor& drop) {
-      return model.forward(x, t, in, cond, drop);
-    };
-    // The same timesteps and noise at every validation, so that the figures compare over time.
-    const auto draws = draw_per_sample(
-        set.batch.infos, mix_seed(uint64_t(config.run.seed), hash_text("validation")), 0,
-        truth.size(1), set.batch.inputs.joint_mask, config.diffusion, false);
-    const auto noise = draws.noise.to(device), t = draws.t.to(device);
-    const auto x0 = model.encode_motion(truth, cond);
-    const auto count = mask.sum().to(torch::kDouble) * double(x0.size(-1));
-    const double loss = diffusion.loss(denoise, x0, mask, t, noise, {}).item<double>();
-    auto s = sums.accessor<double, 1>();
-    s[1] = count.item<double>();
-    s[0] = loss * s[1];
-
-    diffusion::SampleOptions options;
-    options.sampler = Sampler::ddim;
-    options.steps = config.train.val_steps;
-    const auto predicted =
-        model.decode_motion(diffusion::sample(diffusion, denoise, noise, mask, options), cond);
-
-    auto swapped_in = in;  // the same characters, driven by their partners' videos
-    swapped_in.video = to_device(set.swapped_video);
-    if (set.swapped_video_features.defined())
-      swapped_in.video_features = to_device(set.swapped_video_features);
-    auto swapped_cond = cond;
-    swapped_cond.video = model.video_condition(swapped_in);
-    const diffusion::DenoiseFn swapped_denoise =
-        [&](const torch::Tensor& x, const torch::Tensor& step, const torch::Tensor& drop) {
-          return model.forward(x, step, swapped_in, swapped_cond, drop);
-        };
-    const auto swapped = model.decode_motion(
-        diffusion::sample(diffusion, swapped_denoise, noise, mask, options), swapped_cond);
-    const auto rest = in.rest.unsqueeze(1).expand_as(truth);
-
-    const auto e_model = mpjpe_per_sample(predicted, truth, mask).cpu();
-    const auto e_rest = mpjpe_per_sample(rest, truth, mask).cpu();
-    const auto e_swapped = mpjpe_per_sample(swapped, truth, mask).cpu();
-    for (int64_t b = 0; b < set.batch.size(); ++b) {
-      const auto& reason = set.batch.infos[size_t(b)].split_reason;
-      const auto r = int64_t(std::lower_bound(set.reasons.begin(), set.reasons.end(), reason) -
-                             set.reasons.begin());
-      TORCH_CHECK(r < R && set.reasons[size_t(r)] == reason, "validation: reason ", reason,
-                  " is not in the subset's list");
-      s[2 + 4 * r] += e_model[b].item<double>();
-      s[3 + 4 * r] += e_rest[b].item<double>();
-      s[4 + 4 * r] += e_swapped[b].item<double>();
-      s[5 + 4 * r] += 1.0;
-    }
+  // In chunks of the training batch, so that memory stays what training needs.
+  const int64_t B = set.batch.size(), chunk = std::max<int64_t>(1, config.train.batch_size);
+  for (int64_t begin = 0; begin < B; begin += chunk) {
+    const int64_t end = std::min(B, begin + chunk);
+    const auto features = set.swapped_video_features.defined()
+                              ? set.swapped_video_features.slice(0, begin, end)
+                              : torch::Tensor();
+    add_chunk(model, diffusion, slice_batch(set.batch, begin, end),
+              set.swapped_video.slice(0, begin, end), features, set.reasons, config, device,
+              sums.data_ptr<double>());
   }
   dist.all_reduce_sum(sums, "validation figures");
   if (was_training) model.train();
