@@ -92,6 +92,15 @@ set(SKELMO_DATA_TORCH_SOURCES
   skelmo/data/batch.cpp
   skelmo/data/loader.cpp
 )
+# Metrics and baselines of the evaluator (torch-free).
+set(SKELMO_EVAL_SOURCES
+  skelmo/eval/aggregate.cpp
+  skelmo/eval/metrics.cpp
+)
+# The per-case optimization baseline (differentiable skinning in torch).
+set(SKELMO_EVAL_TORCH_SOURCES
+  skelmo/eval/optimize.cpp
+)
 # The trainer: optimization, checkpoints, distributed data parallel.
 set(SKELMO_TRAIN_SOURCES
   skelmo/train/checkpoint.cpp
@@ -108,6 +117,18 @@ set(SKELMO_TRAIN_PLAIN_SOURCES
   skelmo/train/interrupt.cpp
   skelmo/train/metrics.cpp
   skelmo/train/schedule.cpp
+)
+# The sampler: driving-video input, windows, generation, IK and export, benchmark.
+set(SKELMO_SAMPLE_SOURCES
+  skelmo/sample/outputs.cpp
+  skelmo/sample/video_input.cpp
+  skelmo/sample/windows.cpp
+)
+set(SKELMO_SAMPLE_TORCH_SOURCES
+  skelmo/sample/benchmark.cpp
+  skelmo/sample/generate.cpp
+  skelmo/sample/pipeline.cpp
+  skelmo/sample/settings.cpp
 )
 set(SKELMO_MODEL_SOURCES
   skelmo/model/attention.cpp
@@ -132,6 +153,8 @@ set(SKELMO_TORCH_SOURCES
   ${SKELMO_DIFFUSION_SOURCES}
   ${SKELMO_DATA_TORCH_SOURCES}
   ${SKELMO_TRAIN_SOURCES}
+  ${SKELMO_EVAL_TORCH_SOURCES}
+  ${SKELMO_SAMPLE_TORCH_SOURCES}
 )
 set(SKELMO_PLAIN_SOURCES
   ${SKELMO_CORE_SOURCES}
@@ -140,7 +163,9 @@ set(SKELMO_PLAIN_SOURCES
   ${SKELMO_ZOO_SOURCES}
   ${SKELMO_IK_SOURCES}
   ${SKELMO_DATA_SOURCES}
+  ${SKELMO_EVAL_SOURCES}
   ${SKELMO_TRAIN_PLAIN_SOURCES}
+  ${SKELMO_SAMPLE_SOURCES}
 )
 set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
@@ -160,10 +185,12 @@ add_executable(skelmo_cli
   skelmo/cli/bench.cpp
   skelmo/cli/bench_data.cpp
   skelmo/cli/bench_render.cpp
+  skelmo/cli/bench_sample.cpp
   skelmo/cli/config_cmd.cpp
   skelmo/cli/dataset.cpp
   skelmo/cli/render.cpp
   skelmo/cli/info.cpp
+  skelmo/cli/sample.cpp
   skelmo/cli/train.cpp
   skelmo/cli/version.cpp
   skelmo/cli/zoo.cpp
@@ -177,6 +204,7 @@ set(SKELMO_TEST_TORCH_SOURCES
   tests/test_data.cpp
   tests/test_diffusion.cpp
   tests/test_model.cpp
+  tests/test_sample.cpp
   tests/test_train.cpp
 )
 set(SKELMO_TEST_PLAIN_SOURCES
@@ -185,6 +213,7 @@ set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_cli.cpp
   tests/test_config.cpp
   tests/test_core.cpp
+  tests/test_eval.cpp
   tests/test_ik.cpp
   tests/test_render.cpp
   tests/test_zoo.cpp
@@ -194,7 +223,7 @@ add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOU
 skelmo_target_defaults(skelmo_tests)
 target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
 target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
-set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp tests/test_train.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")
 add_dependencies(skelmo_tests skelmo_cli)
 

@@ -182,6 +182,10 @@ sample:
   eta: 0.0
   # classifier-free guidance scale on the video; 1 = off; must be in [0, 100]
   guidance: 1.0
+  # motions sampled per video (different noise); the first is the main output; must be in [1, 64]
+  samples: 1
+  # share of the window (data.frames) that consecutive windows of a longer video overlap and cross-fade over; must be in [0, 0.9]
+  window_overlap: 0.5
   # fit rotations to the generated joints (paper Sec. 5.1)
   ik: true
   # IK iterations (paper: 150); must be in [1, 100000]

@@ -41,8 +41,10 @@ void add_version_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_bench_render_command(CLI::App& bench);  // under `bench`
 void add_bench_data_command(CLI::App& bench);    // under `bench`
+void add_bench_sample_command(CLI::App& bench);  // under `bench`
 void add_info_command(CLI::App& app);
 void add_render_command(CLI::App& app);
+void add_sample_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_zoo_command(CLI::App& app);
 

@@ -263,8 +263,8 @@ struct EvalConfig {
 
 struct SampleConfig {
   Sampler sampler;
-  int64_t steps, ik_iterations;
-  double eta, guidance, ik_tolerance;
+  int64_t steps, samples, ik_iterations;
+  double eta, guidance, window_overlap, ik_tolerance;
   bool ik;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
   template <class V>
@@ -274,6 +274,12 @@ struct SampleConfig {
     v("eta", eta, 0.0, "DDIM stochasticity; 0 = deterministic", in_range(0.0, 1.0));
     v("guidance", guidance, 1.0, "classifier-free guidance scale on the video; 1 = off",
       in_range(0.0, 100.0));
+    v("samples", samples, 1,
+      "motions sampled per video (different noise); the first is the main output", in_range(1, 64));
+    v("window_overlap", window_overlap, 0.5,
+      "share of the window (data.frames) that consecutive windows of a longer video overlap "
+      "and cross-fade over",
+      in_range(0.0, 0.9));
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("ik_tolerance", ik_tolerance, 1e-5, "IK stops when the mean joint error falls below this",

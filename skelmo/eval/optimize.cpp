@@ -1,0 +1,544 @@
+#include "skelmo/eval/optimize.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <random>
+#include <string>
+
+#include "skelmo/core/error.h"
+#include "skelmo/eval/metrics.h"
+#include "skelmo/render/rasterizer.h"
+#include "skelmo/render/skinned.h"
+
+namespace skelmo::eval {
+namespace {
+
+namespace F = torch::nn::functional;
+
+// Rodrigues' formula, R = I + A [a]x + B [a]x^2 with A = sin t / t, B = (1 - cos t) / t^2, and
+// their Taylor series near t = 0 (where the closed forms' gradients are not finite).
+// a [..., 3] -> [..., 3, 3].
+torch::Tensor axis_angle_to_matrix(const torch::Tensor& a) {
+  const torch::Tensor t2 = (a * a).sum(-1, true).unsqueeze(-1);  // [..., 1, 1]
+  const torch::Tensor safe = t2.clamp_min(1e-6);
+  const torch::Tensor t = torch::sqrt(safe);
+  const torch::Tensor small = t2 < 1e-6;
+  const torch::Tensor A = torch::where(small, 1 - t2 / 6, torch::sin(t) / t);
+  const torch::Tensor B = torch::where(small, 0.5 - t2 / 24, (1 - torch::cos(t)) / safe);
+  const torch::Tensor x = a.select(-1, 0), y = a.select(-1, 1), z = a.select(-1, 2);
+  const torch::Tensor o = torch::zeros_like(x);
+  std::vector<int64_t> shape = a.sizes().vec();
+  shape.back() = 3;
+  shape.push_back(3);
+  const torch::Tensor K = torch::stack({o, -z, y, z, o, -x, -y, x, o}, -1).view(shape);
+  return torch::eye(3, a.options()) + A * K + B * torch::matmul(K, K);
+}
+
+torch::Tensor to_tensor(const Eigen::Matrix3f& m) {
+  torch::Tensor t = torch::empty({3, 3});
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) t[r][c] = m(r, c);
+  return t;
+}
+
+torch::Tensor to_tensor(const Eigen::Vector3f& v) {
+  return torch::tensor({v.x(), v.y(), v.z()});
+}
+
+// The skeleton, skin and cameras as tensors. S = the surface points the fit skins.
+struct Rig {
+  torch::Tensor rest_rotation;            // [J, 3, 3]
+  torch::Tensor rest_scale;               // [J, 3]
+  torch::Tensor rest_translation;         // [J, 3]
+  torch::Tensor inverse_bind;             // [J, 3, 4]
+  torch::Tensor weights;                  // [S, J] skin weights of the points
+  torch::Tensor bind;                     // [S, 3] bind positions of the points
+  SurfaceSamples samples;                 // [S] where the points lie on the mesh
+  torch::Tensor camera_rotation;          // [L, 3, 3] world -> camera
+  torch::Tensor camera_translation;       // [L, 3]
+  torch::Tensor intrinsics;               // [L, 4] fx, fy, cx, cy in pixels
+  float width = 0, height = 0, size = 0;  // image size, size = max(width, height)
+};
+
+// Global joint rotations*scales [L, J, 3, 3] and positions [L, J, 3] of rotation offsets
+// `delta` [L, J, 3] (axis-angle, applied after the rest rotation) and root translations [L, 3].
+std::pair<torch::Tensor, torch::Tensor> forward_kinematics(const Skeleton& skeleton, const Rig& rig,
+                                                           const torch::Tensor& delta,
+                                                           const torch::Tensor& root) {
+  const torch::Tensor local =
+      torch::matmul(rig.rest_rotation.unsqueeze(0), axis_angle_to_matrix(delta)) *
+      rig.rest_scale.unsqueeze(0).unsqueeze(2);  // [L, J, 3, 3]: R S (columns scaled)
+  std::vector<torch::Tensor> linear(skeleton.num_joints()), position(skeleton.num_joints());
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const int p = skeleton.parents[j];
+    const torch::Tensor l = local.select(1, j);
+    if (p < 0) {
+      linear[j] = l;
+      position[j] = root;
+    } else {
+      linear[j] = torch::matmul(linear[p], l);
+      position[j] = torch::matmul(linear[p], rig.rest_translation[j]) + position[p];
+    }
+  }
+  return {torch::stack(linear, 1), torch::stack(position, 1)};
+}
+
+// Linear blend skinning of the surface points: [L, S, 3] world positions.
+torch::Tensor skin(const Rig& rig, const torch::Tensor& linear, const torch::Tensor& position) {
+  // G * inverse_bind per joint: [L, J, 3, 4].
+  const torch::Tensor skinning =
+      torch::cat({torch::matmul(linear, rig.inverse_bind.narrow(2, 0, 3).unsqueeze(0)),
+                  torch::matmul(linear, rig.inverse_bind.narrow(2, 3, 1).unsqueeze(0)) +
+                      position.unsqueeze(-1)},
+                 -1);
+  const int64_t L = skinning.size(0), J = skinning.size(1), S = rig.weights.size(0);
+  // Blended per point by one GEMM [S, J] x [J, L * 12] (a broadcast matmul would expand the
+  // weights to [L, S, J]), then applied to the bind positions elementwise.
+  const torch::Tensor blended =
+      torch::matmul(rig.weights, skinning.reshape({L, J, 12}).transpose(0, 1).reshape({J, L * 12}))
+          .view({S, L, 3, 4})
+          .transpose(0, 1);  // [L, S, 3, 4]
+  return (blended.narrow(3, 0, 3) * rig.bind.view({1, S, 1, 3})).sum(-1) + blended.select(3, 3);
+}
+
+// For each query point [L, P, 2] the index of its nearest point of `points` [L, S, 2]: [L, P]
+// int64. Brute force without autograd (the fit's largest cost if done as a dense [L, P, S]
+// tensor with gradients).
+torch::Tensor nearest_indices(const torch::Tensor& queries, const torch::Tensor& points) {
+  const torch::Tensor q = queries.contiguous(), x = points.detach().contiguous();
+  const int64_t L = q.size(0), P = q.size(1), S = x.size(1);
+  torch::Tensor out = torch::empty({L, P}, torch::kInt64);
+  const float* qd = q.data_ptr<float>();
+  const float* xd = x.data_ptr<float>();
+  int64_t* od = out.data_ptr<int64_t>();
+  at::parallel_for(0, L * P, 64, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      const float* a = qd + i * 2;
+      const float* base = xd + (i / P) * S * 2;
+      float best = std::numeric_limits<float>::infinity();
+      int64_t best_index = 0;
+      for (int64_t k = 0; k < S; ++k) {
+        const float dx = base[2 * k] - a[0], dy = base[2 * k + 1] - a[1];
+        const float d = dx * dx + dy * dy;
+        if (d < best) best = d, best_index = k;
+      }
+      od[i] = best_index;
+    }
+  });
+  return out;
+}
+
+// Pixel coordinates [L, S, 2] of world points [L, S, 3].
+torch::Tensor project(const Rig& rig, const torch::Tensor& world) {
+  const torch::Tensor c = torch::matmul(world, rig.camera_rotation.transpose(1, 2)) +
+                          rig.camera_translation.unsqueeze(1);
+  const torch::Tensor z = c.select(2, 2).clamp_min(1e-3);
+  const torch::Tensor& k = rig.intrinsics;
+  const torch::Tensor u =
+      k.select(1, 0).unsqueeze(1) * c.select(2, 0) / z + k.select(1, 2).unsqueeze(1);
+  const torch::Tensor v =
+      k.select(1, 1).unsqueeze(1) * c.select(2, 1) / z + k.select(1, 3).unsqueeze(1);
+  return torch::stack({u, v}, -1);
+}
+
+// grid_sample coordinates (align_corners = false) [L, 1, S, 2] of pixel coordinates [L, S, 2].
+torch::Tensor to_grid(const Rig& rig, const torch::Tensor& pixels) {
+  const torch::Tensor scale = torch::tensor({2.0f / rig.width, 2.0f / rig.height});
+  return (pixels * scale - 1).unsqueeze(1);
+}
+
+// Samples images [L, C, H, W] at pixel coordinates [L, S, 2]: [L, S, C].
+torch::Tensor sample(const Rig& rig, const torch::Tensor& images, const torch::Tensor& pixels,
+                     bool nearest = false) {
+  auto options = F::GridSampleFuncOptions().padding_mode(torch::kBorder).align_corners(false);
+  if (nearest) options.mode(torch::kNearest);
+  return F::grid_sample(images, to_grid(rig, pixels), options).squeeze(2).transpose(1, 2);
+}
+
+torch::Tensor from_mat(const cv::Mat& m) {  // CV_32F or CV_32FC2 [H, W, C] -> [C, H, W]
+  const cv::Mat c = m.isContinuous() ? m : m.clone();
+  return torch::from_blob(c.data, {c.rows, c.cols, c.channels()}, torch::kFloat32)
+      .permute({2, 0, 1})
+      .clone();
+}
+
+Rig make_rig(const Skeleton& skeleton, const SkinnedMesh& mesh,
+             const std::vector<render::Camera>& cameras, int frames, const OptimizeOptions& o) {
+  const int J = skeleton.num_joints();
+  Rig rig;
+  std::vector<torch::Tensor> rotation, scale, translation, inverse_bind;
+  for (int j = 0; j < J; ++j) {
+    const Transform& t = skeleton.rest_local[j];
+    rotation.push_back(to_tensor(t.rotation.toRotationMatrix()));
+    scale.push_back(to_tensor(t.scale));
+    translation.push_back(to_tensor(t.translation));
+    torch::Tensor ib = torch::empty({3, 4});
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) ib[r][c] = mesh.inverse_bind[j](r, c);
+    inverse_bind.push_back(ib);
+  }
+  rig.rest_rotation = torch::stack(rotation);
+  rig.rest_scale = torch::stack(scale);
+  rig.rest_translation = torch::stack(translation);
+  rig.inverse_bind = torch::stack(inverse_bind);
+
+  // Points drawn on the surface by area (vertices are far too uneven: a tube's rings can lie
+  // many pixels apart), each skinned with its face's bind positions and weights interpolated.
+  rig.samples = sample_surface(mesh.vertices, mesh.faces, o.points, o.seed);
+  const int S = o.points;
+  rig.weights = torch::zeros({S, J});
+  rig.bind = torch::zeros({S, 3});
+  auto w = rig.weights.accessor<float, 2>();
+  auto b = rig.bind.accessor<float, 2>();
+  for (int i = 0; i < S; ++i) {
+    const Eigen::Vector3i& f = mesh.faces[rig.samples.faces[i]];
+    const Eigen::Vector2f& bary = rig.samples.barycentrics[i];
+    const float share[3] = {1 - bary[0] - bary[1], bary[0], bary[1]};
+    for (int corner = 0; corner < 3; ++corner) {
+      const int v = f[corner];
+      for (int k = mesh.influence_offsets[v]; k < mesh.influence_offsets[v + 1]; ++k)
+        w[i][mesh.influence_joints[k]] += share[corner] * mesh.influence_weights[k];
+      for (int c = 0; c < 3; ++c) b[i][c] += share[corner] * mesh.bind_vertices[v][c];
+    }
+  }
+
+  std::vector<torch::Tensor> camera_rotation, camera_translation, intrinsics;
+  for (int l = 0; l < frames; ++l) {
+    const render::Camera& c = cameras[cameras.size() == 1 ? 0 : l];
+    camera_rotation.push_back(to_tensor(c.rotation));
+    camera_translation.push_back(to_tensor(c.translation));
+    intrinsics.push_back(torch::tensor({c.fx, c.fy, c.cx, c.cy}));
+  }
+  rig.camera_rotation = torch::stack(camera_rotation);
+  rig.camera_translation = torch::stack(camera_translation);
+  rig.intrinsics = torch::stack(intrinsics);
+  rig.width = float(cameras[0].width);
+  rig.height = float(cameras[0].height);
+  rig.size = std::max(rig.width, rig.height);
+  return rig;
+}
+
+// Pixels by which a flow vector and the backward flow at its end may fail to cancel.
+constexpr float kFlowConsistency = 0.5f;
+
+// What the video gives the fit, precomputed once.
+struct Targets {
+  torch::Tensor outside;     // [L, 1, H, W] distance to the foreground, image units
+  torch::Tensor pixels;      // [L, P, 2] foreground pixel centres, pixels
+  torch::Tensor has_pixels;  // [L] 1 where the frame has foreground
+  torch::Tensor flow;        // [L-1, 2, H, W] Farneback flow t -> t+1, pixels
+  // [L-1, 1, H, W] 1 where the flow is used: foreground at least flow_margin inside the outline
+  // and passing the forward-backward check.
+  torch::Tensor trusted;
+};
+
+void check_inputs(const Skeleton& skeleton, const SkinnedMesh& mesh,
+                  const std::vector<render::Camera>& cameras, const std::vector<cv::Mat>& frames,
+                  float fps, const std::vector<cv::Mat>& masks) {
+  const std::string where = "optimize baseline: ";
+  skeleton.check("optimize baseline");
+  if (frames.empty()) throw InputError(where + "the video has no frames");
+  if (!(fps > 0)) throw InputError(where + "fps " + std::to_string(fps) + " must be positive");
+  if (cameras.size() != 1 && cameras.size() != frames.size())
+    throw InputError(where + std::to_string(cameras.size()) + " cameras for " +
+                     std::to_string(frames.size()) + " frames (one, or one per frame)");
+  if (!masks.empty() && masks.size() != frames.size())
+    throw InputError(where + std::to_string(masks.size()) + " masks for " +
+                     std::to_string(frames.size()) + " frames");
+  for (size_t l = 0; l < frames.size(); ++l) {
+    const cv::Mat& f = frames[l];
+    if (f.type() != CV_8UC3 || f.cols != cameras[0].width || f.rows != cameras[0].height)
+      throw InputError(where + "frame " + std::to_string(l) + " is " + std::to_string(f.cols) +
+                       "x" + std::to_string(f.rows) + " with " + std::to_string(f.channels()) +
+                       " channels; the camera expects " + std::to_string(cameras[0].width) + "x" +
+                       std::to_string(cameras[0].height) + " 8-bit RGB");
+    if (!masks.empty() && (masks[l].type() != CV_8U || masks[l].size() != f.size()))
+      throw InputError(where + "mask " + std::to_string(l) + " is not an 8-bit single-channel " +
+                       "image of the frame's size");
+  }
+  for (const render::Camera& c : cameras)
+    if (c.width != cameras[0].width || c.height != cameras[0].height)
+      throw InputError(where + "cameras of different image sizes");
+  if (mesh.bind_vertices.empty() ||
+      mesh.influence_offsets.size() != mesh.bind_vertices.size() + 1 ||
+      int(mesh.inverse_bind.size()) != skeleton.num_joints())
+    throw InputError(where + "the mesh has " + std::to_string(mesh.bind_vertices.size()) +
+                     " bind vertices, " + std::to_string(mesh.influence_offsets.size()) +
+                     " influence offsets and " + std::to_string(mesh.inverse_bind.size()) +
+                     " inverse binds for " + std::to_string(skeleton.num_joints()) + " joints");
+}
+
+Targets make_targets(const std::vector<cv::Mat>& frames, const std::vector<cv::Mat>& given_masks,
+                     const Rig& rig, const OptimizeOptions& o) {
+  const int L = static_cast<int>(frames.size());
+  std::vector<torch::Tensor> outside, pixels, flow, trusted;
+  std::vector<float> has_pixels;
+  std::mt19937_64 rng(o.seed + 1);
+  std::vector<cv::Mat> gray(L), interior(L);
+  for (int l = 0; l < L; ++l) {
+    const cv::Mat m = given_masks.empty() ? foreground_mask(frames[l], o.background_threshold)
+                                          : cv::Mat(given_masks[l] > 0);
+    cv::Mat distance;
+    // Distance from each outside pixel centre to the nearest foreground pixel centre, less one
+    // pixel: the true outline runs between the two, so a point on it costs nothing (without the
+    // offset, bilinear sampling charges outline points half a pixel and the fit shrinks).
+    cv::distanceTransform(255 - m, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    distance = cv::max(distance - 1.0f, 0.0f) / rig.size;
+    outside.push_back(from_mat(distance));
+    // Flow near the outline mixes the figure's motion with the still background (Farneback
+    // fits a polynomial over a window): the flow term uses points well inside only.
+    cv::distanceTransform(m, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    interior[l] = distance >= o.flow_margin;
+    // A fixed subsample of the pixels of the silhouette's rim, drawn with replacement when there
+    // are few. Pixels deep inside would reward packing the projected points densely, that is
+    // moving the figure away from the camera.
+    std::vector<cv::Point> fg;
+    cv::findNonZero(o.coverage_band > 0 ? cv::Mat(m & (distance <= o.coverage_band)) : m, fg);
+    torch::Tensor p = torch::zeros({o.pixels, 2});
+    if (!fg.empty()) {
+      std::shuffle(fg.begin(), fg.end(), rng);
+      auto a = p.accessor<float, 2>();
+      for (int i = 0; i < o.pixels; ++i) {
+        a[i][0] = fg[i % fg.size()].x + 0.5f;
+        a[i][1] = fg[i % fg.size()].y + 0.5f;
+      }
+    }
+    pixels.push_back(p);
+    has_pixels.push_back(fg.empty() ? 0.0f : 1.0f);
+    cv::cvtColor(frames[l], gray[l], cv::COLOR_RGB2GRAY);
+  }
+  const cv::Size size = gray[0].size();
+  cv::Mat grid(size, CV_32FC2);  // each pixel's own coordinates, for remap
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) grid.at<cv::Vec2f>(y, x) = cv::Vec2f(float(x), float(y));
+  for (int l = 0; l + 1 < L; ++l) {
+    cv::Mat forward, backward, back_at, m32;
+    // A 9-pixel window: OpenCV's usual 15 smooths over whole limbs of these small figures.
+    cv::calcOpticalFlowFarneback(gray[l], gray[l + 1], forward, 0.5, 3, 9, 3, 5, 1.1, 0);
+    cv::calcOpticalFlowFarneback(gray[l + 1], gray[l], backward, 0.5, 3, 9, 3, 5, 1.1, 0);
+    // Forward-backward check: the flow back from where a pixel went must lead home.
+    cv::remap(backward, back_at, grid + forward, cv::noArray(), cv::INTER_LINEAR,
+              cv::BORDER_REPLICATE);
+    cv::Mat loop = forward + back_at, parts[2], miss;
+    cv::split(loop, parts);
+    cv::magnitude(parts[0], parts[1], miss);
+    cv::Mat(interior[l] & (miss < kFlowConsistency)).convertTo(m32, CV_32F, 1.0 / 255);
+    flow.push_back(from_mat(forward));
+    trusted.push_back(from_mat(m32));
+  }
+  Targets t;
+  t.outside = torch::stack(outside);
+
+  t.pixels = torch::stack(pixels);
+  t.has_pixels = torch::tensor(has_pixels);
+  if (!flow.empty()) {
+    t.flow = torch::stack(flow);
+    t.trusted = torch::stack(trusted);
+  }
+  return t;
+}
+
+// The motion of the current parameters.
+Motion to_motion(const Skeleton& skeleton, const torch::Tensor& delta, const torch::Tensor& root,
+                 float fps) {
+  const int L = int(delta.size(0)), J = int(delta.size(1));
+  Motion m = Motion::rest(skeleton, L, fps);
+  const torch::Tensor d = delta.detach().contiguous(), r = root.detach().contiguous();
+  auto da = d.accessor<float, 3>();
+  auto ra = r.accessor<float, 2>();
+  for (int l = 0; l < L; ++l) {
+    m.root_translations[l] = Eigen::Vector3f(ra[l][0], ra[l][1], ra[l][2]);
+    for (int j = 0; j < J; ++j) {
+      const Eigen::Vector3f a(da[l][j][0], da[l][j][1], da[l][j][2]);
+      const float angle = a.norm();
+      const Eigen::Quaternionf offset =
+          angle > 0 ? Eigen::Quaternionf(Eigen::AngleAxisf(angle, a / angle))
+                    : Eigen::Quaternionf::Identity();
+      m.rotation(l, j) = (skeleton.rest_local[j].rotation * offset).normalized();
+    }
+  }
+  return m;
+}
+
+// Per frame and surface point, 1 where the point is the surface seen at its pixel in a z-buffer
+// of the mesh posed with `motion` (within `kDepthTolerance`, render_views' test). [L, S]
+torch::Tensor visibility(const Skeleton& skeleton, const SkinnedMesh& mesh, const Motion& motion,
+                         const std::vector<render::Camera>& cameras, const Rig& rig) {
+  constexpr float kDepthTolerance = 0.01f;  // normalized units, as render_views
+  render::RenderMesh posed = render::to_render_mesh(mesh);
+  posed.uvs.clear();  // depth only: no textures
+  posed.materials.clear();
+  posed.face_materials.clear();
+  render::RenderOptions options;
+  options.shading = false;
+  render::Rasterizer rasterizer;
+  torch::Tensor visible = torch::zeros({motion.frames, int64_t(rig.samples.faces.size())});
+  auto a = visible.accessor<float, 2>();
+  for (int l = 0; l < motion.frames; ++l) {
+    const render::Camera& camera = cameras[cameras.size() == 1 ? 0 : l];
+    posed.positions = skin_vertices(mesh, global_transforms(skeleton, motion, l));
+    const cv::Mat& depth = rasterizer.render(posed, camera, options).depth;
+    const Points points = rig.samples.place(posed.positions, mesh.faces);
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3f c = camera.to_camera(points[i]);
+      if (c.z() <= options.near) continue;
+      const Eigen::Vector2f px = camera.project_camera(c);
+      const int x = int(std::floor(px.x())), y = int(std::floor(px.y()));
+      if (x < 0 || y < 0 || x >= depth.cols || y >= depth.rows) continue;
+      a[l][i] = c.z() <= depth.at<float>(y, x) + kDepthTolerance ? 1.0f : 0.0f;
+    }
+  }
+  return visible;
+}
+
+}  // namespace
+
+cv::Mat foreground_mask(const cv::Mat& rgb, int threshold) {
+  if (rgb.type() != CV_8UC3 || rgb.rows < 2 || rgb.cols < 2)
+    throw InputError("foreground_mask: expects an 8-bit RGB image of at least 2x2 pixels");
+  // The border's median colour, channel by channel.
+  std::vector<std::vector<uchar>> border(3);
+  auto add = [&](int y, int x) {
+    const cv::Vec3b& p = rgb.at<cv::Vec3b>(y, x);
+    for (int c = 0; c < 3; ++c) border[c].push_back(p[c]);
+  };
+  for (int x = 0; x < rgb.cols; ++x) add(0, x), add(rgb.rows - 1, x);
+  for (int y = 1; y + 1 < rgb.rows; ++y) add(y, 0), add(y, rgb.cols - 1);
+  cv::Scalar background;
+  for (int c = 0; c < 3; ++c) {
+    auto mid = border[c].begin() + border[c].size() / 2;
+    std::nth_element(border[c].begin(), mid, border[c].end());
+    background[c] = *mid;
+  }
+  cv::Mat difference, channels[3];
+  cv::absdiff(rgb, background, difference);
+  cv::split(difference, channels);
+  const cv::Mat largest = cv::max(cv::max(channels[0], channels[1]), channels[2]);
+  cv::Mat mask = largest > threshold;
+  // Specks of fewer than kSpeck pixels are noise. No morphological opening: it would cut the
+  // thin limbs of small figures (a 2-pixel leg), and the fit would lift the body to match.
+  constexpr int kSpeck = 3;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  for (int i = 1; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) < kSpeck) mask.setTo(0, labels == i);
+  return mask;
+}
+
+OptimizeResult optimize_motion(const Skeleton& skeleton, const SkinnedMesh& mesh,
+                               const std::vector<render::Camera>& cameras,
+                               const std::vector<cv::Mat>& frames, float fps,
+                               const OptimizeOptions& options, const std::vector<cv::Mat>& masks,
+                               const Motion* start) {
+  const auto began = std::chrono::steady_clock::now();
+  check_inputs(skeleton, mesh, cameras, frames, fps, masks);
+  if (start && (start->frames != int(frames.size()) || start->joints != skeleton.num_joints()))
+    throw InputError("optimize baseline: the start motion has " + std::to_string(start->frames) +
+                     " frames and " + std::to_string(start->joints) + " joints, the video " +
+                     std::to_string(frames.size()) + " frames and the skeleton " +
+                     std::to_string(skeleton.num_joints()) + " joints");
+  const OptimizeOptions& o = options;
+  torch::NoGradGuard no_grad;  // precomputation; the fit below turns gradients back on
+  const int L = static_cast<int>(frames.size()), J = skeleton.num_joints();
+  const Rig rig = make_rig(skeleton, mesh, cameras, L, o);
+  const Targets targets = make_targets(frames, masks, rig, o);
+
+  torch::Tensor delta = torch::zeros({L, J, 3});
+  torch::Tensor root = to_tensor(skeleton.rest_local[0].translation).repeat({L, 1});
+  if (start) {  // offsets log(rest^-1 * rotation)
+    auto d = delta.accessor<float, 3>();
+    auto r = root.accessor<float, 2>();
+    for (int l = 0; l < L; ++l) {
+      for (int c = 0; c < 3; ++c) r[l][c] = start->root_translations[l][c];
+      for (int j = 0; j < J; ++j) {
+        const Eigen::AngleAxisf offset(skeleton.rest_local[j].rotation.conjugate() *
+                                       start->rotation(l, j));
+        const Eigen::Vector3f a = offset.angle() * offset.axis();
+        for (int c = 0; c < 3; ++c) d[l][j][c] = a[c];
+      }
+    }
+  }
+  delta.requires_grad_(true);
+  root.requires_grad_(true);
+  // Two groups: the root translation's depth is weakly observed, and Adam moves a parameter by
+  // about its learning rate per step whatever the gradient's size, so it gets a smaller one.
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(std::vector<torch::Tensor>{delta},
+                      std::make_unique<torch::optim::AdamOptions>(o.learning_rate));
+  groups.emplace_back(std::vector<torch::Tensor>{root},
+                      std::make_unique<torch::optim::AdamOptions>(o.translation_learning_rate));
+  torch::optim::Adam adam(std::move(groups), torch::optim::AdamOptions(o.learning_rate));
+  const double base_lr[2] = {o.learning_rate, o.translation_learning_rate};
+  torch::Tensor visible;
+  OptimizeResult result;
+  for (int step = 0; step < o.iterations; ++step) {
+    if (L > 1 && o.flow > 0 && step % std::max(1, o.visibility_every) == 0)
+      visible = visibility(skeleton, mesh, to_motion(skeleton, delta, root, fps), cameras, rig);
+    const double progress = double(step) / std::max(1, o.iterations - 1);
+    const double decay = 0.1 + 0.45 * (1 + std::cos(M_PI * progress));  // 1 -> 0.1
+    for (size_t g = 0; g < adam.param_groups().size(); ++g)
+      static_cast<torch::optim::AdamOptions&>(adam.param_groups()[g].options())
+          .lr(base_lr[g] * decay);
+
+    torch::AutoGradMode grad(true);
+    const auto [linear, position] = forward_kinematics(skeleton, rig, delta, root);
+    const torch::Tensor px = project(rig, skin(rig, linear, position));  // [L, S, 2] pixels
+    const torch::Tensor silhouette = sample(rig, targets.outside, px).mean();
+    // Coverage: each foreground pixel's distance to its nearest projected point (the nearest
+    // found without gradients; the distance to it carries them, as min() would), image units.
+    const torch::Tensor near =
+        px.gather(1, nearest_indices(targets.pixels, px).unsqueeze(-1).expand({-1, -1, 2}));
+    const torch::Tensor gap = (near - targets.pixels) / rig.size;            // [L, P, 2]
+    const torch::Tensor nearest = torch::sqrt((gap * gap).sum(-1) + 1e-10);  // [L, P]
+    const torch::Tensor coverage =
+        ((nearest - o.coverage_radius / rig.size).relu().mean(-1) * targets.has_pixels).sum() /
+        targets.has_pixels.sum().clamp_min(1);
+    torch::Tensor loss = o.silhouette * silhouette + o.coverage * coverage;
+    torch::Tensor flow = torch::zeros({});
+    if (L > 1) {
+      const torch::Tensor from = px.narrow(0, 0, L - 1), to = px.narrow(0, 1, L - 1);
+      if (o.flow > 0) {
+        const torch::Tensor at = from.detach();
+        const torch::Tensor moved = sample(rig, targets.flow, at);  // [L-1, S, 2]
+        const torch::Tensor inside = sample(rig, targets.trusted, at, true).squeeze(-1);
+        const torch::Tensor weight = visible.narrow(0, 0, L - 1) * inside;  // [L-1, S]
+        const torch::Tensor r = (to - from - moved) / rig.size;
+        const torch::Tensor robust = torch::sqrt((r * r).sum(-1) + 1e-6) - 1e-3;
+        flow = (robust * weight).sum() / weight.sum().clamp_min(1);
+        loss = loss + o.flow * flow;
+      }
+    }
+    if (L > 2) {  // second differences: steady motion costs nothing, only its changes do
+      const torch::Tensor dd =
+          delta.narrow(0, 2, L - 2) - 2 * delta.narrow(0, 1, L - 2) + delta.narrow(0, 0, L - 2);
+      const torch::Tensor dr =
+          root.narrow(0, 2, L - 2) - 2 * root.narrow(0, 1, L - 2) + root.narrow(0, 0, L - 2);
+      loss = loss + o.smooth_rotation * (dd * dd).sum(-1).mean() +
+             o.smooth_translation * (dr * dr).sum(-1).mean();
+    }
+    loss = loss + o.rest * (delta * delta).sum(-1).mean();
+    adam.zero_grad();
+    loss.backward();
+    // Coarse to fine: the root alone first, so the limbs do not bend to make up for a figure
+    // placed at the wrong depth (a local minimum the fit does not leave).
+    if (step < o.root_only_fraction * o.iterations && J > 1)
+      delta.mutable_grad().narrow(1, 1, J - 1).zero_();
+    adam.step();
+    result.silhouette = silhouette.item<double>();
+    result.coverage = coverage.item<double>();
+    result.flow = flow.item<double>();
+  }
+  result.motion = to_motion(skeleton, delta, root, fps);
+  result.positions = joint_positions(skeleton, result.motion);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  return result;
+}
+
+}  // namespace skelmo::eval

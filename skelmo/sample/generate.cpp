@@ -1,0 +1,141 @@
+#include "skelmo/sample/generate.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <chrono>
+#include <string>
+
+#include "skelmo/core/error.h"
+#include "skelmo/core/progress.h"
+#include "skelmo/data/batch.h"
+#include "skelmo/train/draws.h"
+#include "skelmo/train/source.h"
+
+namespace skelmo::sample {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// [1, ...] -> [K, ...] (a copy, so every later op sees an ordinary tensor); undefined stays so.
+torch::Tensor repeat_batch(const torch::Tensor& x, int64_t K) {
+  if (!x.defined() || K == 1) return x;
+  std::vector<int64_t> repeats(size_t(x.dim()), 1);
+  repeats[0] = K;
+  return x.repeat(repeats);
+}
+
+}  // namespace
+
+GenerateOptions GenerateOptions::from(const Config& config) {
+  GenerateOptions o;
+  o.diffusion.sampler = config.sample.sampler;
+  o.diffusion.steps = config.sample.steps;
+  o.diffusion.eta = config.sample.eta;
+  o.diffusion.guidance = config.sample.guidance;
+  o.samples = int(config.sample.samples);
+  o.seed = uint64_t(config.run.seed);
+  o.window = int(config.data.frames);
+  o.image_size = int(config.data.image_size);
+  o.view_size = int(config.data.view_size);
+  o.overlap = overlap_frames(o.window, config.sample.window_overlap);
+  o.jpeg_quality = int(config.data.jpeg_quality);
+  return o;
+}
+
+data::Sample rest_sample(const Asset& asset, const Config& config) {
+  data::Sample sample;
+  sample.info.id = asset.path;
+  sample.info.category = "asset";
+  sample.info.source = asset.path;
+  sample.info.joints = asset.skeleton.num_joints();
+  sample.fps = float(config.data.fps);
+  data::RestOptions rest;
+  rest.views = int(config.data.views);
+  rest.view_size = int(config.data.view_size);
+  rest.vertex_samples = int(config.data.vertex_samples);
+  rest.jpeg_quality = int(config.data.jpeg_quality);
+  data::add_rest(sample, asset.skeleton, asset.mesh, rest,
+                 train::mix_seed(uint64_t(config.run.seed), train::hash_text("vertices")));
+  return sample;
+}
+
+Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
+                   const data::Sample& rest, const std::vector<cv::Mat>& frames,
+                   const GenerateOptions& options, c10::Device device) {
+  if (frames.empty()) throw InputError("sample: the driving video has no frames");
+  torch::NoGradGuard no_grad;
+  const int F = int(frames.size()), J = rest.num_joints(), L = options.window;
+  const int64_t K = options.samples;
+  Generated out;
+  out.windows = plan_windows(F, L, options.overlap);
+
+  // Noise over the whole video per sample; padded to L when the video is shorter.
+  const int64_t timeline = std::max(F, L);
+  auto noise = torch::empty({K, timeline, J, 3});
+  for (int64_t k = 0; k < K; ++k) {
+    auto gen = at::detail::createCPUGenerator(
+        train::mix_seed(options.seed, train::hash_text("noise") + uint64_t(k)));
+    noise[k].copy_(torch::randn({timeline, J, 3}, gen, torch::kFloat));
+  }
+
+  data::BatchOptions batch_options;  // as BatchOptions::from(config.data): no augmentation
+  batch_options.frames = L;
+  batch_options.image_size = options.image_size;
+  batch_options.view_size = options.view_size;
+  std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
+  model::Condition condition;
+  Progress progress("sample", int64_t(out.windows.size()));
+  for (size_t w = 0; w < out.windows.size(); ++w) {
+    const Window& win = out.windows[w];
+    auto start = Clock::now();
+    data::Sample s = rest;
+    s.info.id = rest.info.id + " window " + std::to_string(w);
+    data::add_video(
+        s,
+        std::vector<cv::Mat>(frames.begin() + win.start, frames.begin() + win.start + win.frames),
+        options.jpeg_quality);
+    s.positions.assign(size_t(win.frames) * J * 3, 0.0f);  // no motion: collate wants the shape
+    const data::Batch batch = data::collate({std::move(s)}, batch_options, {options.seed + w});
+    const model::ModelInputs in = train::map_inputs(
+        batch.inputs, [&](const torch::Tensor& x) { return repeat_batch(x, K).to(device); });
+    // The texture features, injection mask and parents hold for every window; the video tokens
+    // are the window's.
+    if (w == 0)
+      condition = model.condition(in);
+    else
+      condition.video = model.video_condition(in);
+    out.condition_seconds += since(start);
+
+    start = Clock::now();
+    const diffusion::DenoiseFn denoise = [&](const torch::Tensor& x, const torch::Tensor& t,
+                                             const torch::Tensor& drop) {
+      return model.forward(x, t, in, condition, drop);
+    };
+    torch::Tensor x_T = torch::zeros({K, L, J, 3});
+    x_T.slice(1, 0, win.frames).copy_(noise.slice(1, win.start, win.start + win.frames));
+    torch::manual_seed(train::mix_seed(options.seed, train::hash_text("window") + w));
+    const auto x0 = diffusion::sample(diffusion, denoise, x_T.to(device),
+                                      model::SkelMoModelImpl::motion_mask(in), options.diffusion);
+    const auto global = model.decode_motion(x0, condition).to(torch::kCPU).contiguous();
+    for (int64_t k = 0; k < K; ++k) {
+      JointPositions p;
+      p.frames = win.frames;
+      p.joints = J;
+      const auto part = global[k].slice(0, 0, win.frames).contiguous();
+      p.xyz.assign(part.data_ptr<float>(), part.data_ptr<float>() + part.numel());
+      parts[size_t(k)].push_back(std::move(p));
+    }
+    out.sampling_seconds += since(start);
+    progress.advance();
+  }
+  progress.finish();
+  for (int64_t k = 0; k < K; ++k)
+    out.positions.push_back(blend_windows(out.windows, parts[size_t(k)], F));
+  return out;
+}
+
+}  // namespace skelmo::sample

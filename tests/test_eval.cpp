@@ -1,0 +1,322 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "skelmo/core/error.h"
+#include "skelmo/eval/aggregate.h"
+#include "skelmo/eval/metrics.h"
+#include "skelmo/eval/optimize.h"
+#include "skelmo/render/rasterizer.h"
+#include "skelmo/render/skinned.h"
+#include "skelmo/render/video.h"
+#include "skelmo/render/views.h"
+#include "skelmo/zoo/character.h"
+
+using namespace skelmo;
+using namespace skelmo::eval;
+using Catch::Matchers::Contains;
+
+namespace {
+
+JointPositions random_positions(int L, int J, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+  JointPositions p;
+  p.frames = L;
+  p.joints = J;
+  for (int i = 0; i < L * J * 3; ++i) p.xyz.push_back(u(rng));
+  return p;
+}
+
+JointPositions shifted(JointPositions p, const Eigen::Vector3f& by) {
+  for (int l = 0; l < p.frames; ++l)
+    for (int j = 0; j < p.joints; ++j) p.at(l, j) += by;
+  return p;
+}
+
+// A chain root -> a -> b with bones of length 0.2 and 0.3 along +Y.
+Skeleton two_bones() {
+  Skeleton s;
+  s.names = {"root", "a", "b"};
+  s.parents = {-1, 0, 1};
+  s.rest_local.resize(3);
+  s.rest_local[1].translation = {0, 0.2f, 0};
+  s.rest_local[2].translation = {0, 0.3f, 0};
+  return s;
+}
+
+// One joint's track [L, 1, 3] from a function of time in seconds.
+template <class Fn>
+JointPositions track(int L, float fps, Fn position) {
+  JointPositions p;
+  p.frames = L;
+  p.joints = 1;
+  p.xyz.resize(size_t(L) * 3);
+  for (int l = 0; l < L; ++l) p.at(l, 0) = position(float(l) / fps);
+  return p;
+}
+
+// A bending 3-joint worm: the root sways and slides sideways, the middle joint bends, all in
+// the image plane of the front camera.
+Motion bend(const Skeleton& skeleton, int L) {
+  Motion m = Motion::rest(skeleton, L, 24);
+  for (int l = 0; l < L; ++l) {
+    const float s = float(l) / float(L - 1);
+    m.root_translations[l] += Eigen::Vector3f(0.15f * s, 0, 0);
+    m.rotation(l, 0) = Eigen::AngleAxisf(0.25f * s, Eigen::Vector3f::UnitZ());
+    m.rotation(l, 1) = Eigen::AngleAxisf(1.0f * s, Eigen::Vector3f::UnitZ());
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("MPJPE of positions shifted by a vector is its length", "[eval]") {
+  const JointPositions truth = random_positions(5, 7, 1);
+  CHECK(mpjpe(truth, truth) == 0.0);
+  CHECK(mpjpe(shifted(truth, {0.3f, 0.4f, 0.0f}), truth) == Approx(0.5).epsilon(1e-5));
+  // Padded joints do not count: only joint 2 is off, by 1, and it is masked out.
+  JointPositions one_off = truth;
+  for (int l = 0; l < truth.frames; ++l) one_off.at(l, 2) += Eigen::Vector3f(1, 0, 0);
+  CHECK(mpjpe(one_off, truth) == Approx(1.0 / 7).epsilon(1e-5));
+  CHECK(mpjpe(one_off, truth, {1, 1, 0, 1, 1, 1, 1}) == Approx(0.0).margin(1e-7));
+  CHECK_THROWS_WITH(mpjpe(random_positions(5, 6, 2), truth),
+                    Contains("predicted positions are [5, 6], true ones [5, 7]"));
+  CHECK_THROWS_WITH(mpjpe(truth, truth, {1, 1}), Contains("joint mask has 2 entries"));
+}
+
+TEST_CASE("Chamfer distance of translated point sets is the translation", "[eval]") {
+  CHECK(chamfer({{0, 0, 0}}, {{0, 0.25f, 0}}) == Approx(0.25));
+  // A regular grid (spacing 0.1) and a copy shifted by 0.03 < 0.05 along x: every nearest
+  // neighbour is the shifted copy of the point itself.
+  Points grid, moved;
+  for (int x = 0; x < 6; ++x)
+    for (int y = 0; y < 5; ++y)
+      for (int z = 0; z < 4; ++z) {
+        grid.emplace_back(0.1f * x, 0.1f * y, 0.1f * z);
+        moved.push_back(grid.back() + Eigen::Vector3f(0.03f, 0, 0));
+      }
+  CHECK(chamfer(grid, grid) == 0.0);
+  CHECK(chamfer(grid, moved) == Approx(0.03).epsilon(1e-4));
+  // Both directions are averaged: B = A plus one far point adds only to B's direction.
+  Points extra = grid;
+  extra.emplace_back(10.0f, 0, 0);
+  const double far = (Eigen::Vector3f(10.0f, 0, 0) - Eigen::Vector3f(0.5f, 0, 0)).norm();
+  CHECK(chamfer(grid, extra) == Approx(0.5 * far / double(extra.size())).epsilon(1e-5));
+  CHECK_THROWS_WITH(chamfer({}, grid), Contains("both must be non-empty"));
+}
+
+TEST_CASE("the k-d tree finds the same nearest neighbours as brute force", "[eval]") {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  Points a, b;
+  for (int i = 0; i < 700; ++i) a.emplace_back(n(rng), n(rng), 0.1f * n(rng));
+  for (int i = 0; i < 500; ++i) b.emplace_back(n(rng) + 0.2f, n(rng), n(rng));
+  auto one_way = [](const Points& from, const Points& to) {
+    double sum = 0;
+    for (const auto& p : from) {
+      float best = 1e30f;
+      for (const auto& q : to) best = std::min(best, (p - q).squaredNorm());
+      sum += std::sqrt(double(best));
+    }
+    return sum / double(from.size());
+  };
+  CHECK(chamfer(a, b) == Approx(0.5 * (one_way(a, b) + one_way(b, a))).epsilon(1e-6));
+}
+
+TEST_CASE("surface samples are area-weighted, seeded, and give CD 0 for identical motions",
+          "[eval]") {
+  // Two triangles, the second with three times the area of the first.
+  const Points vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {3, 0, 1}, {0, 1, 1}, {0, 0, 1}};
+  const std::vector<Eigen::Vector3i> faces = {{0, 1, 2}, {5, 3, 4}};
+  const SurfaceSamples s = sample_surface(vertices, faces, 4000, 3);
+  const double second = double(std::count(s.faces.begin(), s.faces.end(), 1)) / 4000;
+  CHECK(second == Approx(0.75).margin(0.03));
+  for (const Eigen::Vector2f& b : s.barycentrics) {
+    REQUIRE(b.minCoeff() >= 0.0f);
+    REQUIRE(b.sum() <= 1.0f);
+  }
+  CHECK(sample_surface(vertices, faces, 50, 3).barycentrics ==
+        sample_surface(vertices, faces, 50, 3).barycentrics);
+  CHECK_THROWS_WITH(sample_surface(vertices, {{0, 1, 9}}, 10), Contains("indexes vertex 9 of 6"));
+  CHECK_THROWS_WITH(sample_surface(vertices, {{0, 0, 1}}, 10), Contains("no area"));
+
+  const zoo::Character worm = zoo::worm(3, 600);
+  const Motion m = bend(worm.skeleton, 4);
+  CHECK(surface_chamfer(worm.mesh, worm.skeleton, m, m, 256) == 0.0);
+  // The whole motion moved by 0.02: no point is farther than that from its moved copy.
+  Motion moved = m;
+  for (auto& t : moved.root_translations) t += Eigen::Vector3f(0, 0, 0.02f);
+  const double cd = surface_chamfer(worm.mesh, worm.skeleton, moved, m, 256);
+  CHECK(cd > 0.002);
+  CHECK(cd <= 0.02 + 1e-6);
+}
+
+TEST_CASE("vertex MSE is the mean squared offset; vertex CD ignores correspondence", "[eval]") {
+  const zoo::Character worm = zoo::worm(3, 300);
+  const PointSequence truth = skinned_vertices(worm.mesh, worm.skeleton, bend(worm.skeleton, 3));
+  REQUIRE(truth.size() == 3);
+  REQUIRE(truth[0].size() == worm.mesh.bind_vertices.size());
+  PointSequence moved = truth, reversed = truth;
+  for (auto& frame : moved)
+    for (auto& v : frame) v += Eigen::Vector3f(0.1f, 0.2f, 0.2f);
+  for (auto& frame : reversed) std::reverse(frame.begin(), frame.end());
+  CHECK(vertex_mse(truth, truth) == 0.0);
+  CHECK(vertex_mse(moved, truth) == Approx(0.09).epsilon(1e-4));  // squared: 0.3^2
+  CHECK(vertex_mse(reversed, truth) > 0.01);
+  CHECK(vertex_chamfer(reversed, truth) == 0.0);
+  CHECK(vertex_chamfer(moved, truth) > 0.0);
+  CHECK_THROWS_WITH(vertex_mse({truth[0]}, truth), Contains("1 frames, true one 3"));
+}
+
+TEST_CASE("bone-length error of a scaled skeleton is the scale's share of its bones", "[eval]") {
+  const Skeleton s = two_bones();
+  const Points rest = s.rest_positions();
+  JointPositions p;
+  p.frames = 2;
+  p.joints = 3;
+  for (int l = 0; l < 2; ++l)
+    for (const auto& r : rest)
+      for (int c = 0; c < 3; ++c) p.xyz.push_back(1.5f * r[c] + 0.1f * l);
+  CHECK(bone_length_error(p, s) == Approx(0.5 * (0.2 + 0.3) / 2).epsilon(1e-5));
+  CHECK(bone_length_error(shifted(p, {1, 2, 3}), s) == Approx(0.125).epsilon(1e-5));
+  p.joints = 2;
+  CHECK_THROWS_WITH(bone_length_error(p, s), Contains("positions have 2 joints, the skeleton 3"));
+}
+
+TEST_CASE("acceleration jitter is 0 at constant velocity and |x''| on a parabola", "[eval]") {
+  const float fps = 24;
+  const JointPositions line =
+      track(20, fps, [](float t) { return Eigen::Vector3f(0.5f * t, -0.2f * t, 0.1f); });
+  CHECK(acceleration_jitter(line, fps) == Approx(0.0).margin(1e-3));
+  // x(t) = c t^2 with |c| = 0.5: x'' = 2c, |x''| = 1 unit/s^2 on every frame.
+  const JointPositions parabola =
+      track(20, fps, [](float t) { return Eigen::Vector3f(0.3f * t * t, 0.0f, 0.4f * t * t); });
+  CHECK(acceleration_jitter(parabola, fps) == Approx(1.0).epsilon(1e-2));
+  CHECK(acceleration_jitter(track(2, fps, [](float t) { return Eigen::Vector3f(t, 0, 0); }), fps) ==
+        0.0);
+}
+
+TEST_CASE("foot sliding is 0 for a planted foot and the horizontal speed of a sliding one",
+          "[eval]") {
+  const float fps = 24;
+  const int L = 10;
+  // Joint 0 is planted, joint 1 slides at 0.5 units/s in x-z and bobs vertically (not counted).
+  JointPositions p;
+  p.frames = L;
+  p.joints = 2;
+  for (int l = 0; l < L; ++l) {
+    const float t = float(l) / fps;
+    for (float x : {0.2f, 0.0f, 0.0f}) p.xyz.push_back(x);
+    for (float x : {0.3f * t, 0.05f * std::sin(9.0f * t), 0.4f * t}) p.xyz.push_back(x);
+  }
+  const std::vector<uint8_t> planted(L * 2, 1);
+  CHECK(foot_sliding(p, {0}, std::vector<uint8_t>(L, 1), fps) == Approx(0.0).margin(1e-6));
+  CHECK(foot_sliding(p, {1}, std::vector<uint8_t>(L, 1), fps) == Approx(0.5).epsilon(1e-4));
+  CHECK(foot_sliding(p, {0, 1}, planted, fps) == Approx(0.25).epsilon(1e-4));
+  // Off-ground frames do not count: the foot flies fast on frames 3-6 where it is not in contact.
+  JointPositions flying = p;
+  std::vector<uint8_t> contact(L, 1);
+  for (int l = 3; l <= 6; ++l) {
+    flying.at(l, 1) += Eigen::Vector3f(float(l), 0, 0);
+    contact[l] = 0;
+  }
+  CHECK(foot_sliding(flying, {1}, contact, fps) == Approx(0.5).epsilon(1e-4));
+  CHECK(foot_sliding(p, {1}, std::vector<uint8_t>(L, 0), fps) == 0.0);
+  CHECK_THROWS_WITH(foot_sliding(p, {1}, planted, fps), Contains("20 contact flags for 10 frames"));
+  CHECK_THROWS_WITH(foot_sliding(p, {4}, std::vector<uint8_t>(L, 1), fps),
+                    Contains("foot joint 4 is not one of the 2 joints"));
+}
+
+TEST_CASE("reprojection error is 0 for identical joints and f d / z for a sideways offset",
+          "[eval]") {
+  const render::Camera camera = render::front_camera(128);  // at (0, 0, 2) looking at the origin
+  JointPositions at_origin;
+  at_origin.frames = 3;
+  at_origin.joints = 2;
+  at_origin.xyz.assign(3 * 2 * 3, 0.0f);
+  CHECK(reprojection_error(at_origin, at_origin, {camera}) == 0.0);
+  const JointPositions side = shifted(at_origin, {0.1f, 0, 0});
+  CHECK(reprojection_error(side, at_origin, {camera}) == Approx(camera.fx * 0.1 / 2).epsilon(1e-4));
+  CHECK(reprojection_error(side, at_origin, {camera, camera, camera}) ==
+        Approx(camera.fx * 0.05).epsilon(1e-4));
+  CHECK_THROWS_WITH(reprojection_error(side, at_origin, {camera, camera}),
+                    Contains("2 cameras for 3 frames"));
+}
+
+TEST_CASE("aggregate reports mean, std and count per category and overall, best and mean of k",
+          "[eval]") {
+  const Summary s = summarize({1, 2, 3, 4});
+  CHECK(s.mean == 2.5);
+  CHECK(s.std == Approx(std::sqrt(1.25)));
+  CHECK(s.count == 4);
+  Aggregate a;
+  a.add("quadruped", "mpjpe", {0.2, 0.4});  // best 0.2, mean 0.3
+  a.add("quadruped", "mpjpe", {0.1, 0.1});  // best 0.1, mean 0.1
+  a.add("bird", "mpjpe", {0.6});
+  const nlohmann::json j = a.to_json();
+  const auto& q = j["categories"]["quadruped"]["mpjpe"];
+  CHECK(q["best_of_k"]["mean"].get<double>() == Approx(0.15));
+  CHECK(q["mean_of_k"]["mean"].get<double>() == Approx(0.2));
+  CHECK(q["mean_of_k"]["std"].get<double>() == Approx(0.1));
+  CHECK(q["best_of_k"]["count"].get<int>() == 2);
+  CHECK(j["overall"]["mpjpe"]["best_of_k"]["mean"].get<double>() == Approx(0.3));
+  CHECK(j["overall"]["mpjpe"]["mean_of_k"]["count"].get<int>() == 3);
+  CHECK_THROWS_WITH(a.add("bird", "cd", {}), Contains("bird cd: a case needs at least one sample"));
+  CHECK_THROWS_WITH(a.add("bird", "cd", {std::nan("")}), Contains("is not finite"));
+}
+
+TEST_CASE("foreground mask of a rendered frame matches the rasterizer's coverage", "[eval]") {
+  const zoo::Character worm = zoo::worm(3, 600);
+  render::RenderMesh mesh = render::to_render_mesh(worm.mesh);
+  render::RenderOptions options;
+  options.background = {0.3f, 0.5f, 0.9f};
+  const render::Frame f = render::render(mesh, render::front_camera(96), options);
+  const cv::Mat mask = foreground_mask(f.rgb, 24);
+  const int both = cv::countNonZero(mask & f.mask), either = cv::countNonZero(mask | f.mask);
+  REQUIRE(either > 200);
+  CHECK(double(both) / either > 0.95);
+  CHECK_THROWS_WITH(foreground_mask(cv::Mat(8, 8, CV_8U), 24), Contains("8-bit RGB"));
+}
+
+TEST_CASE("the optimization baseline recovers a bending chain from its video", "[eval]") {
+  const zoo::Character worm = zoo::worm(3, 800);
+  const Motion truth = bend(worm.skeleton, 8);
+  render::VideoOptions vo;
+  vo.size = 192;  // at 96 px a pixel is 2 cm of the 1 m chain: depth is then barely seen
+  const render::Video video = render::render_video(worm.mesh, worm.skeleton, truth, vo);
+  OptimizeOptions o;
+  o.iterations = 200;
+  const OptimizeResult r =
+      optimize_motion(worm.skeleton, worm.mesh, video.cameras, video.frames, video.fps, o);
+  const double fitted = mpjpe(r.positions, video.joints);
+  const double still =
+      mpjpe(joint_positions(worm.skeleton, Motion::rest(worm.skeleton, 8, 24)), video.joints);
+  INFO("MPJPE fitted " << fitted << ", rest " << still << ", " << r.seconds << " s, silhouette "
+                       << r.silhouette << " coverage " << r.coverage << " flow " << r.flow);
+  CHECK(fitted < 0.05);
+  CHECK(fitted < 0.3 * still);
+  CHECK(r.motion.frames == 8);
+  CHECK(r.seconds > 0);
+}
+
+TEST_CASE("the optimization baseline refuses inputs that do not fit together", "[eval]") {
+  const zoo::Character worm = zoo::worm(3, 200);
+  const render::Camera camera = render::front_camera(32);
+  const std::vector<cv::Mat> frames(3, cv::Mat(32, 32, CV_8UC3, cv::Scalar(255, 255, 255)));
+  CHECK_THROWS_WITH(optimize_motion(worm.skeleton, worm.mesh, {camera, camera}, frames, 24),
+                    Contains("2 cameras for 3 frames"));
+  CHECK_THROWS_WITH(
+      optimize_motion(worm.skeleton, worm.mesh, {render::front_camera(40)}, frames, 24),
+      Contains("frame 0 is 32x32 with 3 channels; the camera expects 40x40"));
+  CHECK_THROWS_WITH(optimize_motion(worm.skeleton, worm.mesh, {camera}, {}, 24),
+                    Contains("the video has no frames"));
+  CHECK_THROWS_WITH(
+      optimize_motion(worm.skeleton, worm.mesh, {camera}, frames, 24, {}, {cv::Mat(32, 32, CV_8U)}),
+      Contains("1 masks for 3 frames"));
+  SkinnedMesh unskinned = worm.mesh;
+  unskinned.inverse_bind.clear();
+  CHECK_THROWS_WITH(optimize_motion(worm.skeleton, unskinned, {camera}, frames, 24),
+                    Contains("0 inverse binds for 3 joints"));
+}

@@ -1,0 +1,489 @@
+// The sampler: driving-video normalization, windows and their blend, the config layered over a
+// checkpoint's, generation (deterministic, K samples), and `skelmo sample` end to end with its
+// outputs (GLB checked by the Khronos validator, BVH, joints JSON, preview) and bad-input exits.
+// The checkpoint is a randomly initialized model of configs/ci.yaml: the tests check plumbing
+// and contracts, not motion quality.
+#include <torch/torch.h>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <filesystem>
+
+#include "gltf_builder.h"
+#include "helpers.h"
+#include "skelmo/asset/bvh.h"
+#include "skelmo/asset/gltf_build.h"
+#include "skelmo/asset/gltf_clip.h"
+#include "skelmo/asset/gltf_import.h"
+#include "skelmo/core/config_io.h"
+#include "skelmo/core/error.h"
+#include "skelmo/core/files.h"
+#include "skelmo/diffusion/gaussian.h"
+#include "skelmo/render/video.h"
+#include "skelmo/sample/generate.h"
+#include "skelmo/sample/pipeline.h"
+#include "skelmo/sample/settings.h"
+#include "skelmo/sample/video_input.h"
+#include "skelmo/sample/windows.h"
+#include "skelmo/train/checkpoint.h"
+#include "skelmo/zoo/motion.h"
+
+using Catch::Matchers::Contains;
+using nlohmann::json;
+using skelmo::test::read_file;
+using skelmo::test::Run;
+using skelmo::test::run_skelmo;
+using skelmo::test::TempDir;
+namespace fs = std::filesystem;
+namespace sample = skelmo::sample;
+
+namespace {
+
+// What every test here shares, made once per process: a random ci model saved as a checkpoint
+// (with video dropout, so that guidance is allowed; x0 prediction, so that a random model's
+// joints stay near the character; data.max_joints = 20; one thread, which is fastest for tiny
+// models on a busy machine), a zoo fish of at most 20 joints and a humanoid of more as GLB, and a
+// 12-frame driving video of it (longer than the window L = 8).
+struct Fixture {
+  TempDir dir;
+  skelmo::Config config;
+  std::string checkpoint, asset, video, humanoid;
+  skelmo::Skeleton skeleton;
+  skelmo::render::Video driving;
+  Fixture() {
+    config = skelmo::load_config({"configs/ci.yaml"},
+                                 {"diffusion.cond_dropout=0.1", "diffusion.prediction=x0",
+                                  "data.max_joints=20", "run.threads=1"})
+                 .config;
+    torch::manual_seed(0);
+    skelmo::model::SkelMoModel model(config.model);
+    const skelmo::train::TrainState state;
+    checkpoint = dir.path("ci.pt");
+    skelmo::train::save_checkpoint(checkpoint, {&config, &state, model.get()});
+
+    const auto fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 1);
+    REQUIRE(fish.skeleton.num_joints() <= 20);
+    skeleton = fish.skeleton;
+    asset = write_glb(fish, "fish.glb");
+    humanoid =
+        write_glb(skelmo::zoo::make_character(skelmo::zoo::Family::humanoid, 0), "humanoid.glb");
+    const auto motion = skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::swim, 3, 12, 24);
+    skelmo::render::VideoOptions options;
+    options.frames = 12;
+    options.size = 48;
+    driving = skelmo::render::render_video(fish.mesh, fish.skeleton, motion, options);
+    video = dir.path("swim.mp4");
+    skelmo::render::write_mp4(video, driving.frames, 24);
+  }
+  std::string write_glb(const skelmo::zoo::Character& c, const std::string& name) const {
+    const auto bytes = skelmo::build_glb(c.name, c.skeleton, c.mesh);
+    skelmo::write_file_atomic(dir.path(name), std::string(bytes.begin(), bytes.end()));
+    return dir.path(name);
+  }
+  std::string args(const std::string& out, const std::string& video_path = "") const {
+    return "sample --checkpoint " + checkpoint + " --asset " + asset + " --video " +
+           (video_path.empty() ? video : video_path) + " --out " + out;
+  }
+};
+
+const Fixture& fixture() {
+  static const Fixture f;
+  return f;
+}
+
+json read_json(const std::string& path) {
+  return json::parse(read_file(path));
+}
+
+// joints.json frames as one flat array [F * J * 3].
+std::vector<float> joint_values(const json& j) {
+  std::vector<float> out;
+  for (const auto& frame : j["frames"])
+    for (const auto& joint : frame)
+      for (const auto& x : joint) out.push_back(x.get<float>());
+  return out;
+}
+
+float max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
+  REQUIRE(a.size() == b.size());
+  float d = 0;
+  for (size_t i = 0; i < a.size(); ++i) d = std::max(d, std::fabs(a[i] - b[i]));
+  return d;
+}
+
+// The largest |length of bone j at frame l - its rest length| over frames and bones.
+float bone_length_error(const skelmo::Skeleton& skeleton, const skelmo::JointPositions& p) {
+  const auto rest = skeleton.rest_positions();
+  float error = 0;
+  for (int l = 0; l < p.frames; ++l)
+    for (int j = 1; j < p.joints; ++j) {
+      const int q = skeleton.parents[size_t(j)];
+      const float rest_length = (rest[size_t(j)] - rest[size_t(q)]).norm();
+      error = std::max(error, std::fabs((p.at(l, j) - p.at(l, q)).norm() - rest_length));
+    }
+  return error;
+}
+
+json validate_gltf(const std::string& file) {
+  REQUIRE(fs::exists("tests/tools/node_modules/gltf-validator"));  // scripts/setup.sh
+  TempDir dir;
+  const std::string cmd = "node tests/tools/validate.js '" + file + "' > " + dir.path("report");
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  return json::parse(read_file(dir.path("report")));
+}
+
+int count_lines(const std::string& text) {
+  return int(std::count(text.begin(), text.end(), '\n'));
+}
+
+}  // namespace
+
+TEST_CASE("driving video: centre crop, resize, RGB, resampling, frames folders", "[sample]") {
+  // A 60x40 BGR frame: blue left third, green middle, red right third.
+  cv::Mat frame(40, 60, CV_8UC3, cv::Scalar(0, 255, 0));
+  frame(cv::Rect(0, 0, 20, 40)).setTo(cv::Scalar(255, 0, 0));
+  frame(cv::Rect(40, 0, 20, 40)).setTo(cv::Scalar(0, 0, 255));
+  const cv::Mat rgb = sample::normalize_frame(frame, 16);
+  REQUIRE(rgb.size() == cv::Size(16, 16));
+  REQUIRE(rgb.type() == CV_8UC3);
+  // The centred 40x40 square keeps 10 px of blue and of red at its sides; green (RGB) between.
+  CHECK(rgb.at<cv::Vec3b>(8, 8) == cv::Vec3b(0, 255, 0));
+  CHECK(rgb.at<cv::Vec3b>(8, 0) == cv::Vec3b(0, 0, 255));   // blue, as RGB
+  CHECK(rgb.at<cv::Vec3b>(8, 15) == cv::Vec3b(255, 0, 0));  // red, as RGB
+
+  CHECK(sample::resample_indices(6, 24, 24) == std::vector<int>{0, 1, 2, 3, 4, 5});
+  CHECK(sample::resample_indices(10, 48, 24) == std::vector<int>{0, 2, 4, 6, 8});
+  CHECK(sample::resample_indices(3, 12, 24) == std::vector<int>{0, 1, 1, 2, 2});
+  CHECK(sample::resample_indices(31, 30, 24).size() == 25);  // one second either way
+
+  TempDir dir;
+  // Frames named out of order are read sorted by name; other files are ignored.
+  fs::create_directories(dir.path("frames"));
+  const cv::Scalar colours[3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}};
+  for (int i = 0; i < 3; ++i)
+    cv::imwrite(dir.path("frames/" + std::to_string(2 - i) + (i == 1 ? ".jpg" : ".png")),
+                cv::Mat(20, 30, CV_8UC3, colours[i]));
+  dir.write("frames/notes.txt", "not a frame");
+  sample::VideoInputOptions options;
+  options.size = 8;
+  options.fps = 24;
+  options.source_fps = 12;
+  const auto folder = sample::read_driving_video(dir.path("frames"), options);
+  REQUIRE(folder.frames.size() == 5);                    // 3 frames at 12 fps -> 5 at 24
+  CHECK(folder.frames[0].at<cv::Vec3b>(4, 4)[0] > 200);  // 0.png: red (written as BGR red)
+  CHECK(folder.frames[4].at<cv::Vec3b>(4, 4)[2] > 200);  // 2.png: blue
+  CHECK(folder.record["kind"] == "frames");
+  CHECK(folder.record["crop"]["side"] == 20);
+  CHECK(folder.record["source_fps_from"] == "--fps");
+
+  const auto& f = fixture();
+  options.source_fps = 0;
+  options.max_frames = 5;
+  const auto file = sample::read_driving_video(f.video, options);
+  CHECK(file.frames.size() == 5);
+  CHECK(file.record["source_fps"].get<double>() == Approx(24));
+  CHECK(file.record["source_fps_from"] == "file");
+  CHECK(file.record["width"] == 48);
+
+  fs::create_directories(dir.path("empty"));
+  CHECK_THROWS_WITH(sample::read_driving_video(dir.path("empty"), options),
+                    Contains(dir.path("empty") + ": no PNG or JPEG frames"));
+  CHECK_THROWS_WITH(sample::read_driving_video(dir.write("junk.mp4", "not a video"), options),
+                    Contains("junk.mp4: cannot read as a video"));
+  CHECK_THROWS_WITH(sample::read_driving_video(dir.path("none.mp4"), options),
+                    Contains("none.mp4: no such video file or frames folder"));
+  dir.write("bad/0.png", "not a png");
+  CHECK_THROWS_WITH(sample::read_driving_video(dir.path("bad"), options),
+                    Contains("0.png: cannot decode the image"));
+}
+
+TEST_CASE("windows cover the video, overlap as asked, and blend without seams", "[sample]") {
+  CHECK(sample::overlap_frames(8, 0.5) == 4);
+  CHECK(sample::overlap_frames(8, 0.9) == 7);
+  CHECK(sample::overlap_frames(1, 0.5) == 0);
+  const auto one = sample::plan_windows(5, 8, 4);
+  REQUIRE(one.size() == 1);
+  CHECK((one[0].start == 0 && one[0].frames == 5));
+  const auto even = sample::plan_windows(20, 8, 4);
+  REQUIRE(even.size() == 4);
+  for (int k = 0; k < 4; ++k)
+    CHECK((even[size_t(k)].start == 4 * k && even[size_t(k)].frames == 8));
+  for (int F = 9; F < 60; ++F)
+    for (int overlap : {0, 2, 4, 7}) {
+      const auto w = sample::plan_windows(F, 8, overlap);
+      CHECK(w.front().start == 0);
+      CHECK(w.back().start + w.back().frames == F);
+      for (size_t k = 1; k < w.size(); ++k) {
+        CHECK(w[k].frames == 8);
+        CHECK(w[k - 1].start + 8 - w[k].start >= overlap);  // they share at least `overlap`
+        CHECK(w[k].start > w[k - 1].start);
+      }
+    }
+  CHECK_THROWS(sample::plan_windows(10, 8, 8));
+
+  // Each window sees the same smooth motion plus its own offset (what independent windows of a
+  // diffusion model look like at worst): the blend is the motion where one window covers a frame
+  // and never jumps more than the motion's step plus the offsets' difference / (overlap + 1).
+  const int F = 30, L = 8, J = 2, O = 4;
+  const auto windows = sample::plan_windows(F, L, O);
+  const auto truth = [](int f, int j, int k) { return 0.01f * f + 0.1f * j + 0.001f * k; };
+  std::vector<skelmo::JointPositions> parts;
+  for (size_t w = 0; w < windows.size(); ++w) {
+    skelmo::JointPositions p;
+    p.frames = L, p.joints = J;
+    for (int l = 0; l < L; ++l)
+      for (int j = 0; j < J; ++j)
+        for (int k = 0; k < 3; ++k)
+          p.xyz.push_back(truth(windows[w].start + l, j, k) + (w % 2 ? 0.5f : 0.0f));
+    parts.push_back(p);
+  }
+  const auto blended = sample::blend_windows(windows, parts, F);
+  REQUIRE(blended.frames == F);
+  float jump = 0;
+  for (int f = 1; f < F; ++f)
+    for (int j = 0; j < J; ++j)
+      jump = std::max(jump, (blended.at(f, j) - blended.at(f - 1, j)).norm());
+  const float step = 0.01f * std::sqrt(3.0f), seam = 0.5f * std::sqrt(3.0f) / (O + 1);
+  CHECK(jump <= step + seam + 1e-5f);
+  CHECK(jump > step + 0.5f * seam);  // the offsets are felt: the check can fail
+  CHECK(blended.at(0, 1).x() == Approx(truth(0, 1, 0)));                     // window 0 alone
+  CHECK(blended.at(F - 1, 0).x() == Approx(parts.back().at(L - 1, 0).x()));  // the last alone
+}
+
+TEST_CASE("the sampling config is the checkpoint's, with layers, flags and model keys fixed",
+          "[sample]") {
+  const auto& f = fixture();
+  const auto same = sample::resolve_sample_config(f.config, "ci.pt", {}, {}, {});
+  CHECK(same.config == f.config);
+  sample::SampleFlags flags;
+  flags.steps = 3;
+  flags.seed = 7;
+  flags.samples = 2;
+  flags.guidance = 2.5;
+  const auto layered =
+      sample::resolve_sample_config(f.config, "ci.pt", {}, {"sample.eta=0.5"}, flags);
+  CHECK(layered.config.sample.steps == 3);
+  CHECK(layered.config.run.seed == 7);
+  CHECK(layered.config.sample.samples == 2);
+  CHECK(layered.config.sample.guidance == 2.5);
+  CHECK(layered.config.sample.eta == 0.5);
+  CHECK(layered.config.model.dim == f.config.model.dim);
+  CHECK(layered.files.front() == "ci.pt (its config)");
+  CHECK_THROWS_WITH(sample::resolve_sample_config(f.config, "ci.pt", {}, {"model.dim=64"}, {}),
+                    Contains("model.dim: the checkpoint has 32, the config has 64"));
+  TempDir dir;
+  const std::string overlay = dir.write("window.yaml", "data:\n  frames: 12\n");
+  CHECK_THROWS_WITH(sample::resolve_sample_config(f.config, "ci.pt", {overlay}, {}, {}),
+                    Contains("data.frames: the checkpoint has 8, the config has 12"));
+  CHECK_THROWS_AS(sample::resolve_sample_config(f.config, "ci.pt", {}, {"sample.stepz=1"}, {}),
+                  skelmo::ConfigError);
+  skelmo::Config no_dropout = f.config;
+  no_dropout.diffusion.cond_dropout = 0;
+  CHECK_THROWS_WITH(sample::resolve_sample_config(no_dropout, "ci.pt", {}, {}, flags),
+                    Contains("sample.guidance: needs a model trained with diffusion.cond_dropout"));
+}
+
+TEST_CASE("generation is deterministic, one motion per sample, the same whatever K", "[sample]") {
+  const auto& f = fixture();
+  auto loaded = skelmo::train::load_model(f.checkpoint);
+  const skelmo::Asset asset = skelmo::import_gltf(f.asset, skelmo::import_options(f.config.data));
+  const auto rest = sample::rest_sample(asset, f.config);
+  CHECK(rest.num_views() == f.config.data.views);
+  CHECK(rest.num_vertices() == f.config.data.vertex_samples);
+  std::vector<cv::Mat> frames;
+  for (const auto& frame : f.driving.frames) frames.push_back(sample::normalize_frame(frame, 32));
+  auto options = sample::GenerateOptions::from(f.config);
+  const skelmo::diffusion::GaussianDiffusion diffusion(f.config.diffusion);
+  options.diffusion.steps = 3;
+  const auto a = sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
+  const auto b = sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
+  REQUIRE(a.positions.size() == 1);
+  CHECK(a.windows.size() == 2);  // 12 frames, L = 8, overlap 4
+  CHECK(a.positions[0].frames == 12);
+  CHECK(a.positions[0].joints == asset.skeleton.num_joints());
+  CHECK(a.positions[0].xyz == b.positions[0].xyz);
+  for (float x : a.positions[0].xyz) REQUIRE(std::isfinite(x));
+
+  options.samples = 2;
+  options.diffusion.guidance = 2.0;
+  const auto two = sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
+  options.samples = 1;
+  const auto guided =
+      sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
+  REQUIRE(two.positions.size() == 2);
+  CHECK(max_abs_diff(two.positions[0].xyz, guided.positions[0].xyz) < 1e-5f);
+  CHECK(max_abs_diff(two.positions[0].xyz, two.positions[1].xyz) > 1e-3f);
+  CHECK(max_abs_diff(guided.positions[0].xyz, a.positions[0].xyz) > 1e-4f);  // guidance acts
+  options.seed = 1;
+  const auto reseeded =
+      sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
+  CHECK(max_abs_diff(reseeded.positions[0].xyz, guided.positions[0].xyz) > 1e-3f);
+}
+
+TEST_CASE("skelmo sample writes an animated GLB, BVH, joints JSON and preview", "[sample]") {
+  const auto& f = fixture();
+  TempDir dir;
+  const std::string out = dir.path("out");
+  const Run r = run_skelmo(f.args(out) + " --set sample.steps=3");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  for (const char* file :
+       {"animated.glb", "motion.bvh", "joints.json", "preview.mp4", "sample.json"})
+    CHECK(fs::exists(out + "/" + file));
+  const json record = read_json(out + "/sample.json");
+  CHECK(record["frames"] == 12);
+  CHECK(record["windows"].size() == 2);
+  CHECK(record["steps"] == 3);
+  CHECK(record["video"]["crop"]["side"] == 48);
+  CHECK(record["video"]["size"] == 32);
+  for (const char* stage : {"load", "views_features", "sampling", "ik", "export"})
+    CHECK(record["seconds"][stage].get<double>() > 0.0);
+
+  // The GLB re-imports with one clip "skelmo" of the video's 12 frames, with the rest bone
+  // lengths (IK), and passes the Khronos validator.
+  const skelmo::Asset animated =
+      skelmo::import_gltf(out + "/animated.glb", skelmo::import_options(f.config.data));
+  REQUIRE(animated.clips.size() == 1);
+  CHECK(animated.clips[0].name == "skelmo");
+  CHECK(animated.clips[0].frames(24) == 12);
+  skelmo::JointPositions played;
+  skelmo::sample_clip(animated, 0, 24, &played);
+  CHECK(played.frames == 12);
+  CHECK(bone_length_error(animated.skeleton, played) < 1e-4f);
+  const json report = validate_gltf(out + "/animated.glb");
+  INFO(report.dump());
+  CHECK(report["numErrors"] == 0);
+  CHECK(report["numWarnings"] == 0);
+
+  // joints.json: normalized space, the same frames, the IK joints (the GLB's).
+  const json joints = read_json(out + "/joints.json");
+  REQUIRE(joints["frames"].size() == 12);
+  CHECK(int(joints["frames"][0].size()) == f.skeleton.num_joints());
+  CHECK(joints.contains("normalization"));
+  CHECK(max_abs_diff(joint_values(joints), played.xyz) < 1e-3f);
+  const auto bvh = skelmo::read_bvh_text(read_file(out + "/motion.bvh"), "motion.bvh");
+  CHECK(bvh.positions.frames == 12);
+  CHECK(max_abs_diff(bvh.positions.xyz, played.xyz) < 1e-3f);
+
+  cv::VideoCapture preview(out + "/preview.mp4");
+  REQUIRE(preview.isOpened());
+  CHECK(preview.get(cv::CAP_PROP_FRAME_WIDTH) == 3 * 256);
+  CHECK(preview.get(cv::CAP_PROP_FRAME_COUNT) == 12);
+}
+
+TEST_CASE("skelmo sample: frames folders, --fps, seeds, K samples, raw joints", "[sample]") {
+  const auto& f = fixture();
+  TempDir dir;
+  for (size_t i = 0; i < f.driving.frames.size(); ++i) {
+    cv::Mat bgr;
+    cv::cvtColor(f.driving.frames[i], bgr, cv::COLOR_RGB2BGR);
+    char name[32];
+    std::snprintf(name, sizeof name, "frames/%04d.png", int(i));
+    fs::create_directories(dir.path("frames"));
+    cv::imwrite(dir.path(name), bgr);
+  }
+  // 12 frames at 12 fps: 23 frames at data.fps = 24, in 5 windows, sampled twice, the first of
+  // which is the run with the same seed and one sample.
+  const std::string common =
+      f.args(dir.path("a"), dir.path("frames")) + " --fps 12 --steps 2 --seed 5 --guidance 1.5";
+  const Run one = run_skelmo(common);
+  INFO(one.err);
+  REQUIRE(one.code == 0);
+  const Run two = run_skelmo(f.args(dir.path("b"), dir.path("frames")) +
+                             " --fps 12 --steps 2 --seed 5 --guidance 1.5 --samples 2 "
+                             "--set sample.ik=false");
+  INFO(two.err);
+  REQUIRE(two.code == 0);
+  const json a = read_json(dir.path("a/sample.json")), b = read_json(dir.path("b/sample.json"));
+  CHECK(a["frames"] == 23);
+  CHECK(a["windows"].size() == 5);
+  CHECK(a["video"]["source_fps_from"] == "--fps");
+  CHECK(a["seed"] == 5);
+  CHECK(a["guidance"] == 1.5);
+  CHECK(b["samples"] == 2);
+  CHECK(fs::exists(dir.path("b/samples/1/animated.glb")));
+  CHECK(fs::exists(dir.path("b/samples/1/joints.json")));
+  CHECK(skelmo::import_gltf(dir.path("a/animated.glb"), skelmo::import_options(f.config.data))
+            .clips[0]
+            .frames(24) == 23);
+
+  // sample.ik = false: joints.json holds the model's joints (bones stretched by a random model);
+  // the IK motion of the same sample (in a) has the rest lengths.
+  skelmo::JointPositions raw, solved;
+  raw.frames = solved.frames = 23;
+  raw.joints = solved.joints = f.skeleton.num_joints();
+  raw.xyz = joint_values(read_json(dir.path("b/joints.json")));
+  solved.xyz = joint_values(read_json(dir.path("a/joints.json")));
+  CHECK(bone_length_error(f.skeleton, solved) < 1e-4f);
+  CHECK(bone_length_error(f.skeleton, raw) > 1e-2f);
+  CHECK_THAT(b["joints_json"].get<std::string>(), Contains("before IK"));
+  // Sample 1 is another draw.
+  CHECK(max_abs_diff(joint_values(read_json(dir.path("b/samples/1/joints.json"))), raw.xyz) >
+        1e-3f);
+}
+
+TEST_CASE("skelmo sample refuses bad input with exit 2, one line, and no output", "[sample]") {
+  const auto& f = fixture();
+  TempDir dir;
+  const std::string out = dir.path("out");
+
+  skelmo::test::GltfBuilder box;  // a mesh without a skin
+  const int position = box.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", true, 34962);
+  const int indices = box.add_u16({0, 1, 2}, "SCALAR", 34963);
+  box.doc["meshes"].push_back(
+      {{"primitives", {{{"attributes", {{"POSITION", position}}}, {"indices", indices}}}}});
+  box.add_node({{"mesh", 0}, {"name", "box"}});
+  const std::string unskinned = box.write(dir.path("box.glb"));
+  fs::create_directories(dir.path("empty"));
+  const std::string junk = dir.write("junk.mp4", "not a video");
+  const std::string args = " --video " + f.video + " --out " + out;
+
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases = {
+      {"sample --checkpoint " + f.checkpoint + " --asset " + unskinned + args, "box.glb: no skin"},
+      {f.args(out, dir.path("empty")), dir.path("empty") + ": no PNG or JPEG frames"},
+      {f.args(out, junk), "junk.mp4: cannot read as a video"},
+      {f.args(out) + " --set model.dim=64", "model.dim: the checkpoint has 32, the config has 64"},
+      {"sample --checkpoint " + f.checkpoint + " --asset " + f.humanoid + args,
+       "more than data.max_joints = 20"},
+      {"sample --asset " + f.asset + args, "exactly one of --run DIR and --checkpoint FILE"},
+  };
+  for (const Case& c : cases) {
+    const Run r = run_skelmo(c.args);
+    INFO(c.args << "\n" << r.err);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains(c.message));
+    CHECK(count_lines(r.err) == 1);
+    CHECK_FALSE(fs::exists(out));
+  }
+
+  // The same checks in the library, without a process each.
+  sample::SampleRequest request;
+  request.checkpoint = f.checkpoint;
+  request.asset = f.asset;
+  request.video = f.video;
+  request.out = out;
+  auto bad = request;
+  bad.checkpoint = dir.path("none.pt");
+  CHECK_THROWS_WITH(sample::load_job(bad), Contains("none.pt"));
+  bad.checkpoint = dir.path("empty");
+  CHECK_THROWS_WITH(sample::load_job(bad), Contains("has no checkpoint"));
+  bad = request;
+  bad.out = dir.write("file", "x") + "/sub";
+  CHECK_THROWS_WITH(sample::load_job(bad), Contains("cannot create folder"));
+  bad = request;
+  bad.asset = dir.path("none.glb");
+  CHECK_THROWS_WITH(sample::load_job(bad), Contains("none.glb: cannot open file"));
+  bad = request;
+  bad.flags.guidance = -1;
+  CHECK_THROWS_WITH(sample::load_job(bad), Contains("sample.guidance"));
+  CHECK_FALSE(fs::exists(out));
+  CHECK_NOTHROW(sample::load_job(request));  // the good request, for contrast
+  CHECK_FALSE(fs::exists(out));              // loading writes nothing
+}
