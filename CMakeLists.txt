@@ -188,6 +188,7 @@ add_executable(skelmo_cli
   skelmo/cli/bench_sample.cpp
   skelmo/cli/config_cmd.cpp
   skelmo/cli/dataset.cpp
+  skelmo/cli/export.cpp
   skelmo/cli/render.cpp
   skelmo/cli/info.cpp
   skelmo/cli/sample.cpp

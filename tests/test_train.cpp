@@ -239,6 +239,45 @@ TEST_CASE("checkpoint: load_model gives the saved outputs; bad files and configs
   CHECK_THAT(model_config_mismatch(config, other), Contains("data.image_size"));
 }
 
+TEST_CASE("export: the EMA weights (or the raw ones) with the config, without the optimizer",
+          "[train]") {
+  test::TempDir dir;
+  const Config config = ci_config();
+  torch::manual_seed(4);
+  model::SkelMoModel raw(config.model), ema(config.model);
+  torch::optim::AdamW optimizer(raw->parameters());
+  for (auto& p : raw->parameters()) p.mutable_grad() = torch::ones_like(p);
+  optimizer.step();  // the moments exist from the first step on
+  TrainState state;
+  state.step = 9;
+  const std::string path = dir.path("full.pt");
+  save_checkpoint(path, {&config, &state, raw.get(), ema.get(), &optimizer});
+
+  const auto weights = [](const torch::nn::Module& m) {
+    return torch::nn::utils::parameters_to_vector(m.parameters());
+  };
+  const LoadedModel exported = export_model(path, dir.path("model.pt"));
+  CHECK(exported.step == 9);
+  const LoadedModel reloaded = load_model(dir.path("model.pt"));
+  CHECK(reloaded.step == 9);
+  CHECK(reloaded.config == config);
+  CHECK(torch::equal(weights(*reloaded.model), weights(*ema)));
+  CHECK_FALSE(CheckpointFile(dir.path("model.pt")).has_ema());
+  CHECK(fs::file_size(dir.path("model.pt")) < fs::file_size(path) / 2);
+  export_model(path, dir.path("raw.pt"), false);
+  CHECK(torch::equal(weights(*load_model(dir.path("raw.pt")).model), weights(*raw)));
+
+  const test::Run missing =
+      test::run_skelmo("export --checkpoint " + dir.path("none.pt") + " --out " + dir.path("x.pt"));
+  CHECK(missing.code == 2);
+  CHECK_THAT(missing.err, Contains("none.pt") && Contains("no such file"));
+  CHECK_FALSE(fs::exists(dir.path("x.pt")));
+  const test::Run both = test::run_skelmo("export --run " + dir.path() + " --checkpoint " + path +
+                                          " --out " + dir.path("x.pt"));
+  CHECK(both.code == 2);
+  CHECK_THAT(both.err, Contains("exactly one of --run DIR and --checkpoint FILE"));
+}
+
 TEST_CASE("trainer on synthetic batches: metrics, curves, checkpoints, validation", "[train]") {
   test::TempDir dir;
   Config config = ci_config();

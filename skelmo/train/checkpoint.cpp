@@ -65,7 +65,7 @@ TrainState TrainState::from_json(const nlohmann::json& j) {
     s.data = j.at("data");
     if (!j.at("best_mpjpe").is_null()) s.best_mpjpe = j.at("best_mpjpe").get<double>();
     s.best_step = j.at("best_step").get<int64_t>();
-    s.train_seconds = j.at("train_seconds").get<double>();
+    s.train_seconds = j.value("train_seconds", 0.0);  // absent in the first trainer's checkpoints
     s.world_size = j.at("world_size").get<int>();
     return s;
   } catch (const nlohmann::json::exception& e) {
@@ -242,6 +242,14 @@ LoadedModel load_model(const std::string& checkpoint_or_run_dir, bool ema) {
   file.load_model(*model, ema);
   model->eval();
   return {file.config(), model, file.state().step, path};
+}
+
+LoadedModel export_model(const std::string& checkpoint_or_run_dir, const std::string& out,
+                         bool ema) {
+  LoadedModel loaded = load_model(checkpoint_or_run_dir, ema);
+  const TrainState state = CheckpointFile(loaded.path).state();
+  save_checkpoint(out, {&loaded.config, &state, loaded.model.ptr().get(), nullptr, nullptr});
+  return loaded;
 }
 
 std::string model_config_mismatch(const Config& checkpoint, const Config& config) {

@@ -85,6 +85,12 @@ struct LoadedModel {
 };
 LoadedModel load_model(const std::string& checkpoint_or_run_dir, bool ema = true);
 
+// A checkpoint for sampling and evaluation only: the config, the state and the EMA weights (or
+// the raw ones, ema = false) as its model; no optimizer, about a quarter of the size. Atomic.
+// Returns the model that was written.
+LoadedModel export_model(const std::string& checkpoint_or_run_dir, const std::string& out,
+                         bool ema = true);
+
 // The keys that must agree between a checkpoint's config and a config used with its model:
 // model.*, diffusion.*, and the data sizes the model was built for (data.frames, image_size,
 // views, view_size, vertex_samples). The first key that differs, as
