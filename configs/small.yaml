@@ -23,7 +23,7 @@ diffusion:
   prediction: x0
 train:
   steps: 20000
-  lr: 3.0e-4
-  warmup_steps: 500
+  lr: 5.0e-4
+  warmup_steps: 200
   val_every: 250
   checkpoint_every: 250

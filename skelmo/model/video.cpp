@@ -1,5 +1,7 @@
 #include "skelmo/model/video.h"
 
+#include <cmath>
+
 namespace skelmo::model {
 
 torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
@@ -9,6 +11,18 @@ torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
   return torch::cat({sinusoidal_embedding(ys, dim / 2), sinusoidal_embedding(xs, dim - dim / 2)},
                     -1)
       .to(options.dtype());
+}
+
+torch::Tensor joint_grid_embedding(const torch::Tensor& rest, int64_t side, int64_t dim) {
+  const double span = 2.0 * 2.0 * std::tan(25.0 * M_PI / 180.0);  // units seen across the frame
+  const auto x = rest.select(-1, 0), y = rest.select(-1, 1);
+  const auto col =
+      (0.5 + x / span) * double(side) - 0.5;  // patch units, as grid_position_embedding
+  const auto row = (0.5 - y / span) * double(side) - 0.5;  // image rows run down
+  const auto flat = [&](const torch::Tensor& p, int64_t d) {
+    return sinusoidal_embedding(p.flatten(), d).view({rest.size(0), rest.size(1), d});
+  };
+  return torch::cat({flat(row, dim / 2), flat(col, dim - dim / 2)}, -1).to(rest.dtype());
 }
 
 ConvBackboneImpl::ConvBackboneImpl(const ConvBackboneOptions& options) : options_(options) {

@@ -15,6 +15,12 @@ namespace skelmo::model {
 torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
                                       const torch::TensorOptions& options);
 
+// The same embedding at where each rest joint would appear in a side x side patch grid of the
+// protocol's front view (camera 2 m away looking at the centred, unit-size character, 50 degree
+// field of view): rest [B, J, 3] -> [B, J, C]. Joint tokens carry it so that joint <- video
+// attention starts with a shared notion of place (a hint: other framings are learned around it).
+torch::Tensor joint_grid_embedding(const torch::Tensor& rest, int64_t side, int64_t dim);
+
 struct ConvBackboneOptions {
   ConvBackboneOptions(int64_t dim, int64_t patch) : dim_(dim), patch_(patch) {}
   TORCH_ARG(int64_t, dim);
