@@ -97,8 +97,10 @@ set(SKELMO_EVAL_SOURCES
   skelmo/eval/aggregate.cpp
   skelmo/eval/metrics.cpp
 )
-# The per-case optimization baseline (differentiable skinning in torch).
+# The benchmark protocol (the model's methods) and the per-case optimization baseline
+# (differentiable skinning in torch).
 set(SKELMO_EVAL_TORCH_SOURCES
+  skelmo/eval/evaluate.cpp
   skelmo/eval/optimize.cpp
 )
 # The trainer: optimization, checkpoints, distributed data parallel.
@@ -188,6 +190,7 @@ add_executable(skelmo_cli
   skelmo/cli/bench_sample.cpp
   skelmo/cli/config_cmd.cpp
   skelmo/cli/dataset.cpp
+  skelmo/cli/eval.cpp
   skelmo/cli/export.cpp
   skelmo/cli/render.cpp
   skelmo/cli/info.cpp

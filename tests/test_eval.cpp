@@ -1,10 +1,15 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 
+#include "helpers.h"
+#include "skelmo/core/config_io.h"
 #include "skelmo/core/error.h"
+#include "skelmo/data/build.h"
 #include "skelmo/eval/aggregate.h"
+#include "skelmo/eval/evaluate.h"
 #include "skelmo/eval/metrics.h"
 #include "skelmo/eval/optimize.h"
 #include "skelmo/render/rasterizer.h"
@@ -16,6 +21,7 @@
 using namespace skelmo;
 using namespace skelmo::eval;
 using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -319,4 +325,45 @@ TEST_CASE("the optimization baseline refuses inputs that do not fit together", "
   unskinned.inverse_bind.clear();
   CHECK_THROWS_WITH(optimize_motion(worm.skeleton, unskinned, {camera}, frames, 24),
                     Contains("0 inverse binds for 3 joints"));
+}
+
+TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, results files",
+          "[eval]") {
+  const Config config =
+      load_config({"configs/ci.yaml"}, {"eval.limit=2", "eval.chamfer_points=256"}).config;
+  const auto cases = eval_cases(config, Split::test, 2);
+  REQUIRE(cases.size() == 2);
+  CHECK(eval_cases(config, Split::test, 2)[1].id == cases[1].id);
+  for (const auto& info : cases) CHECK(info.split == Split::test);
+  int64_t tests = 0;  // the list is the test split of the dataset's zoo plan
+  for (const auto& info : data::zoo_plan(config, config.data.zoo_count))
+    tests += info.split == Split::test;
+  CHECK(int64_t(eval_cases(config, Split::test, 1000000).size()) == tests);
+
+  EvalOptions options;
+  options.methods = {"static", "optimize"};
+  options.frames = 8;
+  options.video_size = 64;
+  options.optimize_iterations = 5;
+  test::TempDir dir;
+  const nlohmann::json r = evaluate(config, options, dir.path("out"));
+  REQUIRE(r["cases"].size() == 2);
+  // The static baseline's MPJPE, by hand: the rest pose against the case's true motion.
+  const auto draw = data::draw_zoo(cases[0], 8, float(config.data.fps));
+  const Skeleton& skeleton = draw.character.skeleton;
+  const double by_hand = mpjpe(joint_positions(skeleton, Motion::rest(skeleton, 8, 24)),
+                               joint_positions(skeleton, draw.motion));
+  CHECK(r["cases"][0]["id"] == cases[0].id);
+  CHECK(r["cases"][0]["metrics"]["static"]["mpjpe"][0].get<double>() ==
+        Approx(by_hand).epsilon(1e-5));
+  CHECK(r["cases"][0]["metrics"]["static"]["jitter"][0].get<double>() == Approx(0.0).margin(1e-6));
+  CHECK(r["methods"]["optimize"]["by_split"]["overall"]["mpjpe"]["mean_of_k"]["count"] == 2);
+  CHECK(fs::exists(dir.path("out/results.json")));
+  CHECK_THAT(test::read_file(dir.path("out/results.md")), Contains("| static |"));
+
+  options.methods = {"bogus"};
+  CHECK_THROWS_WITH(evaluate(config, options, dir.path("x")), Contains("'bogus' is not a method"));
+  options.methods = {"model"};
+  CHECK_THROWS_WITH(evaluate(config, options, dir.path("x")), Contains("needs --run"));
+  CHECK_FALSE(fs::exists(dir.path("x")));
 }

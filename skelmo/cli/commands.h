@@ -42,6 +42,7 @@ void add_bench_command(CLI::App& app);
 void add_bench_render_command(CLI::App& bench);  // under `bench`
 void add_bench_data_command(CLI::App& bench);    // under `bench`
 void add_bench_sample_command(CLI::App& bench);  // under `bench`
+void add_eval_command(CLI::App& app);
 void add_export_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_render_command(CLI::App& app);

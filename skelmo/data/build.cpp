@@ -89,23 +89,10 @@ std::vector<std::string> asset_files(const std::string& dir) {
 Plan make_plan(const Config& config, const BuildOptions& options) {
   const DataConfig& data = config.data;
   Plan plan;
-  const int64_t count = options.count > 0 ? options.count : data.zoo_count;
-  const size_t families = enum_names(zoo::Family{}).size();
-  char id[32];
-  for (int64_t i = 0; i < count; ++i) {
+  for (const SampleInfo& info :
+       zoo_plan(config, options.count > 0 ? options.count : data.zoo_count)) {
     PlanItem item;
-    SampleInfo& info = item.info;
-    std::snprintf(id, sizeof id, "zoo-%06lld", static_cast<long long>(i));
-    info.id = id;
-    info.source = "zoo";
-    info.seed = zoo::mix_seed(uint64_t(config.run.seed), uint64_t(i));
-    const auto family = static_cast<zoo::Family>(size_t(i) % families);  // balanced families
-    const auto& kinds = zoo::motions_for(family);
-    zoo::Rng rng(zoo::mix_seed(info.seed, 1));
-    info.category = to_string(family);
-    info.motion = to_string(kinds[size_t(rng.integer(0, int(kinds.size()) - 1))]);
-    info.frames = int(data.frames);
-    assign_split(info, data, info.seed);
+    item.info = info;
     plan.items.push_back(item);
   }
   if (options.assets.empty()) return plan;
@@ -232,13 +219,9 @@ Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item
   zoo::Character character;
   Motion motion;
   if (item.asset < 0) {
-    zoo::Family family;
-    zoo::MotionKind kind;
-    enum_from_string(item.info.category, family);
-    enum_from_string(item.info.motion, kind);
-    character = zoo::make_character(family, zoo::mix_seed(item.info.seed, 3));
-    motion = zoo::make_motion(character, kind, zoo::mix_seed(item.info.seed, 4), int(data.frames),
-                              float(data.fps));
+    ZooDraw draw = draw_zoo(item.info, int(data.frames), float(data.fps));
+    character = std::move(draw.character);
+    motion = std::move(draw.motion);
     skeleton = &character.skeleton;
     mesh = &character.mesh;
   } else {
@@ -325,6 +308,40 @@ bool shard_finished(const std::string& path, const std::vector<PlanItem>& items,
 }
 
 }  // namespace
+
+std::vector<SampleInfo> zoo_plan(const Config& config, int64_t count) {
+  const size_t families = enum_names(zoo::Family{}).size();
+  std::vector<SampleInfo> out;
+  char id[32];
+  for (int64_t i = 0; i < count; ++i) {
+    SampleInfo info;
+    std::snprintf(id, sizeof id, "zoo-%06lld", static_cast<long long>(i));
+    info.id = id;
+    info.source = "zoo";
+    info.seed = zoo::mix_seed(uint64_t(config.run.seed), uint64_t(i));
+    const auto family = static_cast<zoo::Family>(size_t(i) % families);  // balanced families
+    const auto& kinds = zoo::motions_for(family);
+    zoo::Rng rng(zoo::mix_seed(info.seed, 1));
+    info.category = to_string(family);
+    info.motion = to_string(kinds[size_t(rng.integer(0, int(kinds.size()) - 1))]);
+    info.frames = int(config.data.frames);
+    assign_split(info, config.data, info.seed);
+    out.push_back(info);
+  }
+  return out;
+}
+
+ZooDraw draw_zoo(const SampleInfo& info, int frames, float fps) {
+  zoo::Family family;
+  zoo::MotionKind kind;
+  if (!enum_from_string(info.category, family) || !enum_from_string(info.motion, kind))
+    throw InputError(info.id + ": '" + info.category + "' / '" + info.motion +
+                     "' is not a zoo family and motion");
+  ZooDraw draw;
+  draw.character = zoo::make_character(family, zoo::mix_seed(info.seed, 3));
+  draw.motion = zoo::make_motion(draw.character, kind, zoo::mix_seed(info.seed, 4), frames, fps);
+  return draw;
+}
 
 BuildReport build_dataset(const Config& config, const BuildOptions& options) {
   const auto start = std::chrono::steady_clock::now();

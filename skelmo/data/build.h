@@ -5,6 +5,8 @@
 #include <string>
 
 #include "skelmo/core/config.h"
+#include "skelmo/data/sample.h"
+#include "skelmo/zoo/character.h"
 
 namespace skelmo::data {
 
@@ -22,6 +24,18 @@ struct BuildReport {
   bool complete = false;       // every shard exists and manifest.json was written
   double seconds = 0;
 };
+
+// The zoo part of a dataset: the records of samples 0..count-1 (sample i: family i mod 10, the
+// motion and every seed from mix(run.seed, i), the split by the data.* rules). The evaluator
+// draws its test cases from the same list, so they are the dataset's test samples.
+std::vector<SampleInfo> zoo_plan(const Config& config, int64_t count);
+
+// Zoo sample `info`'s character and its motion of `frames` frames at `fps`.
+struct ZooDraw {
+  zoo::Character character;
+  Motion motion;
+};
+ZooDraw draw_zoo(const SampleInfo& info, int frames, float fps);
 
 // Throws InputError when `out` holds a dataset built with other parameters (naming the key), or
 // the assets folder cannot be read.

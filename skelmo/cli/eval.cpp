@@ -1,0 +1,92 @@
+// skelmo eval (--run DIR | --checkpoint FILE) [--methods model,static,optimize] [--split test]
+//   [--limit 100] [--samples K] [--steps N] [--frames 40] [--video-size 192] [-c F] [--set k=v]
+//   --out DIR
+// skelmo eval --methods static,optimize -c CONFIG --out DIR        (the baselines alone)
+// The benchmark protocol of skelmo/eval/evaluate.h: DIR/results.json, results.md, config.yaml.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "skelmo/cli/commands.h"
+#include "skelmo/core/config_io.h"
+#include "skelmo/core/error.h"
+#include "skelmo/core/files.h"
+#include "skelmo/core/log.h"
+#include "skelmo/eval/evaluate.h"
+#include "skelmo/sample/settings.h"
+#include "skelmo/train/checkpoint.h"
+
+namespace skelmo::cli {
+namespace {
+
+struct EvalArgs {
+  ConfigOptions config;
+  std::string run, checkpoint, out, split;
+  int64_t limit = 0, samples = 0, steps = 0;
+  eval::EvalOptions options;
+};
+
+void run_eval(EvalArgs& args) {
+  if (!args.run.empty() && !args.checkpoint.empty())
+    throw InputError("eval: give one of --run DIR and --checkpoint FILE, not both");
+  if (!args.run.empty() && !std::filesystem::is_directory(args.run))
+    throw InputError("--run " + args.run + ": not a run directory");
+  std::vector<std::string> overrides = args.config.overrides;
+  if (!args.split.empty()) overrides.push_back("eval.split=" + args.split);
+  if (args.limit > 0) overrides.push_back("eval.limit=" + std::to_string(args.limit));
+  if (args.samples > 0) overrides.push_back("eval.samples=" + std::to_string(args.samples));
+  if (args.steps > 0) overrides.push_back("eval.steps=" + std::to_string(args.steps));
+  args.options.checkpoint = args.run.empty() ? args.checkpoint : args.run;
+  ResolvedConfig resolved;
+  if (args.options.checkpoint.empty()) {
+    ConfigOptions layers = args.config;
+    layers.overrides = overrides;
+    resolved = layers.resolve();
+  } else {  // the checkpoint's config is the base, as for skelmo sample
+    const train::LoadedModel loaded = train::load_model(args.options.checkpoint);
+    resolved =
+        sample::resolve_sample_config(loaded.config, loaded.path, args.config.files, overrides, {});
+  }
+  start_program(resolved.config);
+  const nlohmann::json results = eval::evaluate(resolved.config, args.options, args.out);
+  std::string line = "skelmo eval:";
+  for (const std::string& arg : command_line()) line += " " + arg;
+  write_file_atomic(args.out + "/config.yaml", dump_config(resolved.config, {line}));
+  std::printf("%s", eval::results_table(results).c_str());
+  log::get("eval")->info("{} cases -> {}/results.json, results.md", results["cases"].size(),
+                         args.out);
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "eval",
+      "the benchmark protocol: MPJPE, Chamfer and vertex metrics of the model and the "
+      "baselines on a fixed list of test cases");
+  auto args = std::make_shared<EvalArgs>();
+  args->config.add_to(command);
+  command->add_option("--run", args->run, "run directory (its best.pt, else its latest checkpoint)")
+      ->type_name("DIR");
+  command->add_option("--checkpoint", args->checkpoint, "checkpoint file")->type_name("FILE");
+  command->add_option("--out", args->out, "output folder (results.json, results.md)")->required();
+  command->add_option("--methods", args->options.methods, "model, static, optimize")
+      ->delimiter(',');
+  command->add_option("--split", args->split, "test or val (eval.split)");
+  command->add_option("--limit", args->limit, "cases (eval.limit)")->check(CLI::Range(1, 1000000));
+  command->add_option("--samples", args->samples, "samples per case (eval.samples)")
+      ->check(CLI::Range(1, 1000));
+  command->add_option("--steps", args->steps, "DDIM steps (eval.steps)")
+      ->check(CLI::Range(1, 100000));
+  command->add_option("--frames", args->options.frames, "video frames per case")
+      ->check(CLI::Range(2, 40));
+  command->add_option("--video-size", args->options.video_size, "rendered video side in pixels")
+      ->check(CLI::Range(32, 1024));
+  command
+      ->add_option("--optimize-iterations", args->options.optimize_iterations,
+                   "the optimization baseline's steps")
+      ->check(CLI::Range(1, 100000));
+  command->callback([args] { run_eval(*args); });
+}
+
+}  // namespace skelmo::cli

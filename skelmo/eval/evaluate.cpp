@@ -1,0 +1,341 @@
+#include "skelmo/eval/evaluate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <random>
+#include <sstream>
+
+#include "skelmo/core/error.h"
+#include "skelmo/core/files.h"
+#include "skelmo/core/log.h"
+#include "skelmo/core/progress.h"
+#include "skelmo/data/build.h"
+#include "skelmo/diffusion/gaussian.h"
+#include "skelmo/eval/aggregate.h"
+#include "skelmo/eval/metrics.h"
+#include "skelmo/eval/optimize.h"
+#include "skelmo/ik/ik.h"
+#include "skelmo/render/video.h"
+#include "skelmo/sample/generate.h"
+#include "skelmo/train/checkpoint.h"
+#include "skelmo/train/draws.h"
+#include "skelmo/zoo/motion.h"
+
+namespace skelmo::eval {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// One test case: the zoo character, its true motion and the protocol's video of it.
+struct Case {
+  data::SampleInfo info;
+  data::ZooDraw draw;
+  render::Video video;                // video_size, front view, camera 2 m away
+  std::vector<cv::Mat> model_frames;  // the same frames at data.image_size
+};
+
+Case make_case(const Config& config, const data::SampleInfo& info, const EvalOptions& o) {
+  Case c;
+  c.info = info;
+  c.draw = data::draw_zoo(info, o.frames, float(config.data.fps));
+  render::VideoOptions video;  // the defaults are the protocol: front, 2 m, 50 degrees
+  video.frames = o.frames;
+  video.size = o.video_size;
+  c.video =
+      render::render_video(c.draw.character.mesh, c.draw.character.skeleton, c.draw.motion, video);
+  const int side = int(config.data.image_size);
+  for (const cv::Mat& frame : c.video.frames) {
+    cv::Mat small;
+    cv::resize(frame, small, {side, side}, 0, 0, cv::INTER_AREA);
+    c.model_frames.push_back(small);
+  }
+  return c;
+}
+
+// What a method made of one case: K motions, and for the model the positions before IK.
+struct Prediction {
+  std::vector<Motion> motions;        // [K]
+  std::vector<JointPositions> raw;    // [K] or empty
+  std::vector<double> swapped_mpjpe;  // [K] the model with the next case's video, or empty
+  double seconds = 0;
+};
+
+// The model: generate() then IK, as `skelmo sample` does.
+class ModelMethod {
+ public:
+  ModelMethod(const Config& config, const std::string& checkpoint)
+      : config_(config), loaded_(train::load_model(checkpoint)), diffusion_(config.diffusion) {
+    const std::string mismatch = train::model_config_mismatch(loaded_.config, config);
+    if (!mismatch.empty())
+      throw InputError("eval: checkpoint " + loaded_.path +
+                       " does not fit the config: " + mismatch);
+    options_ = sample::GenerateOptions::from(config);
+    options_.samples = int(config.eval.samples);
+    options_.diffusion.sampler = Sampler::ddim;
+    options_.diffusion.steps = config.eval.steps;
+    ik_.iterations = int(config.sample.ik_iterations);
+    ik_.tolerance = float(config.sample.ik_tolerance);
+  }
+  const train::LoadedModel& loaded() const { return loaded_; }
+
+  Prediction predict(const Case& c, const Case* partner) {
+    const auto start = Clock::now();
+    Asset asset;
+    asset.path = c.info.id;
+    asset.skeleton = c.draw.character.skeleton;
+    asset.mesh = c.draw.character.mesh;
+    const data::Sample rest = sample::rest_sample(asset, config_);
+    const auto generated =
+        sample::generate(*loaded_.model, diffusion_, rest, c.model_frames, options_, torch::kCPU);
+    Prediction p;
+    for (const JointPositions& positions : generated.positions) {
+      p.raw.push_back(positions);
+      p.motions.push_back(ik::solve(asset.skeleton, positions, c.video.fps, ik_).motion);
+    }
+    p.seconds = since(start);  // the swapped run below is a check, not part of the method
+    if (partner) {
+      std::vector<cv::Mat> frames = partner->model_frames;
+      frames.resize(c.model_frames.size(), frames.back());  // the partner's may be shorter
+      const auto swapped =
+          sample::generate(*loaded_.model, diffusion_, rest, frames, options_, torch::kCPU);
+      for (const JointPositions& positions : swapped.positions)
+        p.swapped_mpjpe.push_back(mpjpe(positions, c.video.joints));
+    }
+    return p;
+  }
+
+ private:
+  Config config_;
+  train::LoadedModel loaded_;
+  diffusion::GaussianDiffusion diffusion_;
+  sample::GenerateOptions options_;
+  ik::IkOptions ik_;
+};
+
+Prediction predict_static(const Case& c) {
+  const auto start = Clock::now();
+  Prediction p;
+  p.motions.push_back(Motion::rest(c.draw.character.skeleton, c.draw.motion.frames, c.video.fps));
+  p.seconds = since(start);
+  return p;
+}
+
+Prediction predict_optimize(const Case& c, const EvalOptions& o, uint64_t seed) {
+  OptimizeOptions options;
+  options.iterations = o.optimize_iterations;
+  options.seed = seed;
+  const OptimizeResult r = optimize_motion(c.draw.character.skeleton, c.draw.character.mesh,
+                                           c.video.cameras, c.video.frames, c.video.fps, options);
+  Prediction p;
+  p.motions.push_back(r.motion);
+  p.seconds = r.seconds;
+  return p;
+}
+
+// Every metric of one prediction: metric -> [K] values.
+std::map<std::string, std::vector<double>> case_metrics(const Config& config, const Case& c,
+                                                        const Prediction& p) {
+  const Skeleton& skeleton = c.draw.character.skeleton;
+  const SkinnedMesh& mesh = c.draw.character.mesh;
+  const JointPositions& truth = c.video.joints;
+  const PointSequence true_vertices = skinned_vertices(mesh, skeleton, c.draw.motion);
+  const std::vector<int> feet = c.draw.character.contacts();
+  const std::vector<uint8_t> contacts = zoo::foot_contacts(c.draw.character, truth);
+  const uint64_t seed = train::hash_text(c.info.id);
+  std::map<std::string, std::vector<double>> m;
+  for (size_t k = 0; k < p.motions.size(); ++k) {
+    const Motion& motion = p.motions[k];
+    const JointPositions positions = joint_positions(skeleton, motion);
+    const PointSequence vertices = skinned_vertices(mesh, skeleton, motion);
+    m["mpjpe"].push_back(mpjpe(positions, truth));
+    if (!p.raw.empty()) {
+      m["mpjpe_before_ik"].push_back(mpjpe(p.raw[k], truth));
+      m["bone_length_error"].push_back(bone_length_error(p.raw[k], skeleton));
+    }
+    m["cd"].push_back(surface_chamfer(mesh, skeleton, motion, c.draw.motion,
+                                      int(config.eval.chamfer_points), seed));
+    m["vertex_mse"].push_back(vertex_mse(vertices, true_vertices));
+    m["vertex_cd"].push_back(vertex_chamfer(vertices, true_vertices));
+    if (!feet.empty())
+      m["foot_sliding"].push_back(foot_sliding(positions, feet, contacts, c.video.fps));
+    m["jitter"].push_back(acceleration_jitter(positions, c.video.fps));
+    m["reprojection_px"].push_back(reprojection_error(positions, truth, c.video.cameras));
+  }
+  if (!p.swapped_mpjpe.empty()) m["mpjpe_swapped"] = p.swapped_mpjpe;
+  return m;
+}
+
+}  // namespace
+
+std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int64_t limit) {
+  std::vector<data::SampleInfo> cases;
+  for (const data::SampleInfo& info : data::zoo_plan(config, config.data.zoo_count))
+    if (info.split == split) cases.push_back(info);
+  std::mt19937_64 rng(train::mix_seed(uint64_t(config.run.seed), train::hash_text("eval")));
+  std::shuffle(cases.begin(), cases.end(), rng);
+  if (int64_t(cases.size()) > limit) cases.resize(size_t(limit));
+  return cases;
+}
+
+nlohmann::json evaluate(const Config& config, const EvalOptions& options,
+                        const std::string& out_dir) {
+  for (const std::string& method : options.methods)
+    if (method != "model" && method != "static" && method != "optimize")
+      throw InputError("--methods: '" + method + "' is not a method (model, static, optimize)");
+  const bool use_model =
+      std::find(options.methods.begin(), options.methods.end(), "model") != options.methods.end();
+  if (use_model && options.checkpoint.empty())
+    throw InputError("eval: the model method needs --run DIR or --checkpoint FILE");
+  std::optional<ModelMethod> model;
+  if (use_model) model.emplace(config, options.checkpoint);
+
+  const auto infos = eval_cases(config, config.eval.split, config.eval.limit);
+  if (infos.empty())
+    throw InputError("eval: the " + to_string(config.eval.split) + " split of the " +
+                     std::to_string(config.data.zoo_count) + "-sample zoo plan is empty");
+  auto logger = log::get("eval");
+  logger->info("{} {} cases ({} frames, {} px front view, 2 m), methods {}", infos.size(),
+               to_string(config.eval.split), options.frames, options.video_size, [&] {
+                 std::string s;
+                 for (const auto& m : options.methods) s += (s.empty() ? "" : ", ") + m;
+                 return s;
+               }());
+
+  std::map<std::string, Aggregate> by_split, by_family;
+  std::map<std::string, std::vector<double>> seconds;
+  nlohmann::json cases = nlohmann::json::array();
+  Progress progress("eval", int64_t(infos.size()));
+  // The next case's video drives the swapped check; cases are made one ahead.
+  Case current = make_case(config, infos[0], options);
+  for (size_t i = 0; i < infos.size(); ++i) {
+    std::optional<Case> next;
+    if (infos.size() > 1) next = make_case(config, infos[(i + 1) % infos.size()], options);
+    nlohmann::json record = {{"id", current.info.id},
+                             {"family", current.info.category},
+                             {"motion", current.info.motion},
+                             {"split_reason", current.info.split_reason},
+                             {"joints", current.draw.character.skeleton.num_joints()}};
+    for (const std::string& method : options.methods) {
+      Prediction p;
+      if (method == "model") p = model->predict(current, next ? &*next : nullptr);
+      if (method == "static") p = predict_static(current);
+      if (method == "optimize")
+        p = predict_optimize(current, options, train::hash_text(current.info.id));
+      const auto metrics = case_metrics(config, current, p);
+      for (const auto& [name, values] : metrics) {
+        by_split[method].add(current.info.split_reason, name, values);
+        by_family[method].add(current.info.category, name, values);
+        record["metrics"][method][name] = values;
+      }
+      record["seconds"][method] = p.seconds;
+      seconds[method].push_back(p.seconds);
+    }
+    cases.push_back(record);
+    progress.advance();
+    if (next) current = std::move(*next);
+  }
+  progress.finish();
+
+  nlohmann::json results;
+  results["protocol"] = {{"split", to_string(config.eval.split)},
+                         {"cases", infos.size()},
+                         {"zoo_plan", config.data.zoo_count},
+                         {"seed", config.run.seed},
+                         {"frames", options.frames},
+                         {"video_size", options.video_size},
+                         {"model_image_size", config.data.image_size},
+                         {"camera", "front, 2 m, 50 degree field of view"},
+                         {"samples", config.eval.samples},
+                         {"ddim_steps", config.eval.steps},
+                         {"optimize_iterations", options.optimize_iterations}};
+  if (model) {
+    results["protocol"]["checkpoint"] = model->loaded().path;
+    results["protocol"]["checkpoint_step"] = model->loaded().step;
+  }
+  for (const std::string& method : options.methods) {
+    auto& r = results["methods"][method];
+    r["by_split"] = by_split[method].to_json();
+    r["by_family"] = by_family[method].to_json()["categories"];
+    r["seconds_per_case"] = to_json(summarize(seconds[method]));
+  }
+  results["cases"] = cases;
+  create_directories_or_throw(out_dir, "--out");
+  write_file_atomic(out_dir + "/results.json", results.dump(2) + "\n");
+  write_file_atomic(out_dir + "/results.md", results_table(results));
+  return results;
+}
+
+std::string results_table(const nlohmann::json& results) {
+  static const std::vector<std::pair<std::string, std::string>> columns = {
+      {"mpjpe_before_ik", "MPJPE before IK"},
+      {"mpjpe", "MPJPE"},
+      {"mpjpe_swapped", "MPJPE swapped video"},
+      {"cd", "CD"},
+      {"vertex_mse", "vertex MSE"},
+      {"vertex_cd", "vertex CD"},
+      {"bone_length_error", "bone error"},
+      {"foot_sliding", "foot sliding /s"},
+      {"jitter", "jitter /s^2"},
+      {"reprojection_px", "reproj. px"}};
+  const auto& protocol = results.at("protocol");
+  std::ostringstream out;
+  out << "Protocol: " << protocol.at("cases") << " " << protocol.at("split").get<std::string>()
+      << " cases, " << protocol.at("frames") << " frames, "
+      << protocol.at("camera").get<std::string>() << "; " << protocol.at("samples")
+      << " sample(s) per case, mean over cases of the per-case mean (best of k in brackets when "
+         "k > 1), +- the spread over cases. Lower is better.\n";
+  const bool best = protocol.at("samples").get<int>() > 1;
+  for (const std::string group : {"unseen_family", "unseen_motion", "overall"}) {
+    std::ostringstream table;
+    table << "\n### " << group << "\n\n| method |";
+    for (const auto& [key, title] : columns) table << " " << title << " |";
+    table << " s/case |\n|---|";
+    for (size_t i = 0; i <= columns.size(); ++i) table << "---|";
+    table << "\n";
+    bool any = false;
+    for (const auto& [method, r] : results.at("methods").items()) {
+      const auto& by_split = r.at("by_split");
+      const nlohmann::json* m = nullptr;
+      if (group == "overall")
+        m = &by_split.at("overall");
+      else if (by_split.at("categories").contains(group))
+        m = &by_split.at("categories").at(group);
+      if (!m) continue;
+      any = true;
+      table << "| " << method << " |";
+      for (const auto& [key, title] : columns) {
+        if (!m->contains(key)) {
+          table << " - |";
+          continue;
+        }
+        const auto& mean = m->at(key).at("mean_of_k");
+        char cell[96];
+        std::snprintf(cell, sizeof cell, " %.4f +- %.4f", mean.at("mean").get<double>(),
+                      mean.at("std").get<double>());
+        table << cell;
+        if (best) {
+          std::snprintf(cell, sizeof cell, " (%.4f)",
+                        m->at(key).at("best_of_k").at("mean").get<double>());
+          table << cell;
+        }
+        table << " |";
+      }
+      char cell[32];
+      std::snprintf(cell, sizeof cell, " %.2f |\n",
+                    r.at("seconds_per_case").at("mean").get<double>());
+      table << cell;
+    }
+    if (any) out << table.str();
+  }
+  return out.str();
+}
+
+}  // namespace skelmo::eval

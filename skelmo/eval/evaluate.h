@@ -1,0 +1,44 @@
+#pragma once
+// The evaluator (paper Sec. 5.1): a fixed, seeded list of test cases drawn from the zoo plan's
+// test split (data::zoo_plan: unseen families and unseen motions), each rendered as the
+// protocol's front-view video (camera 2 m away, 50 degree field of view, at most 40 frames),
+// animated by each method, and scored with metrics.h: per split reason, per family and overall,
+// the best and the mean of eval.samples samples (aggregate.h). Methods:
+//   model     the checkpoint's model (sample::generate, eval.steps DDIM steps) then IK; also
+//             MPJPE with the next case's video (does it follow its video?)
+//   static    the rest pose held for every frame
+//   optimize  the per-case optimization baseline (optimize.h) on the full-size video
+// Every method is timed per case. torch-free header.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "skelmo/core/config.h"
+#include "skelmo/data/sample.h"
+
+namespace skelmo::eval {
+
+struct EvalOptions {
+  std::string checkpoint;  // a checkpoint file or a run directory; needed by "model"
+  std::vector<std::string> methods = {"model", "static", "optimize"};
+  int frames = 40;                // video frames per case (the protocol's at most 40)
+  int video_size = 192;           // rendered side; the model sees it resized to data.image_size
+  int optimize_iterations = 300;  // the baseline's Adam steps
+};
+
+// The protocol's cases: the `split` samples of the zoo plan of data.zoo_count samples, shuffled
+// from run.seed, the first `limit` (fewer when the split has fewer).
+std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int64_t limit);
+
+// Runs every method on every case and writes `out_dir`/results.json (protocol, per-method
+// summaries, per-case values) and results.md; returns results.json's content. Throws InputError
+// for an unknown method, or "model" without a checkpoint.
+nlohmann::json evaluate(const Config& config, const EvalOptions& options,
+                        const std::string& out_dir);
+
+// The Markdown tables of a results.json: one per group (unseen_family, unseen_motion, overall),
+// a row per method.
+std::string results_table(const nlohmann::json& results);
+
+}  // namespace skelmo::eval
