@@ -155,6 +155,24 @@ TEST_CASE("DDIM with eta 0 is deterministic and eta 1 is not", "[diffusion]") {
   CHECK(max_abs(c, d) > 1e-3);
 }
 
+TEST_CASE("an eps denoiser that is off does not blow the motion up: x0 is clipped", "[diffusion]") {
+  // At T = 1000 (cosine) the first DDIM step divides by sqrt(alpha_bar) ~ 1e-3: an eps that is
+  // 0.5 off would put the motion hundreds of units away without the clip.
+  const GaussianDiffusion diffusion(make_config(Schedule::cosine, 1000));
+  const DenoiseFn off = [](const torch::Tensor& x, const torch::Tensor&, const torch::Tensor&) {
+    return x * 0.5;
+  };
+  const auto x_T = torch::randn({2, 5, 4, 3}, torch::Generator(at::detail::createCPUGenerator(3)));
+  for (const Sampler sampler : {Sampler::ddim, Sampler::ddpm}) {
+    SampleOptions options;
+    options.sampler = sampler;
+    options.steps = 10;
+    const auto x = sample(diffusion, off, x_T, {}, options);
+    CHECK(x.isfinite().all().item<bool>());
+    CHECK(x.abs().max().item<double>() <= 4.0 + 1e-5);
+  }
+}
+
 TEST_CASE("guidance mixes the conditional and unconditional outputs", "[diffusion]") {
   DiffusionConfig config = make_config(Schedule::cosine, 10);
   config.objective = Objective::regression;  // one call: the output is the sample

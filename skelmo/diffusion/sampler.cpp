@@ -5,6 +5,10 @@
 namespace skelmo::diffusion {
 namespace {
 
+// Every representation is in normalized units (the rest pose's bounding box side is 1): no
+// joint, offset or parent-relative vector of a motion is this far.
+constexpr double kMotionBound = 4.0;
+
 // The network output with classifier-free guidance on the video.
 torch::Tensor guided(const DenoiseFn& denoise, const torch::Tensor& x, const torch::Tensor& t,
                      double guidance) {
@@ -55,10 +59,12 @@ torch::Tensor sample(const GaussianDiffusion& diffusion, const DenoiseFn& denois
     const double ab_prev = prev >= 0 ? alphas_cumprod[prev].item<double>() : 1.0;
     const auto t = torch::full({B}, step, long_options);
     const auto output = guided(denoise, x, t, options.guidance);
-    const auto x0 = diffusion.predict_x0(x, t, output);
+    // x0 clipped to the motion's range (Ho et al.'s clip_denoised): with eps prediction the
+    // first steps divide by sqrt(alpha_bar_T) ~ 1e-3, and an imperfect eps would blow up.
+    const auto x0 = diffusion.predict_x0(x, t, output).clamp(-kMotionBound, kMotionBound);
     if (options.sampler == Sampler::ddim) {
-      // Song et al. 2021, Eq. 12.
-      const auto eps = diffusion.predict_eps(x, t, output);
+      // Song et al. 2021, Eq. 12, with the eps that the clipped x0 implies.
+      const auto eps = (x - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
       const double sigma = options.eta * std::sqrt((1.0 - ab_prev) / (1.0 - ab)) *
                            std::sqrt(std::max(0.0, 1.0 - ab / ab_prev));
       x = std::sqrt(ab_prev) * x0 + std::sqrt(std::max(0.0, 1.0 - ab_prev - sigma * sigma)) * eps;

@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# An ablation sweep (paper Table 2): trains the full model and one variant per overlay with the same
+# seed, data and budget, evaluates each with the same protocol (skelmo eval), and writes
+# experiments/<name>/: README.md (the exact commands and the results table), results-<variant>.md,
+# results-<variant>.json and curves-<variant>.png. Run directories go to runs/<name>-<variant>;
+# an interrupted sweep continues where it stopped (training resumes, finished evaluations are kept).
+#
+#   scripts/sweep.sh [--name ablations] [--base configs/small.yaml] [--data datasets/zoo-small]
+#                    [--steps N] [--limit 100] configs/ablations/*.yaml
+set -euo pipefail
+cd "$(dirname "$0")/.."
+name=ablations base=configs/small.yaml data=datasets/zoo-small steps="" limit=100
+while (($#)) && [[ $1 == --* ]]; do
+  case $1 in
+    --name) name=$2 ;;
+    --base) base=$2 ;;
+    --data) data=$2 ;;
+    --steps) steps=$2 ;;
+    --limit) limit=$2 ;;
+    *) echo "sweep.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+  shift 2
+done
+(($#)) || { echo "sweep.sh: give the overlays, e.g. configs/ablations/*.yaml" >&2; exit 2; }
+for overlay in "$@"; do
+  [[ -f $overlay ]] || { echo "sweep.sh: $overlay: no such file" >&2; exit 2; }
+done
+[[ -f $data/manifest.json ]] || {
+  echo "sweep.sh: $data: no finished dataset (build it: build/skelmo dataset build -c $base --out $data)" >&2
+  exit 2
+}
+skelmo=build/skelmo
+[[ -x $skelmo ]] || scripts/build.sh
+out=experiments/$name
+mkdir -p "$out"
+budget=(--set "data.root=$data")
+[[ -n $steps ]] && budget+=(--set "train.steps=$steps")
+
+commands=()
+run() {  # prints and records a command, then runs it
+  commands+=("$*")
+  echo "+ $*"
+  "$@"
+}
+variant() {  # variant NAME [OVERLAY]
+  local variant=$1 overlay=${2:-} layers=(-c "$base") dir=runs/$name-$1
+  [[ -n $overlay ]] && layers+=(-c "$overlay")
+  if [[ -f $dir/config.yaml ]]; then
+    run $skelmo train --run-dir "$dir" --resume
+  else
+    run $skelmo train "${layers[@]}" "${budget[@]}" --run-dir "$dir"
+  fi
+  if [[ ! -f $out/results-$variant.json ]]; then
+    run $skelmo eval --run "$dir" --methods model --limit "$limit" --out "$dir/eval"
+    cp "$dir/eval/results.json" "$out/results-$variant.json"
+    cp "$dir/eval/results.md" "$out/results-$variant.md"
+  fi
+  cp "$dir/curves.png" "$out/curves-$variant.png"
+}
+
+variant full
+for overlay in "$@"; do variant "$(basename "$overlay" .yaml)" "$overlay"; done
+
+{
+  echo "# Ablation sweep: $name"
+  echo
+  echo "Base config \`$base\`, data \`$data\`, the same seed and budget for every variant; each"
+  echo "evaluated with \`skelmo eval\` on the same $limit test cases (model after IK)."
+  echo
+  echo "| variant | MPJPE unseen family | MPJPE unseen motion | MPJPE all | CD all | MPJPE swapped video |"
+  echo "|---|---|---|---|---|---|"
+  for json in "$out"/results-*.json; do
+    /usr/bin/python3 - "$json" <<'PY'
+import json, os, sys
+path = sys.argv[1]
+r = json.load(open(path))["methods"]["model"]["by_split"]
+def cell(group, metric):
+    node = r["overall"] if group == "overall" else r["categories"].get(group, {})
+    if metric not in node:
+        return "-"
+    m = node[metric]["mean_of_k"]
+    return f"{m['mean']:.4f} +- {m['std']:.4f}"
+name = os.path.basename(path)[len("results-"):-len(".json")]
+print(f"| {name} | {cell('unseen_family', 'mpjpe')} | {cell('unseen_motion', 'mpjpe')} | "
+      f"{cell('overall', 'mpjpe')} | {cell('overall', 'cd')} | {cell('overall', 'mpjpe_swapped')} |")
+PY
+  done
+  echo
+  echo "Regenerate (resumes what is done):"
+  echo
+  echo '```'
+  echo "scripts/sweep.sh --name $name --base $base --data $data ${steps:+--steps $steps }--limit $limit $*"
+  echo '```'
+  echo
+  echo "Commands run by the last invocation:"
+  echo
+  echo '```'
+  printf '%s\n' "${commands[@]}"
+  echo '```'
+} >"$out/README.md"
+echo "[sweep] $out/README.md"
