@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -12,6 +13,7 @@
 #include "skelmo/eval/evaluate.h"
 #include "skelmo/eval/metrics.h"
 #include "skelmo/eval/optimize.h"
+#include "skelmo/eval/rerig.h"
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/video.h"
@@ -366,4 +368,34 @@ TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, re
   options.methods = {"model"};
   CHECK_THROWS_WITH(evaluate(config, options, dir.path("x")), Contains("needs --run"));
   CHECK_FALSE(fs::exists(dir.path("x")));
+}
+
+TEST_CASE("a sparser rig of a mesh skins its rest pose to the same vertices", "[eval]") {
+  const zoo::Character c = zoo::make_character(zoo::Family::humanoid, 0);
+  const Rig rig = sparser_rig(c.skeleton, c.mesh);
+  const int J = c.skeleton.num_joints(), K = rig.skeleton.num_joints();
+  CHECK(K < J);
+  CHECK(K > J / 3);
+  REQUIRE(rig.mesh.inverse_bind.size() == size_t(K));
+  for (int joint : rig.mesh.influence_joints) CHECK((joint >= 0 && joint < K));
+  const auto rest = [](const Skeleton& s, const SkinnedMesh& m) {
+    return skinned_vertices(m, s, Motion::rest(s, 1, 24))[0];
+  };
+  const Points a = rest(c.skeleton, c.mesh), b = rest(rig.skeleton, rig.mesh);
+  REQUIRE(a.size() == b.size());
+  double worst = 0;
+  for (size_t v = 0; v < a.size(); ++v) worst = std::max(worst, double((a[v] - b[v]).norm()));
+  CHECK(worst < 1e-4);
+  // The kept joints are where they were: every name of the sparser rig is an original joint's.
+  const JointPositions p = joint_positions(c.skeleton, Motion::rest(c.skeleton, 1, 24));
+  const JointPositions q = joint_positions(rig.skeleton, Motion::rest(rig.skeleton, 1, 24));
+  for (int k = 0; k < K; ++k) {
+    const auto it =
+        std::find(c.skeleton.names.begin(), c.skeleton.names.end(), rig.skeleton.names[k]);
+    REQUIRE(it != c.skeleton.names.end());
+    CHECK((q.at(0, k) - p.at(0, int(it - c.skeleton.names.begin()))).norm() < 1e-5f);
+  }
+  // A chain of two bones keeps its root and its end: nothing to remove but the middle joint.
+  const zoo::Character worm = zoo::worm(3, 200);
+  CHECK(sparser_rig(worm.skeleton, worm.mesh).skeleton.num_joints() == 2);
 }

@@ -569,3 +569,50 @@ TEST_CASE("sampling reuses one condition, keeps padding at zero and is determini
   const auto global = model->decode_motion(a, condition);
   CHECK(torch::equal(global, a));  // the global representation is the identity
 }
+
+TEST_CASE("the video pathway: a model learns a motion that only its video shows", "[model]") {
+  // Each sample moves every joint by +-0.1 in x, and only its video says which way: bright for
+  // +, dark for -. The rest pose, topology and views are random and say nothing. Trained as a
+  // one-step regression from noise (t = T - 1), the model must read the video to get it right,
+  // and a video of the other sign must send it the other way.
+  torch::manual_seed(7);
+  ModelConfig config = tiny_config();
+  config.representation = Representation::offset;
+  SkelMoModel model(config);
+  torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(3e-3));
+  const SyntheticSizes sizes{8, 4, 5, 16, 2, 16, 32};
+  const auto make = [&](const torch::Tensor& sign) {  // sign [B] of +-1
+    auto b = synthetic_batch(sizes);
+    const auto B = sign.size(0);
+    b.inputs.video = (0.5 + 0.3 * sign.view({B, 1, 1, 1, 1})).expand_as(b.inputs.video) +
+                     0.05 * torch::randn_like(b.inputs.video);
+    auto shift = torch::zeros_like(b.motion);
+    shift.select(-1, 0).copy_((0.1 * sign).view({B, 1, 1}).expand({B, sizes.frames, sizes.joints}));
+    b.motion = b.inputs.rest.unsqueeze(1) + shift;
+    return b;
+  };
+  const auto t = torch::full({sizes.batch}, 999, torch::kLong);
+  const auto predict = [&](const SyntheticBatch& b, const ModelInputs& in) {
+    const auto cond = model->condition(in);
+    return model->decode_motion(model->forward(torch::randn_like(b.motion), t, in, cond), cond);
+  };
+  for (int step = 0; step < 150; ++step) {
+    const auto sign = torch::randint(0, 2, {sizes.batch}).to(torch::kFloat) * 2 - 1;
+    const auto b = make(sign);
+    const auto loss = (predict(b, b.inputs) - b.motion).pow(2).mean();
+    optimizer.zero_grad();
+    loss.backward();
+    optimizer.step();
+  }
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const auto sign = torch::tensor({1.f, -1.f, 1.f, -1.f, 1.f, -1.f, 1.f, -1.f});
+  const auto b = make(sign);
+  auto flipped = b.inputs;
+  flipped.video = make(-sign).inputs.video;
+  const double error = (predict(b, b.inputs) - b.motion).norm(2, -1).mean().item<double>();
+  const double swapped = (predict(b, flipped) - b.motion).norm(2, -1).mean().item<double>();
+  INFO("error " << error << " with the other sign's video " << swapped);
+  CHECK(error < 0.03);           // holding the rest pose would be 0.1
+  CHECK(swapped > 3.0 * error);  // and it follows the video, not the rest
+}

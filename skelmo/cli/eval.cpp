@@ -86,6 +86,8 @@ void add_eval_command(CLI::App& app) {
       ->add_option("--optimize-iterations", args->options.optimize_iterations,
                    "the optimization baseline's steps")
       ->check(CLI::Range(1, 100000));
+  command->add_flag("--rerig", args->options.rerig,
+                    "also animate each mesh re-rigged with sparser chains (Table 3)");
   command->callback([args] { run_eval(*args); });
 }
 

@@ -18,6 +18,7 @@
 #include "skelmo/eval/aggregate.h"
 #include "skelmo/eval/metrics.h"
 #include "skelmo/eval/optimize.h"
+#include "skelmo/eval/rerig.h"
 #include "skelmo/ik/ik.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/generate.h"
@@ -173,6 +174,27 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
   return m;
 }
 
+// Table 3: the model on the mesh re-rigged with sparser chains, in vertex space against the true
+// rig's animation (the same mesh, so vertices correspond).
+std::map<std::string, std::vector<double>> rerigged_metrics(ModelMethod& model, const Case& c,
+                                                            int* joints) {
+  Case rerigged = c;  // the same video and truth
+  const Rig rig = sparser_rig(c.draw.character.skeleton, c.draw.character.mesh);
+  rerigged.draw.character.skeleton = rig.skeleton;
+  rerigged.draw.character.mesh = rig.mesh;
+  *joints = rig.skeleton.num_joints();
+  const Prediction p = model.predict(rerigged, nullptr);
+  const PointSequence truth =
+      skinned_vertices(c.draw.character.mesh, c.draw.character.skeleton, c.draw.motion);
+  std::map<std::string, std::vector<double>> m;
+  for (const Motion& motion : p.motions) {
+    const PointSequence vertices = skinned_vertices(rig.mesh, rig.skeleton, motion);
+    m["vertex_mse"].push_back(vertex_mse(vertices, truth));
+    m["vertex_cd"].push_back(vertex_chamfer(vertices, truth));
+  }
+  return m;
+}
+
 }  // namespace
 
 std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int64_t limit) {
@@ -238,6 +260,15 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
       record["seconds"][method] = p.seconds;
       seconds[method].push_back(p.seconds);
     }
+    if (options.rerig && model) {
+      int joints = 0;
+      for (const auto& [name, values] : rerigged_metrics(*model, current, &joints)) {
+        by_split["model_rerigged"].add(current.info.split_reason, name, values);
+        by_family["model_rerigged"].add(current.info.category, name, values);
+        record["metrics"]["model_rerigged"][name] = values;
+      }
+      record["rerigged_joints"] = joints;
+    }
     cases.push_back(record);
     progress.advance();
     if (next) current = std::move(*next);
@@ -260,11 +291,11 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
     results["protocol"]["checkpoint"] = model->loaded().path;
     results["protocol"]["checkpoint_step"] = model->loaded().step;
   }
-  for (const std::string& method : options.methods) {
+  for (const auto& [method, aggregate] : by_split) {
     auto& r = results["methods"][method];
-    r["by_split"] = by_split[method].to_json();
+    r["by_split"] = aggregate.to_json();
     r["by_family"] = by_family[method].to_json()["categories"];
-    r["seconds_per_case"] = to_json(summarize(seconds[method]));
+    if (seconds.count(method)) r["seconds_per_case"] = to_json(summarize(seconds[method]));
   }
   results["cases"] = cases;
   create_directories_or_throw(out_dir, "--out");
@@ -329,8 +360,11 @@ std::string results_table(const nlohmann::json& results) {
         table << " |";
       }
       char cell[32];
-      std::snprintf(cell, sizeof cell, " %.2f |\n",
-                    r.at("seconds_per_case").at("mean").get<double>());
+      if (r.contains("seconds_per_case"))
+        std::snprintf(cell, sizeof cell, " %.2f |\n",
+                      r.at("seconds_per_case").at("mean").get<double>());
+      else
+        std::snprintf(cell, sizeof cell, " - |\n");
       table << cell;
     }
     if (any) out << table.str();

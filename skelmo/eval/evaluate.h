@@ -8,6 +8,8 @@
 //             MPJPE with the next case's video (does it follow its video?)
 //   static    the rest pose held for every frame
 //   optimize  the per-case optimization baseline (optimize.h) on the full-size video
+//   model_rerigged (with EvalOptions::rerig) the model on another rig of the same mesh: vertex
+//             MSE and vertex CD only (paper Table 3)
 // Every method is timed per case. torch-free header.
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -25,6 +27,9 @@ struct EvalOptions {
   int frames = 40;                // video frames per case (the protocol's at most 40)
   int video_size = 192;           // rendered side; the model sees it resized to data.image_size
   int optimize_iterations = 300;  // the baseline's Adam steps
+  // Table 3: the model also animates each mesh re-rigged with sparser chains (rerig.h) from the
+  // same video ("model_rerigged"), scored in vertex space against the true rig's animation.
+  bool rerig = false;
 };
 
 // The protocol's cases: the `split` samples of the zoo plan of data.zoo_count samples, shuffled
