@@ -308,7 +308,7 @@ std::string results_table(const nlohmann::json& results) {
   static const std::vector<std::pair<std::string, std::string>> columns = {
       {"mpjpe_before_ik", "MPJPE before IK"},
       {"mpjpe", "MPJPE"},
-      {"mpjpe_swapped", "MPJPE swapped video"},
+      {"mpjpe_swapped", "MPJPE before IK, swapped video"},
       {"cd", "CD"},
       {"vertex_mse", "vertex MSE"},
       {"vertex_cd", "vertex CD"},

@@ -5,7 +5,7 @@
 // animated by each method, and scored with metrics.h: per split reason, per family and overall,
 // the best and the mean of eval.samples samples (aggregate.h). Methods:
 //   model     the checkpoint's model (sample::generate, eval.steps DDIM steps) then IK; also
-//             MPJPE with the next case's video (does it follow its video?)
+//             MPJPE before IK with the next case's video (does it follow its video?)
 //   static    the rest pose held for every frame
 //   optimize  the per-case optimization baseline (optimize.h) on the full-size video
 //   model_rerigged (with EvalOptions::rerig) the model on another rig of the same mesh: vertex
