@@ -22,6 +22,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A build of `count` zoo samples (and the assets in `assets`) into `out`, one process.
+BuildOptions zoo_build(const std::string& out, int64_t count, const std::string& assets = "") {
+  BuildOptions options;
+  options.out = out;
+  options.count = count;
+  options.assets = assets;
+  return options;
+}
+
 Config small_data_config() {
   Config config = load_config({"configs/ci.yaml"}).config;
   config.data.shard_size = 4;
@@ -65,7 +74,7 @@ TEST_CASE("tensor files round trip and reject damaged headers", "[data]") {
 TEST_CASE("dataset build: splits, records, determinism and the format round trip", "[data]") {
   test::TempDir dir;
   const Config config = small_data_config();
-  BuildOptions options{dir.path("a"), 20};
+  BuildOptions options = zoo_build(dir.path("a"), 20);
   const BuildReport report = build_dataset(config, options);
   CHECK(report.complete);
   CHECK(report.samples == 20);
@@ -107,18 +116,18 @@ TEST_CASE("dataset build: splits, records, determinism and the format round trip
   CHECK(train_families.size() >= 5);
 
   // The same seed builds the same bytes; another seed other samples.
-  build_dataset(config, {dir.path("b"), 20});
+  build_dataset(config, zoo_build(dir.path("b"), 20));
   for (int s = 0; s < 5; ++s)
     CHECK(bytes_of(shard_path(dir.path("a"), s)) == bytes_of(shard_path(dir.path("b"), s)));
   Config other = config;
   other.run.seed = 1;
-  build_dataset(other, {dir.path("c"), 4});
+  build_dataset(other, zoo_build(dir.path("c"), 4));
   CHECK(bytes_of(shard_path(dir.path("a"), 0)) != bytes_of(shard_path(dir.path("c"), 0)));
 
   // Another build into the same folder with other settings is refused, naming the key.
   Config frames = config;
   frames.data.frames = 6;
-  CHECK_THROWS_WITH(build_dataset(frames, {dir.path("a"), 20}),
+  CHECK_THROWS_WITH(build_dataset(frames, zoo_build(dir.path("a"), 20)),
                     Catch::Contains("frames") && Catch::Contains("dataset was built with"));
 }
 
@@ -126,9 +135,12 @@ TEST_CASE("an interrupted dataset build resumes without redoing finished shards"
   test::TempDir dir;
   const Config config = small_data_config();
   const std::string full = dir.path("full"), cut = dir.path("cut");
-  build_dataset(config, {full, 12});
+  build_dataset(config, zoo_build(full, 12));
   // Another process built shard 1 of 3 only (--shard 1/3): no manifest yet.
-  BuildReport report = build_dataset(config, {cut, 12, "", 1, 3});
+  BuildOptions shard = zoo_build(cut, 12);
+  shard.shard_index = 1;
+  shard.shard_count = 3;
+  BuildReport report = build_dataset(config, shard);
   CHECK_FALSE(report.complete);
   CHECK_FALSE(fs::exists(cut + "/manifest.json"));
   CHECK_THROWS_WITH(Dataset::open(cut), Catch::Contains("unfinished"));
@@ -136,13 +148,13 @@ TEST_CASE("an interrupted dataset build resumes without redoing finished shards"
   // by a correct build, but a crash of the disk or a copy could).
   const std::string shard0 = shard_path(cut, 0);
   std::ofstream(shard0, std::ios::binary) << bytes_of(shard_path(full, 0)).substr(0, 100);
-  report = build_dataset(config, {cut, 12});
+  report = build_dataset(config, zoo_build(cut, 12));
   CHECK(report.complete);
   CHECK(report.shards_skipped == 1);
   CHECK(report.shards_built == 2);
   for (int s = 0; s < 3; ++s) CHECK(bytes_of(shard_path(full, s)) == bytes_of(shard_path(cut, s)));
   CHECK(bytes_of(full + "/manifest.json") == bytes_of(cut + "/manifest.json"));
-  report = build_dataset(config, {cut, 12});
+  report = build_dataset(config, zoo_build(cut, 12));
   CHECK(report.shards_built == 0);
   CHECK(report.shards_skipped == 3);
 }
@@ -155,7 +167,8 @@ TEST_CASE("dataset build adds real assets and skips files without a rig", "[data
   fs::create_directories(dir.path("assets"));
   export_glb(make_asset("snake", c.skeleton, c.mesh), motion, dir.path("assets/snake.glb"), {});
   dir.write("assets/broken.glb", "not a glb");
-  const BuildReport report = build_dataset(config, {dir.path("ds"), 4, dir.path("assets")});
+  const BuildReport report =
+      build_dataset(config, zoo_build(dir.path("ds"), 4, dir.path("assets")));
   CHECK(report.assets_skipped == 1);
   const auto dataset = Dataset::open(dir.path("ds"));
   int windows = 0;
@@ -167,14 +180,14 @@ TEST_CASE("dataset build adds real assets and skips files without a rig", "[data
     }
   CHECK(windows ==
         30 / int(config.data.frames) + (30 % config.data.frames >= config.data.frames / 2));
-  CHECK_THROWS_WITH(build_dataset(config, {dir.path("ds2"), 4, dir.path("missing")}),
+  CHECK_THROWS_WITH(build_dataset(config, zoo_build(dir.path("ds2"), 4, dir.path("missing"))),
                     Catch::Contains("not a folder"));
 }
 
 TEST_CASE("collate pads mixed joint counts with correct masks", "[data]") {
   test::TempDir dir;
   const Config config = small_data_config();
-  build_dataset(config, {dir.path("ds"), 10});
+  build_dataset(config, zoo_build(dir.path("ds"), 10));
   const auto dataset = Dataset::open(dir.path("ds"));
   const Sample a = dataset->read(0), b = dataset->read(6);  // humanoid and snake
   REQUIRE(a.num_joints() != b.num_joints());
@@ -212,7 +225,7 @@ TEST_CASE("collate pads mixed joint counts with correct masks", "[data]") {
 TEST_CASE("the loader's order is seeded, bucketed, resumable and split over ranks", "[data]") {
   test::TempDir dir;
   const Config config = small_data_config();
-  build_dataset(config, {dir.path("ds"), 40});
+  build_dataset(config, zoo_build(dir.path("ds"), 40));
   const auto dataset = Dataset::open(dir.path("ds"));
   LoaderOptions options;
   options.batch_size = 4;
@@ -258,8 +271,8 @@ TEST_CASE("the loader's order is seeded, bucketed, resumable and split over rank
   Loader other(dataset, options);
   std::vector<std::vector<std::string>> other_order;
   for (int64_t k = 0; k < per_epoch; ++k) other_order.push_back(ids(other.next()));
-  CHECK(other_order != std::vector<std::vector<std::string>>(order.begin(),
-                                                              order.begin() + per_epoch));
+  CHECK(other_order !=
+        std::vector<std::vector<std::string>>(order.begin(), order.begin() + per_epoch));
   CHECK(order[size_t(per_epoch)] != order[0]);
 
   // Two ranks take the halves of each global batch, with the same augmentation.
@@ -281,7 +294,7 @@ TEST_CASE("the loader's order is seeded, bucketed, resumable and split over rank
 TEST_CASE("topology augmentation keeps a valid tree, positions and skin", "[data]") {
   test::TempDir dir;
   const Config config = small_data_config();
-  build_dataset(config, {dir.path("ds"), 4});
+  build_dataset(config, zoo_build(dir.path("ds"), 4));
   const auto dataset = Dataset::open(dir.path("ds"));
   const Sample original = dataset->read(2);  // a quadruped
   const int J = original.num_joints(), L = original.num_frames(), V = original.num_vertices();
