@@ -13,17 +13,13 @@
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
 #include "skelmo/core/run_dir.h"
+#include "skelmo/core/stopwatch.h"
 #include "skelmo/data/build.h"
 #include "skelmo/data/loader.h"
 #include "skelmo/diffusion/gaussian.h"
 
 namespace skelmo::cli {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 struct DataBenchOptions {
   ConfigOptions config;
@@ -38,9 +34,12 @@ void run_data(const DataBenchOptions& options) {
   auto logger = log::get("bench");
   const std::string dataset_dir = dir.file("dataset");
 
+  data::BuildOptions build;
+  build.out = dataset_dir;
+  build.count = options.count;
   auto start = Clock::now();
-  data::build_dataset(config, {dataset_dir, options.count});
-  const double build_seconds = since(start), rate = double(options.count) / build_seconds;
+  data::build_dataset(config, build);
+  const double build_seconds = seconds_since(start), rate = double(options.count) / build_seconds;
 
   const auto dataset = data::Dataset::open(dataset_dir);
   data::LoaderOptions loader_options;
@@ -57,7 +56,7 @@ void run_data(const DataBenchOptions& options) {
     data::Batch batch = loader.next();
     if (int64_t(batches.size()) < options.steps) batches.push_back(std::move(batch));
   }
-  const double batch_seconds = since(start) / double(options.batches);
+  const double batch_seconds = seconds_since(start) / double(options.batches);
 
   model::SkelMoModel model(config.model);
   const diffusion::GaussianDiffusion diffusion(config.diffusion);
@@ -76,7 +75,7 @@ void run_data(const DataBenchOptions& options) {
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();
-    if (i > 0) step_seconds += since(step_start);  // the first step warms up
+    if (i > 0) step_seconds += seconds_since(step_start);  // the first step warms up
   }
   step_seconds /= double(std::max<size_t>(1, batches.size()));
 

@@ -22,18 +22,13 @@
 #include "skelmo/core/log.h"
 #include "skelmo/core/machine.h"
 #include "skelmo/core/run_dir.h"
+#include "skelmo/core/stopwatch.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/views.h"
 #include "skelmo/zoo/character.h"
 
 namespace skelmo::cli {
 namespace {
-
-using clock_type = std::chrono::steady_clock;
-
-double seconds_since(clock_type::time_point start) {
-  return std::chrono::duration<double>(clock_type::now() - start).count();
-}
 
 struct RenderBenchArgs {
   ConfigOptions config;
@@ -173,12 +168,12 @@ void run_bench_render(const RenderBenchArgs& args) {
     render::Rasterizer rasterizer;
     double skin_s = 0, raster_s = 0;
     int rendered = 0;
-    const auto start = clock_type::now();
+    const auto start = Clock::now();
     while (seconds_since(start) < args.seconds || rendered < frames) {
       const int l = rendered % frames;
-      auto t0 = clock_type::now();
+      auto t0 = Clock::now();
       render::pose(posed, mesh, globals[l]);
-      auto t1 = clock_type::now();
+      auto t1 = Clock::now();
       rasterizer.render(posed, camera);
       skin_s += std::chrono::duration<double>(t1 - t0).count();
       raster_s += seconds_since(t1);
@@ -220,7 +215,7 @@ void run_bench_render(const RenderBenchArgs& args) {
   const auto cameras =
       render::orbit_cameras(int(resolved.config.data.views), int(resolved.config.data.view_size));
   int passes = 0;
-  const auto start = clock_type::now();
+  const auto start = Clock::now();
   while (seconds_since(start) < args.seconds || passes < 1) {
     render::render_views(rest, cameras);
     ++passes;

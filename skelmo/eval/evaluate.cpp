@@ -13,6 +13,7 @@
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
 #include "skelmo/core/progress.h"
+#include "skelmo/core/stopwatch.h"
 #include "skelmo/data/build.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/eval/aggregate.h"
@@ -28,12 +29,6 @@
 
 namespace skelmo::eval {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // One test case: the zoo character, its true motion and the protocol's video of it.
 struct Case {
@@ -101,7 +96,7 @@ class ModelMethod {
       p.raw.push_back(positions);
       p.motions.push_back(ik::solve(asset.skeleton, positions, c.video.fps, ik_).motion);
     }
-    p.seconds = since(start);  // the swapped run below is a check, not part of the method
+    p.seconds = seconds_since(start);  // the swapped run below is a check, not part of the method
     if (partner) {
       std::vector<cv::Mat> frames = partner->model_frames;
       frames.resize(c.model_frames.size(), frames.back());  // the partner's may be shorter
@@ -125,7 +120,7 @@ Prediction predict_static(const Case& c) {
   const auto start = Clock::now();
   Prediction p;
   p.motions.push_back(Motion::rest(c.draw.character.skeleton, c.draw.motion.frames, c.video.fps));
-  p.seconds = since(start);
+  p.seconds = seconds_since(start);
   return p;
 }
 

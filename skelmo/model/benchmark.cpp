@@ -5,6 +5,7 @@
 #include <chrono>
 #include <functional>
 
+#include "skelmo/core/stopwatch.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/model/denoiser.h"
 #include "skelmo/model/synthetic.h"
@@ -12,18 +13,12 @@
 namespace skelmo::model {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 // One forward + backward of `part` (a fresh graph each time), in seconds.
 double run_once(const std::function<torch::Tensor()>& part) {
   const auto start = Clock::now();
   const auto y = part();
   if (y.requires_grad()) y.backward(torch::ones_like(y));  // a frozen backbone: forward only
-  return since(start);
+  return seconds_since(start);
 }
 
 torch::Tensor leaf(torch::IntArrayRef shape) {
@@ -65,14 +60,14 @@ ModelBenchmark benchmark_model(const Config& config, const BenchmarkOptions& opt
       return model->forward(x, t, in, cond, drop);
     };
     const auto loss = diffusion.loss(denoise, model->encode_motion(batch.motion, cond), mask);
-    const double forward = since(t0);
+    const double forward = seconds_since(t0);
     const auto t1 = Clock::now();
     loss.backward();
-    const double backward = since(t1);
+    const double backward = seconds_since(t1);
     const auto t2 = Clock::now();
     optimizer.step();
     optimizer.zero_grad();
-    const double step = since(t2);
+    const double step = seconds_since(t2);
     if (i >= options.warmup &&
         (result.forward_seconds == 0 || forward + backward + step < result.step_seconds())) {
       result.forward_seconds = forward;  // the fastest step, as for the parts

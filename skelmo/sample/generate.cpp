@@ -7,18 +7,13 @@
 
 #include "skelmo/core/error.h"
 #include "skelmo/core/progress.h"
+#include "skelmo/core/stopwatch.h"
 #include "skelmo/data/batch.h"
 #include "skelmo/train/draws.h"
 #include "skelmo/train/source.h"
 
 namespace skelmo::sample {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // [1, ...] -> [K, ...] (a copy, so every later op sees an ordinary tensor); undefined stays so.
 torch::Tensor repeat_batch(const torch::Tensor& x, int64_t K) {
@@ -108,7 +103,7 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
       condition = model.condition(in);
     else
       condition.video = model.video_condition(in);
-    out.condition_seconds += since(start);
+    out.condition_seconds += seconds_since(start);
 
     start = Clock::now();
     const diffusion::DenoiseFn denoise = [&](const torch::Tensor& x, const torch::Tensor& t,
@@ -129,7 +124,7 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
       p.xyz.assign(part.data_ptr<float>(), part.data_ptr<float>() + part.numel());
       parts[size_t(k)].push_back(std::move(p));
     }
-    out.sampling_seconds += since(start);
+    out.sampling_seconds += seconds_since(start);
     progress.advance();
   }
   progress.finish();

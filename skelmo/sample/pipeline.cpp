@@ -11,6 +11,7 @@
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
 #include "skelmo/core/machine.h"
+#include "skelmo/core/stopwatch.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/outputs.h"
@@ -20,12 +21,6 @@ namespace skelmo::sample {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 // --out is created only when every input is good; check now that it can be.
 void check_out(const std::string& out) {
   if (out.empty()) throw InputError("--out: give an output folder");
@@ -81,7 +76,7 @@ SampleJob load_job(const SampleRequest& request) {
   job.model = loaded.model;
   job.model->to(job.device);
   job.model->eval();
-  job.seconds.load = since(start);
+  job.seconds.load = seconds_since(start);
   const auto& r = job.video.record;
   logger->info(
       "{} (step {}); {}: {} joints; {}: {}x{} {} at {} fps ({}), centre crop {} px, resized to "
@@ -99,7 +94,7 @@ SampleResult run_job(SampleJob& job) {
   auto logger = log::get("sample");
   auto start = Clock::now();
   const data::Sample rest = rest_sample(job.asset, config);
-  job.seconds.views_features += since(start);
+  job.seconds.views_features += seconds_since(start);
 
   const GenerateOptions options = GenerateOptions::from(config);
   const diffusion::GaussianDiffusion diffusion(config.diffusion);
@@ -120,7 +115,7 @@ SampleResult run_job(SampleJob& job) {
   ik.tolerance = float(config.sample.ik_tolerance);
   for (const JointPositions& p : result.generated.positions)
     result.solved.push_back(ik::solve(job.asset.skeleton, p, job.video.fps, ik));
-  job.seconds.ik = since(start);
+  job.seconds.ik = seconds_since(start);
   return result;
 }
 
@@ -147,7 +142,7 @@ nlohmann::json write_job(SampleJob& job, const SampleResult& result) {
     write_motion_files(out + "/" + dir, job.asset, result.solved[k].motion, joints(k));
     for (const char* f : {"/animated.glb", "/motion.bvh", "/joints.json"}) files.push_back(dir + f);
   }
-  job.seconds.export_ = since(start);
+  job.seconds.export_ = seconds_since(start);
 
   nlohmann::json windows = nlohmann::json::array();
   for (const Window& w : result.generated.windows)

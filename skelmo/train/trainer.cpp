@@ -8,6 +8,7 @@
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
 #include "skelmo/core/progress.h"
+#include "skelmo/core/stopwatch.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/train/checkpoint.h"
 #include "skelmo/train/draws.h"
@@ -18,12 +19,6 @@
 
 namespace skelmo::train {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 std::string number(double x) {
   char buf[32];
@@ -289,12 +284,12 @@ TrainResult Trainer::run(const StopFn& stop) {
     const int64_t step = m.state.step;
     const auto t0 = Clock::now();
     const data::Batch batch = m.source->next();
-    const double data_seconds = since(t0);
+    const double data_seconds = seconds_since(t0);
     const StepFigures f = m.train_step(batch, step, should_stop(step + 1));
     m.state.step = step + 1;
     m.state.data = m.source->state();
     if (m.state.data.contains("epoch")) m.state.epoch = m.state.data["epoch"].get<int64_t>();
-    const double seconds = since(t0);
+    const double seconds = seconds_since(t0);
     result.train_seconds += seconds;
     m.state.train_seconds += seconds;
     since_validation += seconds;
