@@ -145,7 +145,9 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
   const PointSequence true_vertices = skinned_vertices(mesh, skeleton, c.draw.motion);
   const std::vector<int> feet = c.draw.character.contacts();
   const std::vector<uint8_t> contacts = zoo::foot_contacts(c.draw.character, truth);
-  const uint64_t seed = train::hash_text(c.info.id);
+  // The surface points once per case: every method and sample is scored on the same ones.
+  const SurfaceSamples surface = sample_surface(
+      mesh.vertices, mesh.faces, int(config.eval.chamfer_points), train::hash_text(c.info.id));
   std::map<std::string, std::vector<double>> m;
   for (size_t k = 0; k < p.motions.size(); ++k) {
     const Motion& motion = p.motions[k];
@@ -156,8 +158,7 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
       m["mpjpe_before_ik"].push_back(mpjpe(p.raw[k], truth));
       m["bone_length_error"].push_back(bone_length_error(p.raw[k], skeleton));
     }
-    m["cd"].push_back(surface_chamfer(mesh, skeleton, motion, c.draw.motion,
-                                      int(config.eval.chamfer_points), seed));
+    m["cd"].push_back(surface_chamfer(vertices, true_vertices, mesh.faces, surface));
     m["vertex_mse"].push_back(vertex_mse(vertices, true_vertices));
     m["vertex_cd"].push_back(vertex_chamfer(vertices, true_vertices));
     if (!feet.empty())
