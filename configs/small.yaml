@@ -1,4 +1,4 @@
-# The first CPU model (DESIGN.md, "Training on 2 CPU cores"): D=64, 3 blocks, 4x4 patches, L=16.
+# The first CPU model (DESIGN.md, "Training on 2 CPU cores"): D=64, 3 blocks, 8x8 patches, L=16.
 # Sized so that a run of a few hours is thousands of steps. x0 prediction in the offset
 # representation (motion minus the rest pose): an untrained model starts near the rest pose and
 # every step of learning shows in MPJPE (DESIGN.md: an eps prototype learned nothing usable in
@@ -17,7 +17,7 @@ model:
   heads: 4
   temporal_window: 15
   video:
-    patch: 16
+    patch: 8  # 8x8 patches of the framed 64 px video: 4x4 (patch 16) never learned to read it
     layers: 2
 diffusion:
   prediction: x0

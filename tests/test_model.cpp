@@ -15,6 +15,9 @@
 #include "skelmo/model/safetensors.h"
 #include "skelmo/model/synthetic.h"
 #include "skelmo/model/topology.h"
+#include "skelmo/model/video.h"
+#include "skelmo/render/framing.h"
+#include "skelmo/render/views.h"
 
 using namespace skelmo;
 using namespace skelmo::model;
@@ -615,4 +618,30 @@ TEST_CASE("the video pathway: a model learns a motion that only its video shows"
   INFO("error " << error << " with the other sign's video " << swapped);
   CHECK(error < 0.03);           // holding the rest pose would be 0.1
   CHECK(swapped > 3.0 * error);  // and it follows the video, not the rest
+}
+
+TEST_CASE("joint tokens are placed where the framed front camera sees their joints", "[model]") {
+  // Two rigs of different proportions, joints at depth 0: each joint's grid embedding is nearest
+  // to the embedding of the patch the framed camera (render/framing.h, height 0) sees it in.
+  const std::vector<std::vector<Eigen::Vector3f>> rigs = {
+      {{0.0f, -0.45f, 0}, {0.12f, 0.4f, 0}, {-0.31f, 0.07f, 0}, {0.2f, -0.2f, 0}},
+      {{0.05f, 0.02f, 0}, {-0.13f, 0.04f, 0}, {0.09f, -0.07f, 0}, {0.0f, 0.11f, 0}}};
+  const int64_t side = 8, patch = 16, dim = 64, J = 4;
+  auto rest = torch::zeros({2, J, 3});
+  for (int64_t b = 0; b < 2; ++b)
+    for (int64_t j = 0; j < J; ++j)
+      for (int64_t k = 0; k < 3; ++k) rest[b][j][k] = rigs[size_t(b)][size_t(j)][int(k)];
+  const auto joints = joint_grid_embedding(rest, torch::ones({2, J}), side, dim);  // [2, J, C]
+  const auto patches = grid_position_embedding(side, side, dim, rest.options());   // [P, C]
+  for (int64_t b = 0; b < 2; ++b) {
+    const auto& rig = rigs[size_t(b)];
+    const render::Camera camera =
+        render::front_camera(int(side * patch), 2.0f, 0.0f, render::framed_fov_degrees(rig, 2.0f));
+    for (int64_t j = 0; j < J; ++j) {
+      const Eigen::Vector2f u = camera.project(rig[size_t(j)]);
+      const int64_t seen = int64_t(u.y()) / patch * side + int64_t(u.x()) / patch;
+      const int64_t nearest = (patches - joints[b][j]).norm(2, -1).argmin().item<int64_t>();
+      CHECK(nearest == seen);
+    }
+  }
 }

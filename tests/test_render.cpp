@@ -1,9 +1,11 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <opencv2/core.hpp>
 
 #include <cmath>
 
 #include "skelmo/core/error.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/views.h"
 
@@ -104,6 +106,27 @@ TEST_CASE("projection follows the pinhole formula of the front camera", "[render
   CHECK((cam.position() - Eigen::Vector3f(0, 0, 2)).norm() < 1e-6f);
   CHECK_THAT(cam.to_json(), Contains("\"world_to_camera\""));
   CHECK_THROWS_AS(Camera::look_at({0, 0, 2}, {0, 0, 0}, {0, 0, 1}, 50, 64, 64), skelmo::InputError);
+}
+
+TEST_CASE("the framed front camera fits the rest joints inside the frame with the margin",
+          "[render]") {
+  // A tall thin rig and a flat wide one: each one's widest joint lands at 1 / kFrameMargin of
+  // the half frame, whatever the proportions (the depth axis does not count).
+  for (const std::vector<Eigen::Vector3f>& joints :
+       {std::vector<Eigen::Vector3f>{{0, -0.5f, 0}, {0.05f, 0.45f, 0}, {0, 0, 0.5f}},
+        std::vector<Eigen::Vector3f>{{-0.3f, 0, 0.4f}, {0.1f, 0.02f, -0.5f}}}) {
+    const int size = 200;
+    const Camera cam = front_camera(size, 2.0f, 0.0f, framed_fov_degrees(joints, 2.0f));
+    float widest = 0;  // pixels from the image centre, at the origin's depth
+    for (const Eigen::Vector3f& p : joints) {
+      const Eigen::Vector2f u = cam.project({p.x(), p.y(), 0.0f});
+      widest = std::max({widest, std::abs(u.x() - 100.0f), std::abs(u.y() - 100.0f)});
+    }
+    CHECK(widest == Approx(100.0f / kFrameMargin).epsilon(1e-4));
+  }
+  // A point-like rig still gets a finite field of view.
+  CHECK(framed_fov_degrees({{0, 0, 0}}, 2.0f) > 0.0f);
+  CHECK(frame_half_extent({{0, 0, 0}}) == Approx(kMinFrameHalfExtent));
 }
 
 TEST_CASE("an occluded vertex is invisible and an exposed one visible", "[render]") {

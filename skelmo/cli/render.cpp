@@ -8,6 +8,7 @@
 #include "skelmo/cli/commands.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/log.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/preview.h"
 #include "skelmo/render/video.h"
 
@@ -38,6 +39,9 @@ void run_render(const RenderArgs& args) {
   options.size = args.size;
   options.view = enum_option<render::View>(args.view, "--view");
   options.render.supersample = args.supersample;
+  if (options.view == render::View::front)  // as the protocol's driving videos
+    options.fov_y_degrees =
+        render::framed_fov_degrees(asset.skeleton.rest_positions(), options.distance);
   const render::Video video = render::render_video(asset.mesh, asset.skeleton, motion, options,
                                                    int(resolved.config.data.max_render_size));
   render::VideoFiles files;

@@ -17,6 +17,7 @@
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/preview.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/video.h"
@@ -55,6 +56,8 @@ void run_sample(const SampleArgs& args) {
   video_options.frames = args.frames;
   video_options.size = args.size;
   video_options.render.supersample = 2;
+  video_options.fov_y_degrees =
+      render::framed_fov_degrees(character.skeleton.rest_positions(), video_options.distance);
   const render::Video video =
       render::render_video(character.mesh, character.skeleton, motion, video_options,
                            int(resolved.config.data.max_render_size));

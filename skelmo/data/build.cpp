@@ -15,6 +15,7 @@
 #include "skelmo/core/log.h"
 #include "skelmo/core/progress.h"
 #include "skelmo/data/dataset.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/zoo/motion.h"
 #include "skelmo/zoo/random.h"
@@ -146,16 +147,19 @@ Plan make_plan(const Config& config, const BuildOptions& options) {
   return plan;
 }
 
-// The protocol's front camera, with what does not carry motion randomized (DESIGN.md, "Videos the
-// model has never seen"): background, light, shading, camera distance, height and field of view.
-render::VideoOptions random_video_options(const DataConfig& data, zoo::Rng& rng,
-                                          nlohmann::json& record) {
+// The protocol's front camera framed on the character (render/framing.h), with what does not
+// carry motion randomized (DESIGN.md, "Videos the model has never seen"): background, light,
+// shading, camera distance, height and framing (how much around the character is seen).
+render::VideoOptions random_video_options(const DataConfig& data, const Skeleton& skeleton,
+                                          zoo::Rng& rng, nlohmann::json& record) {
   render::VideoOptions video;
   video.frames = int(data.frames);
   video.size = int(data.image_size);
   video.distance = rng.range(1.8f, 2.3f);
   video.height = rng.range(-0.1f, 0.4f);
-  video.fov_y_degrees = rng.range(45.0f, 55.0f);
+  const float framing = rng.range(0.9f, 1.15f);
+  video.fov_y_degrees =
+      render::framed_fov_degrees(skeleton.rest_positions(), video.distance, framing);
   render::RenderOptions& r = video.render;
   const Eigen::Vector3f a(rng.uniform(), rng.uniform(), rng.uniform()),
       b(rng.uniform(), rng.uniform(), rng.uniform());
@@ -191,6 +195,7 @@ render::VideoOptions random_video_options(const DataConfig& data, zoo::Rng& rng,
       {"background", kinds[background]},
       {"distance", video.distance},
       {"height", video.height},
+      {"framing", framing},
       {"fov_y_degrees", video.fov_y_degrees},
       {"light_direction", {r.light_direction.x(), r.light_direction.y(), r.light_direction.z()}},
       {"ambient", r.ambient},
@@ -239,7 +244,8 @@ Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item
   rest.jpeg_quality = int(data.jpeg_quality);
   add_rest(sample, *skeleton, *mesh, rest, zoo::mix_seed(item.info.seed, 5));
   add_motion(sample, *skeleton, motion);
-  const render::VideoOptions video_options = random_video_options(data, rng, sample.render);
+  const render::VideoOptions video_options =
+      random_video_options(data, *skeleton, rng, sample.render);
   const render::Video video = render::render_video(*mesh, *skeleton, motion, video_options);
   add_video(sample, video.frames, int(data.jpeg_quality));
   sample.camera = nlohmann::json::parse(video.cameras.front().to_json());

@@ -16,7 +16,8 @@
 
 namespace skelmo::data {
 
-inline constexpr int kFormatVersion = 1;
+// 2: front videos framed on the character (render/framing.h); 1 had a fixed 50 degree view.
+inline constexpr int kFormatVersion = 2;
 
 // Writes a shard atomically; each sample's info.shard/slot must already say where it goes.
 void write_shard(const std::string& path, const std::vector<Sample>& samples);

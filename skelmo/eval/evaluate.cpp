@@ -21,6 +21,7 @@
 #include "skelmo/eval/optimize.h"
 #include "skelmo/eval/rerig.h"
 #include "skelmo/ik/ik.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/generate.h"
 #include "skelmo/train/checkpoint.h"
@@ -42,9 +43,11 @@ Case make_case(const Config& config, const data::SampleInfo& info, const EvalOpt
   Case c;
   c.info = info;
   c.draw = data::draw_zoo(info, o.frames, float(config.data.fps));
-  render::VideoOptions video;  // the defaults are the protocol: front, 2 m, 50 degrees
+  render::VideoOptions video;  // the protocol: front, 2 m, framed on the character
   video.frames = o.frames;
   video.size = o.video_size;
+  video.fov_y_degrees =
+      render::framed_fov_degrees(c.draw.character.skeleton.rest_positions(), video.distance);
   c.video =
       render::render_video(c.draw.character.mesh, c.draw.character.skeleton, c.draw.motion, video);
   const int side = int(config.data.image_size);
@@ -279,7 +282,7 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                          {"frames", options.frames},
                          {"video_size", options.video_size},
                          {"model_image_size", config.data.image_size},
-                         {"camera", "front, 2 m, 50 degree field of view"},
+                         {"camera", "front, 2 m, framed on the character (render/framing.h)"},
                          {"samples", config.eval.samples},
                          {"ddim_steps", config.eval.steps},
                          {"optimize_iterations", options.optimize_iterations}};

@@ -1,9 +1,9 @@
 #pragma once
 // The evaluator (paper Sec. 5.1): a fixed, seeded list of test cases drawn from the zoo plan's
 // test split (data::zoo_plan: unseen families and unseen motions), each rendered as the
-// protocol's front-view video (camera 2 m away, 50 degree field of view, at most 40 frames),
-// animated by each method, and scored with metrics.h: per split reason, per family and overall,
-// the best and the mean of eval.samples samples (aggregate.h). Methods:
+// protocol's front-view video (camera 2 m away, framed on the character: render/framing.h; at most
+// 40 frames), animated by each method, and scored with metrics.h: per split reason, per family and
+// overall, the best and the mean of eval.samples samples (aggregate.h). Methods:
 //   model     the checkpoint's model (sample::generate, eval.steps DDIM steps) then IK; also
 //             MPJPE before IK with the next case's video (does it follow its video?)
 //   static    the rest pose held for every frame

@@ -249,7 +249,7 @@ torch::Tensor SkelMoModelImpl::embed(const torch::Tensor& x_t, const torch::Tens
   // position) and where it would be seen (joint_grid_embedding): at high noise x_t says neither.
   const auto rest_embedding = rest_in->forward(rest).unsqueeze(1);  // [B, 1, J, C]
   const auto side = int64_t(std::lround(std::sqrt(double(condition.video.size(2)))));
-  const auto place = joint_grid_embedding(in.rest, side, config_.dim).unsqueeze(1);
+  const auto place = joint_grid_embedding(in.rest, in.joint_mask, side, config_.dim).unsqueeze(1);
   auto h = torch::cat({rest_embedding, motion_in->forward(x_t) + rest_embedding}, 1) + place;
   const auto time = time_embed->forward(sinusoidal_embedding(t, config_.dim).to(h.dtype()));
   const auto frames = torch::arange(L + 1, t.options().dtype(torch::kLong));

@@ -1,6 +1,6 @@
 #include "skelmo/model/video.h"
 
-#include <cmath>
+#include "skelmo/render/framing.h"
 
 namespace skelmo::model {
 
@@ -13,9 +13,14 @@ torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
       .to(options.dtype());
 }
 
-torch::Tensor joint_grid_embedding(const torch::Tensor& rest, int64_t side, int64_t dim) {
-  const double span = 2.0 * 2.0 * std::tan(25.0 * M_PI / 180.0);  // units seen across the frame
-  const auto x = rest.select(-1, 0), y = rest.select(-1, 1);
+torch::Tensor joint_grid_embedding(const torch::Tensor& rest, const torch::Tensor& joint_mask,
+                                   int64_t side, int64_t dim) {
+  // The framed front view (render/framing.h): the frame spans [-half, half] at the origin's
+  // depth, half from the real rest joints.
+  const auto x = rest.select(-1, 0), y = rest.select(-1, 1);  // [B, J]
+  const auto seen = torch::maximum(x.abs(), y.abs()) * joint_mask.to(rest.dtype());
+  const auto extent = seen.amax(1, /*keepdim=*/true);  // [B, 1]
+  const auto span = 2.0 * (render::kFrameMargin * extent).clamp_min(render::kMinFrameHalfExtent);
   const auto col =
       (0.5 + x / span) * double(side) - 0.5;  // patch units, as grid_position_embedding
   const auto row = (0.5 - y / span) * double(side) - 0.5;  // image rows run down

@@ -16,10 +16,11 @@ torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
                                       const torch::TensorOptions& options);
 
 // The same embedding at where each rest joint would appear in a side x side patch grid of the
-// protocol's front view (camera 2 m away looking at the centred, unit-size character, 50 degree
-// field of view): rest [B, J, 3] -> [B, J, C]. Joint tokens carry it so that joint <- video
+// protocol's front view, framed on the character (render/framing.h) by the real joints:
+// rest [B, J, 3], joint_mask [B, J] -> [B, J, C]. Joint tokens carry it so that joint <- video
 // attention starts with a shared notion of place (a hint: other framings are learned around it).
-torch::Tensor joint_grid_embedding(const torch::Tensor& rest, int64_t side, int64_t dim);
+torch::Tensor joint_grid_embedding(const torch::Tensor& rest, const torch::Tensor& joint_mask,
+                                   int64_t side, int64_t dim);
 
 struct ConvBackboneOptions {
   ConvBackboneOptions(int64_t dim, int64_t patch) : dim_(dim), patch_(patch) {}

@@ -1,12 +1,28 @@
 #include "skelmo/render/views.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "skelmo/render/framing.h"
 
 namespace skelmo::render {
 
 Camera front_camera(int size, float distance, float height, float fov_y_degrees) {
   return Camera::look_at({0.0f, height, distance}, Eigen::Vector3f::Zero(),
                          Eigen::Vector3f::UnitY(), fov_y_degrees, size, size);
+}
+
+float frame_half_extent(const std::vector<Eigen::Vector3f>& rest_joints) {
+  float extent = 0.0f;
+  for (const Eigen::Vector3f& p : rest_joints)
+    extent = std::max({extent, std::abs(p.x()), std::abs(p.y())});
+  return std::max(kFrameMargin * extent, kMinFrameHalfExtent);
+}
+
+float framed_fov_degrees(const std::vector<Eigen::Vector3f>& rest_joints, float distance,
+                         float scale) {
+  const float half = scale * frame_half_extent(rest_joints);
+  return 2.0f * std::atan(half / distance) * 180.0f / float(M_PI);
 }
 
 std::vector<Camera> orbit_cameras(int n, int size, float distance, float low, float high,

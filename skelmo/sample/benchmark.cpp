@@ -9,6 +9,7 @@
 #include "skelmo/asset/gltf_build.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/pipeline.h"
 #include "skelmo/train/checkpoint.h"
@@ -107,6 +108,8 @@ SamplerBenchmark benchmark_sampler(const Config& config, const SamplerBenchmarkO
   render::VideoOptions video;
   video.frames = options.frames;
   video.size = options.video_size;
+  video.fov_y_degrees =
+      render::framed_fov_degrees(character.skeleton.rest_positions(), video.distance);
   const render::Video rendered =
       render::render_video(character.mesh, character.skeleton, motion, video);
   render::write_mp4(result.video, rendered.frames, float(config.data.fps));

@@ -7,6 +7,7 @@
 #include "skelmo/asset/gltf_export.h"
 #include "skelmo/asset/joints_json.h"
 #include "skelmo/core/error.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/preview.h"
 #include "skelmo/render/video.h"
 
@@ -30,6 +31,8 @@ std::vector<cv::Mat> preview_frames(const Asset& asset, const std::vector<cv::Ma
   options.frames = motion.frames;
   options.size = size;
   options.render.supersample = 2;
+  options.fov_y_degrees =
+      render::framed_fov_degrees(asset.skeleton.rest_positions(), options.distance);
   const render::Video result = render::render_video(asset.mesh, asset.skeleton, motion, options);
 
   std::vector<cv::Mat> left, right;
