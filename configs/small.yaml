@@ -6,7 +6,7 @@
 extends: base.yaml
 data:
   frames: 16
-  image_size: 64
+  image_size: 128  # the framed character's joints move 1.5-6 px per frame window at 64 px
   views: 4
   view_size: 64
   vertex_samples: 512
@@ -17,7 +17,7 @@ model:
   heads: 4
   temporal_window: 15
   video:
-    patch: 8  # 8x8 patches of the framed 64 px video: 4x4 (patch 16) never learned to read it
+    patch: 16  # 8x8 patches (4x4 at 64 px never learned to read the video)
     layers: 2
 diffusion:
   prediction: x0
@@ -25,5 +25,6 @@ train:
   steps: 20000
   lr: 5.0e-4
   warmup_steps: 200
+  ema_decay: 0.995  # averages ~200 steps: with 0.999 a validation at step 500 is 61% initial weights
   val_every: 250
   checkpoint_every: 250

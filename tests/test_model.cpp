@@ -622,10 +622,11 @@ TEST_CASE("the video pathway: a model learns a motion that only its video shows"
 
 TEST_CASE("joint tokens are placed where the framed front camera sees their joints", "[model]") {
   // Two rigs of different proportions, joints at depth 0: each joint's grid embedding is nearest
-  // to the embedding of the patch the framed camera (render/framing.h, height 0) sees it in.
+  // to the embedding of the patch the framed camera (render/framing.h, height 0) sees it in, and
+  // its place bias is highest at that patch. (No joint sits on a patch border: x = 0 is one.)
   const std::vector<std::vector<Eigen::Vector3f>> rigs = {
-      {{0.0f, -0.45f, 0}, {0.12f, 0.4f, 0}, {-0.31f, 0.07f, 0}, {0.2f, -0.2f, 0}},
-      {{0.05f, 0.02f, 0}, {-0.13f, 0.04f, 0}, {0.09f, -0.07f, 0}, {0.0f, 0.11f, 0}}};
+      {{0.02f, -0.45f, 0}, {0.12f, 0.4f, 0}, {-0.31f, 0.07f, 0}, {0.2f, -0.2f, 0}},
+      {{0.05f, 0.02f, 0}, {-0.13f, 0.04f, 0}, {0.09f, -0.07f, 0}, {-0.02f, 0.11f, 0}}};
   const int64_t side = 8, patch = 16, dim = 64, J = 4;
   auto rest = torch::zeros({2, J, 3});
   for (int64_t b = 0; b < 2; ++b)
@@ -633,6 +634,7 @@ TEST_CASE("joint tokens are placed where the framed front camera sees their join
       for (int64_t k = 0; k < 3; ++k) rest[b][j][k] = rigs[size_t(b)][size_t(j)][int(k)];
   const auto joints = joint_grid_embedding(rest, torch::ones({2, J}), side, dim);  // [2, J, C]
   const auto patches = grid_position_embedding(side, side, dim, rest.options());   // [P, C]
+  const auto bias = place_bias(joint_grid_place(rest, torch::ones({2, J}), side), side, 1.5);
   for (int64_t b = 0; b < 2; ++b) {
     const auto& rig = rigs[size_t(b)];
     const render::Camera camera =
@@ -642,6 +644,23 @@ TEST_CASE("joint tokens are placed where the framed front camera sees their join
       const int64_t seen = int64_t(u.y()) / patch * side + int64_t(u.x()) / patch;
       const int64_t nearest = (patches - joints[b][j]).norm(2, -1).argmin().item<int64_t>();
       CHECK(nearest == seen);
+      CHECK(bias[b][j].argmax().item<int64_t>() == seen);  // the locality prior peaks there too
     }
   }
+}
+
+TEST_CASE("a clip's change is each real frame minus their mean, and nothing for a still clip",
+          "[model]") {
+  // Two clips of 4 frames, the second with its last frame padded.
+  auto video = torch::rand({2, 4, 3, 8, 8});
+  auto mask = torch::ones({2, 4}, torch::kBool);
+  mask[1][3] = false;
+  const auto change = video_change(video, mask);
+  const auto mean0 = video[0].mean(0), mean1 = video[1].slice(0, 0, 3).mean(0);
+  CHECK((change[0][2] - (video[0][2] - mean0)).abs().max().item<float>() < 1e-6f);
+  CHECK((change[1][1] - (video[1][1] - mean1)).abs().max().item<float>() < 1e-6f);
+  CHECK(change[1][3].abs().max().item<float>() == 0.0f);                     // padded
+  CHECK(change[1].slice(0, 0, 3).sum(0).abs().max().item<float>() < 1e-5f);  // sums to zero
+  const auto still = video.select(1, 0).unsqueeze(1).expand({2, 4, 3, 8, 8}).contiguous();
+  CHECK(video_change(still, mask).abs().max().item<float>() < 1e-6f);
 }

@@ -130,7 +130,8 @@ torch::Tensor MultiHeadAttentionImpl::forward(const torch::Tensor& x, int64_t se
 }
 
 torch::Tensor MultiHeadAttentionImpl::cross(const torch::Tensor& x, const torch::Tensor& context,
-                                            int64_t seq_dim, const torch::Tensor& mask) {
+                                            int64_t seq_dim, const torch::Tensor& mask,
+                                            const TopologyTerm* terms) {
   TORCH_CHECK(options_.cross(), "attention: a self-attention module called as cross-attention");
   TORCH_CHECK(x.dim() >= 2 && x.size(-1) == options_.dim() && context.dim() == x.dim(),
               "attention: x ", x.sizes(), " and context ", context.sizes(), " do not match");
@@ -139,7 +140,7 @@ torch::Tensor MultiHeadAttentionImpl::cross(const torch::Tensor& x, const torch:
   TORCH_CHECK(seq < n, "attention: the sequence dimension cannot be the channel dimension");
   const auto queries = to_heads(q->forward(x), seq, 1, options_.heads());
   const auto keys = to_heads(kv->forward(context), seq, 2, options_.heads());
-  const auto out = attention(queries[0], keys[0], keys[1], mask);
+  const auto out = attention(queries[0], keys[0], keys[1], mask, terms);
   return inverted_dropout(proj->forward(from_heads(out, seq, n)), options_.dropout(),
                           is_training());
 }

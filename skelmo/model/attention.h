@@ -55,9 +55,9 @@ class MultiHeadAttentionImpl : public torch::nn::Module {
 
   // Cross-attention: queries along `seq_dim` of x [..., Q, C], keys/values along `seq_dim` of
   // context [..., K, kv_dim]; the batch dimensions of both must match or broadcast.
-  // mask broadcasts to [batch..., H, Q, K]. Returns x's shape.
+  // mask broadcasts to [batch..., H, Q, K]; `terms` as in attention(). Returns x's shape.
   torch::Tensor cross(const torch::Tensor& x, const torch::Tensor& context, int64_t seq_dim,
-                      const torch::Tensor& mask = {});
+                      const torch::Tensor& mask = {}, const TopologyTerm* terms = nullptr);
 
   const MultiHeadAttentionOptions& options() const { return options_; }
 

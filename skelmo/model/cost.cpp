@@ -22,7 +22,7 @@ double attention_core(double batch, double q, double k, double c) {
 double conv_backbone_flops(const ConvBackboneImpl& backbone, double images, int64_t side) {
   torch::NoGradGuard no_grad;
   double flops = 0.0;
-  auto x = torch::zeros({1, 3, side, side});
+  auto x = torch::zeros({1, ConvBackboneImpl::kInputChannels, side, side});
   const auto conv = [&](torch::nn::Conv2dImpl& c) {
     x = c.forward(x);
     const auto& w = c.weight;  // [out, in, k, k]

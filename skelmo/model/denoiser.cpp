@@ -7,6 +7,10 @@
 namespace skelmo::model {
 namespace {
 
+// Width of the joint <-> patch locality prior (place_bias), in patches: a joint's own patch and
+// its neighbours get most of the attention at first (logit -0.2 at one patch, -1.8 at three).
+constexpr double kPlaceSigma = 1.5;
+
 torch::nn::LayerNorm layer_norm(int64_t dim) {
   return torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}));
 }
@@ -84,10 +88,12 @@ Streams DenoiserBlockImpl::fusion_update(const torch::Tensor& frames, const torc
   const auto s = norm_joints->forward(frames);
   auto v = video;
   if (options_.fusion() == FusionMode::bidirectional) {
-    v = v + x_from_s->cross(norm_video_query->forward(video), s, 2, context.joint_keys);  // Eq. 5
+    v = v + x_from_s->cross(norm_video_query->forward(video), s, 2, context.joint_keys,
+                            &context.patch_joint);  // Eq. 5
     v = v + video_mlp->forward(norm_video_mlp->forward(v));
   }
-  return {frames + s_from_x->cross(s, norm_video->forward(v), 2), v};  // paper Eq. 4: S <- X
+  return {frames + s_from_x->cross(s, norm_video->forward(v), 2, {}, &context.joint_patch),
+          v};  // paper Eq. 4: S <- X
 }
 
 torch::Tensor DenoiserBlockImpl::injection_update(const torch::Tensor& h,
@@ -176,8 +182,11 @@ SkelMoModelImpl::SkelMoModelImpl(const ModelConfig& config) : config_(config) {
   }
 }
 
-torch::Tensor SkelMoModelImpl::backbone_features(const torch::Tensor& images) {
-  if (backbone) return backbone->forward(images);
+torch::Tensor SkelMoModelImpl::backbone_features(const torch::Tensor& images,
+                                                 const torch::Tensor& change) {
+  if (backbone)
+    return backbone->forward(
+        torch::cat({images, change.defined() ? change : torch::zeros_like(images)}, 1));
   if (!dinov2->frozen()) return dinov2->forward(images);
   torch::NoGradGuard no_grad;
   return dinov2->forward(images);
@@ -202,7 +211,8 @@ torch::Tensor SkelMoModelImpl::video_condition(const ModelInputs& in) {
     TORCH_CHECK(in.video.dim() == 5 && in.video.size(0) == B && in.video.size(1) == L,
                 "model: video ", in.video.sizes(), " must be [B, L, 3, H, W] with B = ", B,
                 ", L = ", L);
-    const auto flat = backbone_features(in.video.flatten(0, 1));  // [B*L, P, C]
+    const auto flat = backbone_features(in.video.flatten(0, 1),
+                                        video_change(in.video, in.frame_mask).flatten(0, 1));
     tokens = flat.view({B, L, flat.size(1), flat.size(2)});
   }
   if (video_in) tokens = video_in->forward(tokens);
@@ -272,6 +282,11 @@ BlockContext SkelMoModelImpl::context(const ModelInputs& in, const Condition& co
   const auto keys = torch::cat(
       {torch::ones({B, 1}, joints.options()), in.frame_mask.to(torch::kBool)}, 1);  // [B, T]
   ctx.temporal_mask = (band_rest.unsqueeze(0) & keys.unsqueeze(1)).unsqueeze(1).unsqueeze(1);
+  const auto side = int64_t(std::lround(std::sqrt(double(condition.video.size(2)))));
+  const auto near = place_bias(joint_grid_place(in.rest, in.joint_mask, side), side,
+                               kPlaceSigma);  // [B, J, P]
+  ctx.joint_patch.bias = near.view({B, 1, 1, J, -1});
+  ctx.patch_joint.bias = near.transpose(1, 2).reshape({B, 1, 1, -1, J});
   if (config_.injection.enabled) {
     ctx.joint_features = condition.joint_features;
     ctx.injection_keys =

@@ -73,6 +73,8 @@ struct BlockContext {
   torch::Tensor temporal_mask;   // [B, 1, 1, L+1, L+1] bool: window, rest token, real frames
   torch::Tensor joint_features;  // [B, J, C] F_S
   torch::Tensor injection_keys;  // [B, 1, (L+1) J, J] bool
+  TopologyTerm joint_patch;      // bias [B, 1, 1, J, P]: joints read the patches near them
+  TopologyTerm patch_joint;      // bias [B, 1, 1, P, J]: patches read the joints near them
 };
 
 // The two streams a block reads and writes.
@@ -129,8 +131,10 @@ class SkelMoModelImpl : public torch::nn::Module {
   Condition texture_condition(const ModelInputs& in);
 
   // Backbone patch tokens of images [B, 3, H, W] -> [B, P, C_backbone] (what a dataset may store
-  // for a frozen DINOv2). Runs without autograd when the backbone is frozen.
-  torch::Tensor backbone_features(const torch::Tensor& images);
+  // for a frozen DINOv2). Runs without autograd when the backbone is frozen. The conv backbone
+  // also sees `change` [B, 3, H, W], what moved in a video frame (video_change); undefined for a
+  // still image, which has none.
+  torch::Tensor backbone_features(const torch::Tensor& images, const torch::Tensor& change = {});
 
   // Global positions [B, L, J, 3] <-> the representation the model works in (model.representation).
   torch::Tensor encode_motion(const torch::Tensor& global, const Condition& condition) const;

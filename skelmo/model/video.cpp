@@ -13,27 +13,50 @@ torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
       .to(options.dtype());
 }
 
-torch::Tensor joint_grid_embedding(const torch::Tensor& rest, const torch::Tensor& joint_mask,
-                                   int64_t side, int64_t dim) {
-  // The framed front view (render/framing.h): the frame spans [-half, half] at the origin's
-  // depth, half from the real rest joints.
+torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& joint_mask,
+                               int64_t side) {
+  // The framed front view: the frame spans [-half, half] at the origin's depth, half from the
+  // real rest joints.
   const auto x = rest.select(-1, 0), y = rest.select(-1, 1);  // [B, J]
   const auto seen = torch::maximum(x.abs(), y.abs()) * joint_mask.to(rest.dtype());
   const auto extent = seen.amax(1, /*keepdim=*/true);  // [B, 1]
   const auto span = 2.0 * (render::kFrameMargin * extent).clamp_min(render::kMinFrameHalfExtent);
-  const auto col =
-      (0.5 + x / span) * double(side) - 0.5;  // patch units, as grid_position_embedding
+  const auto col = (0.5 + x / span) * double(side) - 0.5;
   const auto row = (0.5 - y / span) * double(side) - 0.5;  // image rows run down
+  return torch::stack({row, col}, -1);
+}
+
+torch::Tensor place_bias(const torch::Tensor& place, int64_t side, double sigma) {
+  const auto options = place.options();
+  const auto rows = torch::arange(side, options).repeat_interleave(side);  // [P]
+  const auto cols = torch::arange(side, options).repeat({side});
+  const auto grid = torch::stack({rows, cols}, -1);            // [P, 2]
+  const auto d2 = (place.unsqueeze(2) - grid).pow(2).sum(-1);  // [B, J, P]
+  return -d2 / (2.0 * sigma * sigma);
+}
+
+torch::Tensor joint_grid_embedding(const torch::Tensor& rest, const torch::Tensor& joint_mask,
+                                   int64_t side, int64_t dim) {
+  const auto place = joint_grid_place(rest, joint_mask, side);  // [B, J, 2]
   const auto flat = [&](const torch::Tensor& p, int64_t d) {
     return sinusoidal_embedding(p.flatten(), d).view({rest.size(0), rest.size(1), d});
   };
-  return torch::cat({flat(row, dim / 2), flat(col, dim - dim / 2)}, -1).to(rest.dtype());
+  return torch::cat({flat(place.select(-1, 0), dim / 2), flat(place.select(-1, 1), dim - dim / 2)},
+                    -1)
+      .to(rest.dtype());
+}
+
+torch::Tensor video_change(const torch::Tensor& video, const torch::Tensor& frame_mask) {
+  const auto mask = frame_mask.to(video.dtype()).view({video.size(0), video.size(1), 1, 1, 1});
+  const auto mean = (video * mask).sum(1, /*keepdim=*/true) /
+                    mask.sum(1, /*keepdim=*/true).clamp_min(1.0);  // [B, 1, 3, H, W]
+  return (video - mean) * mask;
 }
 
 ConvBackboneImpl::ConvBackboneImpl(const ConvBackboneOptions& options) : options_(options) {
   const int64_t dim = options.dim();
   stem = torch::nn::Sequential();
-  int64_t stride = 1, channels = 3;
+  int64_t stride = 1, channels = kInputChannels;
   for (int64_t stage = 0; stage < 2 && options.patch() % (stride * 2) == 0; ++stage) {
     const int64_t out = std::max<int64_t>(dim >> (2 - stage), 8);  // C/4, then C/2
     stem->push_back(
@@ -50,9 +73,9 @@ ConvBackboneImpl::ConvBackboneImpl(const ConvBackboneOptions& options) : options
 }
 
 torch::Tensor ConvBackboneImpl::forward(const torch::Tensor& images) {
-  TORCH_CHECK(images.dim() == 4 && images.size(1) == 3 && images.size(2) % options_.patch() == 0 &&
-                  images.size(3) % options_.patch() == 0,
-              "conv backbone: images must be [B, 3, H, W] with H, W multiples of patch ",
+  TORCH_CHECK(images.dim() == 4 && images.size(1) == kInputChannels &&
+                  images.size(2) % options_.patch() == 0 && images.size(3) % options_.patch() == 0,
+              "conv backbone: images must be [B, 6, H, W] with H, W multiples of patch ",
               options_.patch(), ", got ", images.sizes());
   auto x = stem->is_empty() ? images : stem->forward(images);
   x = proj->forward(x);  // [B, C, h, w]

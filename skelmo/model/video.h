@@ -15,6 +15,18 @@ namespace skelmo::model {
 torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
                                       const torch::TensorOptions& options);
 
+// Where each real rest joint would appear in a side x side patch grid of the protocol's front
+// view, framed on the character (render/framing.h), in patch units (the centre of patch (r, c) is
+// (r, c)): rest [B, J, 3], joint_mask [B, J] -> [B, J, 2] (row, col).
+torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& joint_mask,
+                               int64_t side);
+
+// Additive attention logits that favour the patches near each joint's place: -d^2 / (2 sigma^2),
+// d the distance in patches between the joint's place [B, J, 2] and each patch of the side x side
+// grid -> [B, J, side * side]. Joint <-> video attention starts local instead of uniform: with a
+// backbone trained from scratch, a joint cannot learn what to read before it reads its own patch.
+torch::Tensor place_bias(const torch::Tensor& place, int64_t side, double sigma);
+
 // The same embedding at where each rest joint would appear in a side x side patch grid of the
 // protocol's front view, framed on the character (render/framing.h) by the real joints:
 // rest [B, J, 3], joint_mask [B, J] -> [B, J, C]. Joint tokens carry it so that joint <- video
@@ -28,13 +40,22 @@ struct ConvBackboneOptions {
   TORCH_ARG(int64_t, patch);
 };
 
+// What moved in each frame of a clip: the frame minus the mean of the clip's real frames (zero on
+// padded frames). video [B, L, 3, H, W], frame_mask [B, L] -> [B, L, 3, H, W]. A joint moves a
+// few pixels in a driving video; in the change those pixels stand out from a still background
+// and texture, which the conv backbone (trained from scratch) did not find in the frames alone.
+torch::Tensor video_change(const torch::Tensor& video, const torch::Tensor& frame_mask);
+
 // Strided 3x3 convolutions (up to two, each halving the resolution) and a final patchifying
 // convolution, so each token covers patch x patch pixels; then a 2D position embedding and a norm.
+// Its input is an image and what changed in it (video_change; zeros for a still image).
 class ConvBackboneImpl : public torch::nn::Module {
  public:
+  static constexpr int64_t kInputChannels = 6;  // RGB and its change
+
   explicit ConvBackboneImpl(const ConvBackboneOptions& options);
-  // images [B, 3, H, W] (H, W multiples of patch) -> tokens [B, P, C], P = (H / patch) * (W /
-  // patch).
+  // images with their change [B, 6, H, W] (H, W multiples of patch) -> tokens [B, P, C],
+  // P = (H / patch) * (W / patch).
   torch::Tensor forward(const torch::Tensor& images);
   int64_t dim() const { return options_.dim(); }
 
