@@ -8,7 +8,7 @@ namespace skelmo::model {
 namespace {
 
 // Width of the joint <-> patch locality prior (place_bias), in patches: a joint's own patch and
-// its neighbours get most of the attention at first (logit -0.2 at one patch, -1.8 at three).
+// its neighbours get most of the attention at first (logit -0.2 at one patch, -2 at three).
 constexpr double kPlaceSigma = 1.5;
 
 torch::nn::LayerNorm layer_norm(int64_t dim) {
