@@ -632,9 +632,10 @@ TEST_CASE("joint tokens are placed where the framed front camera sees their join
   for (int64_t b = 0; b < 2; ++b)
     for (int64_t j = 0; j < J; ++j)
       for (int64_t k = 0; k < 3; ++k) rest[b][j][k] = rigs[size_t(b)][size_t(j)][int(k)];
-  const auto joints = joint_grid_embedding(rest, torch::ones({2, J}), side, dim);  // [2, J, C]
-  const auto patches = grid_position_embedding(side, side, dim, rest.options());   // [P, C]
-  const auto bias = place_bias(joint_grid_place(rest, torch::ones({2, J}), side), side, 1.5);
+  const auto place = joint_grid_place(rest, torch::ones({2, J}), side);           // [2, J, 2]
+  const auto joints = place_embedding(place, dim);                                // [2, J, C]
+  const auto patches = grid_position_embedding(side, side, dim, rest.options());  // [P, C]
+  const auto bias = place_bias(place, side, 1.5);
   for (int64_t b = 0; b < 2; ++b) {
     const auto& rig = rigs[size_t(b)];
     const render::Camera camera =

@@ -11,6 +11,11 @@ namespace {
 // its neighbours get most of the attention at first (logit -0.2 at one patch, -2 at three).
 constexpr double kPlaceSigma = 1.5;
 
+// The side of the square patch grid of video tokens [B, L, P, C].
+int64_t patch_side(const torch::Tensor& video) {
+  return int64_t(std::lround(std::sqrt(double(video.size(2)))));
+}
+
 torch::nn::LayerNorm layer_norm(int64_t dim) {
   return torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}));
 }
@@ -199,6 +204,7 @@ Condition SkelMoModelImpl::condition(const ModelInputs& in) {
   cond.video = video_condition(in);
   cond.parents = parents_from_relations(in.relations, in.joint_mask);
   cond.rest = in.rest;
+  cond.place = joint_grid_place(in.rest, in.joint_mask, patch_side(cond.video));
   return cond;
 }
 
@@ -256,10 +262,9 @@ torch::Tensor SkelMoModelImpl::embed(const torch::Tensor& x_t, const torch::Tens
                         ? to_relative(in.rest, condition.parents)
                         : in.rest;
   // Every token of joint j, the rest token and its L frames, also carries what j is (its rest
-  // position) and where it would be seen (joint_grid_embedding): at high noise x_t says neither.
+  // position) and where it would be seen (its place): at high noise x_t says neither.
   const auto rest_embedding = rest_in->forward(rest).unsqueeze(1);  // [B, 1, J, C]
-  const auto side = int64_t(std::lround(std::sqrt(double(condition.video.size(2)))));
-  const auto place = joint_grid_embedding(in.rest, in.joint_mask, side, config_.dim).unsqueeze(1);
+  const auto place = place_embedding(condition.place, config_.dim).unsqueeze(1);
   auto h = torch::cat({rest_embedding, motion_in->forward(x_t) + rest_embedding}, 1) + place;
   const auto time = time_embed->forward(sinusoidal_embedding(t, config_.dim).to(h.dtype()));
   const auto frames = torch::arange(L + 1, t.options().dtype(torch::kLong));
@@ -282,9 +287,8 @@ BlockContext SkelMoModelImpl::context(const ModelInputs& in, const Condition& co
   const auto keys = torch::cat(
       {torch::ones({B, 1}, joints.options()), in.frame_mask.to(torch::kBool)}, 1);  // [B, T]
   ctx.temporal_mask = (band_rest.unsqueeze(0) & keys.unsqueeze(1)).unsqueeze(1).unsqueeze(1);
-  const auto side = int64_t(std::lround(std::sqrt(double(condition.video.size(2)))));
-  const auto near = place_bias(joint_grid_place(in.rest, in.joint_mask, side), side,
-                               kPlaceSigma);  // [B, J, P]
+  const auto near =
+      place_bias(condition.place, patch_side(condition.video), kPlaceSigma);  // [B, J, P]
   ctx.joint_patch.bias = near.view({B, 1, 1, J, -1});
   ctx.patch_joint.bias = near.transpose(1, 2).reshape({B, 1, 1, -1, J});
   if (config_.injection.enabled) {

@@ -53,6 +53,7 @@ struct Condition {
   torch::Tensor injection_mask;  // [B, J, J] bool
   torch::Tensor parents;         // [B, J] int64, -1 for roots and padding
   torch::Tensor rest;            // [B, J, 3] rest pose (the `offset` representation's origin)
+  torch::Tensor place;  // [B, J, 2] where each joint is seen in the patch grid (joint_grid_place)
 };
 
 struct DenoiserBlockOptions {

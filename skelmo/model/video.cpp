@@ -3,14 +3,30 @@
 #include "skelmo/render/framing.h"
 
 namespace skelmo::model {
+namespace {
+
+// The (row, col) of every patch of an h x w grid, row-major -> [h * w, 2].
+torch::Tensor patch_grid(int64_t h, int64_t w, const torch::TensorOptions& options) {
+  return torch::stack(
+      {torch::arange(h, options).repeat_interleave(w), torch::arange(w, options).repeat({h})}, -1);
+}
+
+}  // namespace
+
+// Rows fill the first half of the channels, columns the second.
+torch::Tensor place_embedding(const torch::Tensor& place, int64_t dim) {
+  const auto sizes = place.sizes().slice(0, place.dim() - 1).vec();
+  const auto embed = [&](int64_t axis, int64_t d) {
+    auto shape = sizes;
+    shape.push_back(d);
+    return sinusoidal_embedding(place.select(-1, axis).flatten(), d).view(shape);
+  };
+  return torch::cat({embed(0, dim / 2), embed(1, dim - dim / 2)}, -1).to(place.dtype());
+}
 
 torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
                                       const torch::TensorOptions& options) {
-  const auto ys = torch::arange(h, options).repeat_interleave(w);  // [h * w]
-  const auto xs = torch::arange(w, options).repeat({h});
-  return torch::cat({sinusoidal_embedding(ys, dim / 2), sinusoidal_embedding(xs, dim - dim / 2)},
-                    -1)
-      .to(options.dtype());
+  return place_embedding(patch_grid(h, w, options), dim);
 }
 
 torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& joint_mask,
@@ -27,23 +43,9 @@ torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& j
 }
 
 torch::Tensor place_bias(const torch::Tensor& place, int64_t side, double sigma) {
-  const auto options = place.options();
-  const auto rows = torch::arange(side, options).repeat_interleave(side);  // [P]
-  const auto cols = torch::arange(side, options).repeat({side});
-  const auto grid = torch::stack({rows, cols}, -1);            // [P, 2]
+  const auto grid = patch_grid(side, side, place.options());   // [P, 2]
   const auto d2 = (place.unsqueeze(2) - grid).pow(2).sum(-1);  // [B, J, P]
   return -d2 / (2.0 * sigma * sigma);
-}
-
-torch::Tensor joint_grid_embedding(const torch::Tensor& rest, const torch::Tensor& joint_mask,
-                                   int64_t side, int64_t dim) {
-  const auto place = joint_grid_place(rest, joint_mask, side);  // [B, J, 2]
-  const auto flat = [&](const torch::Tensor& p, int64_t d) {
-    return sinusoidal_embedding(p.flatten(), d).view({rest.size(0), rest.size(1), d});
-  };
-  return torch::cat({flat(place.select(-1, 0), dim / 2), flat(place.select(-1, 1), dim - dim / 2)},
-                    -1)
-      .to(rest.dtype());
 }
 
 torch::Tensor video_change(const torch::Tensor& video, const torch::Tensor& frame_mask) {

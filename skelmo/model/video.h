@@ -15,6 +15,11 @@ namespace skelmo::model {
 torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
                                       const torch::TensorOptions& options);
 
+// The same embedding at any places [..., 2] (row, col) in patch units -> [..., C]. Joint tokens
+// carry it at their joint_grid_place so that joint <- video attention starts with a shared notion
+// of place (a hint: other framings are learned around it).
+torch::Tensor place_embedding(const torch::Tensor& place, int64_t dim);
+
 // Where each real rest joint would appear in a side x side patch grid of the protocol's front
 // view, framed on the character (render/framing.h), in patch units (the centre of patch (r, c) is
 // (r, c)): rest [B, J, 3], joint_mask [B, J] -> [B, J, 2] (row, col).
@@ -26,13 +31,6 @@ torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& j
 // grid -> [B, J, side * side]. Joint <-> video attention starts local instead of uniform: with a
 // backbone trained from scratch, a joint cannot learn what to read before it reads its own patch.
 torch::Tensor place_bias(const torch::Tensor& place, int64_t side, double sigma);
-
-// The same embedding at where each rest joint would appear in a side x side patch grid of the
-// protocol's front view, framed on the character (render/framing.h) by the real joints:
-// rest [B, J, 3], joint_mask [B, J] -> [B, J, C]. Joint tokens carry it so that joint <- video
-// attention starts with a shared notion of place (a hint: other framings are learned around it).
-torch::Tensor joint_grid_embedding(const torch::Tensor& rest, const torch::Tensor& joint_mask,
-                                   int64_t side, int64_t dim);
 
 struct ConvBackboneOptions {
   ConvBackboneOptions(int64_t dim, int64_t patch) : dim_(dim), patch_(patch) {}

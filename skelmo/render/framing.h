@@ -4,7 +4,7 @@
 // largest |x| or |y| on each side of the origin. A character then fills most of its driving
 // video whatever its proportions (a long bird seen from the front is small in a fixed 50 degree
 // view: a few pixels at 64 px). The sampler assumes users' videos are framed on the character
-// the same way (centre crop), and the model's joint_grid_embedding places joints by it.
+// the same way (centre crop), and the model's joint_grid_place places joints by it.
 #include <Eigen/Core>
 #include <vector>
 
