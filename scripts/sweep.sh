@@ -3,13 +3,16 @@
 # seed, data and budget, evaluates each with the same protocol (skelmo eval), and writes
 # experiments/<name>/: README.md (the exact commands and the results table), results-<variant>.md,
 # results-<variant>.json and curves-<variant>.png. Run directories go to runs/<name>-<variant>;
-# an interrupted sweep continues where it stopped (training resumes, finished evaluations are kept).
+# an interrupted sweep continues where it stopped: training resumes, and a variant whose results are
+# already in experiments/<name>/ is kept, so a sweep spans machines once those results are committed.
+# experiments/<name>/budget records the budget; a sweep asking another budget of the same folder stops.
 #
 #   scripts/sweep.sh [--name ablations] [--base configs/small.yaml] [--data datasets/zoo-small]
-#                    [--steps N] [--limit 100] configs/ablations/*.yaml
+#                    [--steps N] [--limit 100] [--set KEY=VALUE ...] configs/ablations/*.yaml
+# --set applies to every variant (e.g. --set eval.steps=10); it is part of the recorded budget.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-name=ablations base=configs/small.yaml data=datasets/zoo-small steps="" limit=100
+name=ablations base=configs/small.yaml data=datasets/zoo-small steps="" limit=100 sets=()
 while (($#)) && [[ $1 == --* ]]; do
   case $1 in
     --name) name=$2 ;;
@@ -17,6 +20,7 @@ while (($#)) && [[ $1 == --* ]]; do
     --data) data=$2 ;;
     --steps) steps=$2 ;;
     --limit) limit=$2 ;;
+    --set) sets+=(--set "$2") ;;
     *) echo "sweep.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift 2
@@ -35,6 +39,14 @@ out=experiments/$name
 mkdir -p "$out"
 budget=(--set "data.root=$data")
 [[ -n $steps ]] && budget+=(--set "train.steps=$steps")
+budget+=("${sets[@]}")
+recorded="base=$base data=$data steps=${steps:-config} limit=$limit ${sets[*]}"
+if [[ -f $out/budget && $(<"$out/budget") != "$recorded" ]]; then
+  echo "sweep.sh: $out/budget: made with '$(<"$out/budget")', this sweep asks '$recorded'" \
+    "(remove $out/results-* and $out/budget to start over)" >&2
+  exit 2
+fi
+echo "$recorded" >"$out/budget"
 
 commands=()
 run() {  # prints and records a command, then runs it
@@ -45,6 +57,10 @@ run() {  # prints and records a command, then runs it
 variant() {  # variant NAME [OVERLAY]
   local variant=$1 overlay=${2:-} layers=(-c "$base") dir=runs/$name-$1
   [[ -n $overlay ]] && layers+=(-c "$overlay")
+  if [[ -f $out/results-$variant.json && -f $out/curves-$variant.png ]]; then
+    echo "[sweep] $variant: results kept ($out/results-$variant.json)"
+    return
+  fi
   if [[ -f $dir/config.yaml ]]; then
     run $skelmo train --run-dir "$dir" --resume
   else
@@ -89,7 +105,7 @@ PY
   echo "Regenerate (resumes what is done):"
   echo
   echo '```'
-  echo "scripts/sweep.sh --name $name --base $base --data $data ${steps:+--steps $steps }--limit $limit $*"
+  echo "scripts/sweep.sh --name $name --base $base --data $data ${steps:+--steps $steps }--limit $limit ${sets[*]} $*"
   echo '```'
   echo
   echo "Commands run by the last invocation:"
