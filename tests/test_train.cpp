@@ -621,7 +621,7 @@ TEST_CASE("trainer: one batch is learned until its samples beat the rest pose", 
   CHECK(v.mpjpe < v.rest);
 }
 
-TEST_CASE("skelmo train: Ctrl-C saves a checkpoint and exits 0; --resume continues from it",
+TEST_CASE("skelmo train: Ctrl-C saves a checkpoint and exits 130; --resume continues from it",
           "[train][cli]") {
   test::TempDir dir;
   const std::string run = dir.path("run");
@@ -632,7 +632,7 @@ TEST_CASE("skelmo train: Ctrl-C saves a checkpoint and exits 0; --resume continu
                "/metrics.jsonl ] && break; sleep 0.1; done\n" +
                "kill -INT $(pgrep -P $p)\nwait $p");  // $p is `timeout`; its child is skelmo
   INFO(test::read_file(dir.path("err")));
-  CHECK(code == 0);
+  CHECK(code == 130);  // not 0: a script must not take a stopped run for a finished one
   CHECK_THAT(test::read_file(dir.path("err")), Contains("--resume"));
   const std::string last = latest_checkpoint(run);
   REQUIRE(!last.empty());

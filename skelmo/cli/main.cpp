@@ -1,5 +1,6 @@
 // skelmo: one binary, one subcommand per program. Exit codes: 0 ok, 2 bad input or config
-// (including bad arguments), 1 anything else; errors are one line on stderr.
+// (including bad arguments), 130 interrupted by Ctrl-C (state saved), 1 anything else; errors
+// are one line on stderr.
 #include <iostream>
 
 #include "skelmo/cli/commands.h"
@@ -40,6 +41,9 @@ int main(int argc, char** argv) {
   } catch (const skelmo::InputError& e) {
     std::cerr << "skelmo: error: " << first_line(e.what()) << "\n";
     return 2;
+  } catch (const skelmo::Interrupted& e) {
+    std::cerr << "skelmo: " << first_line(e.what()) << "\n";
+    return 130;
   } catch (const std::exception& e) {
     std::cerr << "skelmo: failed: " << first_line(e.what()) << "\n";
     return 1;

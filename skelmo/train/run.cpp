@@ -115,12 +115,10 @@ void run_training(const TrainCommand& command) {
                   dist.is_main() ? dir.string() : "");
   if (!checkpoint.empty()) trainer.resume(checkpoint);
   const TrainResult result = trainer.run();
+  if (result.interrupted)
+    throw Interrupted("interrupted at step " + std::to_string(result.step) +
+                      "; continue with: skelmo train --run-dir " + dir.string() + " --resume");
   if (!dist.is_main()) return;
-  if (result.interrupted) {
-    logger->warn("interrupted at step {}; continue with: skelmo train --run-dir {} --resume",
-                 result.step, dir.string());
-    return;
-  }
   logger->info(
       "done: step {}, best val MPJPE {:.4g} at step {}, {:.0f} s training + {:.0f} s "
       "validation; checkpoints in {}",

@@ -20,8 +20,8 @@ struct TrainCommand {
   std::vector<std::string> argv;  // recorded in the run directory
 };
 
-// Trains; returns normally after an interrupt (the checkpoint is written). Throws InputError for
-// bad input (config, run directory, dataset), Error for failures (NaN loss, a dead peer).
+// Trains. Throws Interrupted after Ctrl-C (the checkpoint is written), InputError for bad input
+// (config, run directory, dataset), Error for failures (NaN loss, a dead peer).
 void run_training(const TrainCommand& command);
 
 // The first key where `given` may not differ from the config `run` of a checkpoint at step
