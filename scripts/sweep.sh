@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # An ablation sweep (paper Table 2): trains the full model and one variant per overlay with the same
 # seed, data and budget, evaluates each with the same protocol (skelmo eval), and writes
-# experiments/<name>/: README.md (the exact commands and the results table), results-<variant>.md,
+# experiments/<name>/: README.md (the exact commands, the results table and each variant's paired
+# difference from the full model, by scripts/sweep_tables.py), results-<variant>.md,
 # results-<variant>.json and curves-<variant>.png. Run directories go to runs/<name>-<variant>;
 # an interrupted sweep continues where it stopped: training resumes, and a variant whose results are
 # already in experiments/<name>/ is kept, so a sweep spans machines once those results are committed.
@@ -81,26 +82,10 @@ for overlay in "$@"; do variant "$(basename "$overlay" .yaml)" "$overlay"; done
   echo "# Ablation sweep: $name"
   echo
   echo "Base config \`$base\`, data \`$data\`, the same seed and budget for every variant; each"
-  echo "evaluated with \`skelmo eval\` on the same $limit test cases (model after IK)."
+  echo "evaluated with \`skelmo eval\` on the same $limit test cases (model after IK; tables by"
+  echo "\`scripts/sweep_tables.py $out\`)."
   echo
-  echo "| variant | MPJPE unseen family | MPJPE unseen motion | MPJPE all | CD all | MPJPE swapped video |"
-  echo "|---|---|---|---|---|---|"
-  for json in "$out"/results-*.json; do
-    /usr/bin/python3 - "$json" <<'PY'
-import json, os, sys
-path = sys.argv[1]
-r = json.load(open(path))["methods"]["model"]["by_split"]
-def cell(group, metric):
-    node = r["overall"] if group == "overall" else r["categories"].get(group, {})
-    if metric not in node:
-        return "-"
-    m = node[metric]["mean_of_k"]
-    return f"{m['mean']:.4f} +- {m['std']:.4f}"
-name = os.path.basename(path)[len("results-"):-len(".json")]
-print(f"| {name} | {cell('unseen_family', 'mpjpe')} | {cell('unseen_motion', 'mpjpe')} | "
-      f"{cell('overall', 'mpjpe')} | {cell('overall', 'cd')} | {cell('overall', 'mpjpe_swapped')} |")
-PY
-  done
+  /usr/bin/python3 scripts/sweep_tables.py "$out"
   echo
   echo "Regenerate (resumes what is done):"
   echo
