@@ -57,6 +57,8 @@ data:
   max_render_size: 2048
   # probability that a training sample's skeleton is augmented (joints removed or inserted); must be in [0, 1]
   topology_augment: 0.0
+  # probability that a training window holds its first frame, video and motion: a still video means a still motion; must be in [0, 1]
+  still_augment: 0.0
 
 # the denoiser (paper Sec. 4)
 model:

@@ -52,14 +52,18 @@ struct Run {
   std::string out, err;
 };
 
-// Runs `skelmo ARGS` and returns its exit code, stdout and stderr.
-inline Run run_skelmo(const std::string& args) {
+// Runs a shell command line and returns its exit code, stdout and stderr.
+inline Run run_command(const std::string& command) {
   TempDir dir;
-  const std::string command =
-      std::string(SKELMO_BINARY) + " " + args + " >" + dir.path("out") + " 2>" + dir.path("err");
-  const int status = std::system(command.c_str());
+  const std::string line = command + " >" + dir.path("out") + " 2>" + dir.path("err");
+  const int status = std::system(line.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir.path("out")),
           read_file(dir.path("err"))};
+}
+
+// Runs `skelmo ARGS`.
+inline Run run_skelmo(const std::string& args) {
+  return run_command(std::string(SKELMO_BINARY) + " " + args);
 }
 #endif
 

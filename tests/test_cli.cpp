@@ -1,4 +1,5 @@
-// The `skelmo` binary: exit codes (0 ok, 2 bad input or config) and one-line errors.
+// The command line: the `skelmo` binary's exit codes (0 ok, 2 bad input or config) and one-line
+// errors, and the table script of scripts/sweep.sh.
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +11,7 @@ using skelmo::test::read_file;
 using skelmo::test::TempDir;
 
 using skelmo::test::Run;
+using skelmo::test::run_command;
 using skelmo::test::run_skelmo;
 
 TEST_CASE("skelmo config: a --set typo exits 2 and names the key", "[cli]") {
@@ -141,4 +143,17 @@ TEST_CASE("skelmo dataset build and stats, and their bad-input exits", "[cli]") 
     CHECK(r->code == 2);
     CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
   }
+}
+
+// tests/data/sweep: three cases; "worse" adds 0.01 to each, "mixed" +0.02 and -0.02 to the two
+// unseen-family cases and 0 to the third.
+TEST_CASE("sweep_tables.py: paired differences, marked only where the interval excludes 0",
+          "[cli]") {
+  const Run r = run_command("/usr/bin/python3 scripts/sweep_tables.py tests/data/sweep");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Contains("| worse | 0.1600 +- 0.0000 | 0.3100 +- 0.0000 | 0.2100 +- 0.0000 |"));
+  CHECK_THAT(r.out, Contains("| worse | +0.0100 [+0.0100, +0.0100] (worse) |"));
+  CHECK_THAT(r.out,
+             Contains("| mixed | +0.0000 [-0.0200, +0.0200] | +0.0000 [+0.0000, +0.0000] |"));
+  CHECK_THAT(r.out, !Contains("| full | +"));  // the reference is not compared to itself
 }

@@ -222,6 +222,28 @@ TEST_CASE("collate pads mixed joint counts with correct masks", "[data]") {
   CHECK((in.relations[1].slice(0, b.num_joints()) == int64_t(Relation::none)).all().item<bool>());
 }
 
+TEST_CASE("still augmentation holds the window's first frame in video and motion", "[data]") {
+  test::TempDir dir;
+  const Config config = small_data_config();
+  build_dataset(config, zoo_build(dir.path("ds"), 4));
+  const auto dataset = Dataset::open(dir.path("ds"));
+  std::vector<Sample> samples{dataset->read(2)};  // a quadruped
+  BatchOptions options = BatchOptions::from(config.data);
+  const Batch moving = collate(samples, options, {5});
+  options.still_augment = 1.0;
+  const Batch still = collate(samples, options, {5});
+  const int64_t L = samples[0].num_frames();
+  REQUIRE(L > 2);
+  const auto first = [L](const torch::Tensor& x) {  // [L, ...] its frame 0 repeated
+    return x.slice(0, 0, 1).expand_as(x.slice(0, 0, L));
+  };
+  CHECK(torch::equal(still.motion[0].slice(0, 0, L), first(moving.motion[0])));
+  CHECK(torch::equal(still.inputs.video[0].slice(0, 0, L), first(moving.inputs.video[0])));
+  CHECK(!torch::equal(moving.motion[0].slice(0, 0, L), first(moving.motion[0])));
+  CHECK(torch::equal(still.inputs.rest, moving.inputs.rest));
+  CHECK(torch::equal(still.inputs.views, moving.inputs.views));
+}
+
 TEST_CASE("the loader's order is seeded, bucketed, resumable and split over ranks", "[data]") {
   test::TempDir dir;
   const Config config = small_data_config();

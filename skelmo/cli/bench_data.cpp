@@ -44,10 +44,7 @@ void run_data(const DataBenchOptions& options) {
   const auto dataset = data::Dataset::open(dataset_dir);
   data::LoaderOptions loader_options;
   loader_options.batch_size = config.train.batch_size;
-  loader_options.batch = data::BatchOptions::from(config.data);
-  loader_options.batch.random_crop = true;
-  loader_options.batch.image_augment = true;
-  loader_options.batch.topology_augment = config.data.topology_augment;
+  loader_options.batch = data::BatchOptions::training(config.data);
   loader_options.workers = 0;  // timed in this thread: the workers' cost per batch
   data::Loader loader(dataset, loader_options);
   std::vector<data::Batch> batches;

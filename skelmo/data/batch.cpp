@@ -105,6 +105,15 @@ BatchOptions BatchOptions::from(const DataConfig& data) {
   return options;
 }
 
+BatchOptions BatchOptions::training(const DataConfig& data) {
+  BatchOptions options = from(data);
+  options.random_crop = true;
+  options.topology_augment = data.topology_augment;
+  options.still_augment = data.still_augment;
+  options.image_augment = true;
+  return options;
+}
+
 void drop_end_joints(Sample& s, int count, uint64_t seed) {
   std::mt19937_64 rng(seed);
   for (int n = 0; n < count && s.num_joints() > 2; ++n) {
@@ -211,6 +220,10 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
     const int64_t start =
         options.random_crop && Ls > L ? std::uniform_int_distribution<int64_t>(0, Ls - L)(rng) : 0;
     const int64_t frames = std::min(L, Ls - start);
+    // Still augmentation: every frame of the window is its first one, in the video and the motion.
+    const bool still = options.still_augment > 0 &&
+                       std::uniform_real_distribution<double>(0, 1)(rng) < options.still_augment;
+    const auto source = [&](int64_t l) { return start + (still ? 0 : l); };
     for (int64_t j = 0; j < Js; ++j) {
       joint_mask[b][j] = true;
       for (int k = 0; k < 3; ++k) rest[b][j][k] = s.rest[size_t(j * 3 + k)];
@@ -223,7 +236,7 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
       frame_mask[b][l] = true;
       for (int64_t j = 0; j < Js; ++j)
         for (int k = 0; k < 3; ++k)
-          motion[b][l][j][k] = s.positions[size_t(((start + l) * Js + j) * 3 + k)];
+          motion[b][l][j][k] = s.positions[size_t((source(l) * Js + j) * 3 + k)];
     }
     for (int64_t n = 0; n < N; ++n)
       for (int64_t v = 0; v < V; ++v) {
@@ -241,7 +254,7 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
     const Jitter view_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
     float* video = in.video[b].data_ptr<float>();
     for (int64_t l = 0; l < frames; ++l)
-      write_image(resized(decode_image(s.video[size_t(start + l)], s.info.id), int(S)),
+      write_image(resized(decode_image(s.video[size_t(source(l))], s.info.id), int(S)),
                   video + l * 3 * S * S, video_jitter.gain, video_jitter.offset);
     float* views = in.views[b].data_ptr<float>();
     for (int64_t n = 0; n < N; ++n)

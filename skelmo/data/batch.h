@@ -18,8 +18,11 @@ struct BatchOptions {
   bool random_crop = false;       // random window start; false: the first frames
   double topology_augment = 0.0;  // probability of dropping 10-30% of end joints or
                                   // inserting a joint on a bone (AnyTop)
+  double still_augment = 0.0;     // probability that the window holds its first frame
+                                  // (video and motion still)
   bool image_augment = false;     // light colour jitter of video and views
-  static BatchOptions from(const DataConfig& data);  // sizes from the config, no augmentation
+  static BatchOptions from(const DataConfig& data);      // sizes from the config, no augmentation
+  static BatchOptions training(const DataConfig& data);  // and the config's augmentation
 };
 
 struct Batch {

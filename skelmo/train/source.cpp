@@ -141,10 +141,7 @@ data::LoaderOptions train_loader_options(const Config& config, int rank, int wor
   data::LoaderOptions options;
   options.split = Split::train;
   options.batch_size = config.train.batch_size;
-  options.batch = data::BatchOptions::from(config.data);
-  options.batch.random_crop = true;
-  options.batch.topology_augment = config.data.topology_augment;
-  options.batch.image_augment = true;
+  options.batch = data::BatchOptions::training(config.data);
   options.shuffle = true;
   options.workers = int(config.data.workers);
   options.seed = uint64_t(config.run.seed);
