@@ -420,6 +420,24 @@ TEST_CASE("resume may change train.steps (not below the step) and run.*, nothing
   CHECK_THAT(resume_config_mismatch(run, 7, given), Contains("run.seed"));
 }
 
+TEST_CASE("a run --from a checkpoint may change all but model.* and diffusion.*", "[train]") {
+  const Config run = ci_config();  // train.steps 12
+  Config given = run;
+  given.train.lr = 0.5;
+  given.data.still_augment = 0.2;
+  given.run.seed = 9;
+  CHECK(branch_config_mismatch(run, 7, given).empty());
+  given.train.steps = 5;
+  CHECK_THAT(branch_config_mismatch(run, 7, given),
+             Contains("train.steps is 5 here, below the checkpoint's step 7"));
+  given = run;
+  given.model.dim = 64;
+  CHECK_THAT(branch_config_mismatch(run, 7, given), Contains("model.dim is 64 here but 32"));
+  given = run;
+  given.diffusion.steps = 100;
+  CHECK_THAT(branch_config_mismatch(run, 7, given), Contains("diffusion.steps"));
+}
+
 // `skelmo train` end to end, on one tiny dataset built on first use (ci sizes, 16 zoo samples).
 namespace {
 
@@ -528,6 +546,44 @@ TEST_CASE("skelmo train --resume ends with the weights of an uninterrupted run",
   CHECK(max_diff(*load_model(whole + "/checkpoints/step-00000020.pt", true).model,
                  *load_model(parts + "/checkpoints/step-00000020.pt", true).model) == 0.0);
   CHECK(y.config.train.steps == 20);
+}
+
+TEST_CASE("skelmo train --from: a new run from another's checkpoint, refused with nothing written",
+          "[train][cli]") {
+  test::TempDir runs;
+  const std::string whole = runs.path("whole"), first = runs.path("first");
+  const std::string branch = runs.path("branch");
+  REQUIRE(test::run_skelmo(train_args(whole)).code == 0);
+  REQUIRE(test::run_skelmo(train_args(first, "--set train.steps=13")).code == 0);
+  const std::string from = first + "/checkpoints/step-00000013.pt";
+  // The same config: the branch is the uninterrupted run from step 13 on.
+  const test::Run r = test::run_skelmo(train_args(branch, "--from " + from));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(max_diff(*load_model(whole + "/checkpoints/step-00000020.pt", false).model,
+                 *load_model(branch + "/checkpoints/step-00000020.pt", false).model) == 0.0);
+  const auto lines = read_metrics(branch + "/metrics.jsonl");
+  REQUIRE(!lines.empty());
+  CHECK(lines.front()["step"].get<int64_t>() > 13);
+  CHECK(fs::exists(branch + "/checkpoints/best.pt"));  // its own best, not the first run's
+
+  // Another augmentation is a branch; another model is not, nor an exported one, nor --resume.
+  CHECK(test::run_skelmo(
+            train_args(runs.path("still"), "--from " + from + " --set data.still_augment=0.5"))
+            .code == 0);
+  const test::Run model =
+      test::run_skelmo(train_args(runs.path("m"), "--from " + from + " --set model.dim=64"));
+  CHECK(model.code == 2);
+  CHECK_THAT(model.err, Contains("model.dim is 64 here but 32"));
+  REQUIRE(test::run_skelmo("export --run " + first + " --out " + runs.path("model.pt")).code == 0);
+  const test::Run exported =
+      test::run_skelmo(train_args(runs.path("e"), "--from " + runs.path("model.pt")));
+  CHECK(exported.code == 2);
+  CHECK_THAT(exported.err, Contains("exported model"));
+  const test::Run both = test::run_skelmo(train_args(first, "--resume --from " + from));
+  CHECK(both.code == 2);
+  CHECK_THAT(both.err, Contains("give one of them"));
+  for (const char* refused : {"m", "e"}) CHECK(!fs::exists(runs.path(refused)));
 }
 
 TEST_CASE("skelmo train: two processes on loopback reach the weights of one with the whole batch",

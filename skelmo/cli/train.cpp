@@ -1,4 +1,4 @@
-// skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR [--resume]
+// skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR [--resume | --from CKPT]
 // Trains the denoiser on data.root; under torchrun (--no-python) as data-parallel processes.
 #include <memory>
 
@@ -21,6 +21,12 @@ void add_train_command(CLI::App& app) {
   command->add_flag("--resume", options->resume,
                     "continue the run in --run-dir from its latest checkpoint (its config.yaml "
                     "unless -c is given; train.steps may be raised)");
+  command
+      ->add_option("--from", options->from,
+                   "start the new run from this checkpoint's training state (weights, EMA, "
+                   "optimizer, step, data position): a branch that may change all but model.* "
+                   "and diffusion.*")
+      ->type_name("CKPT");
   command->callback([config, options] {
     options->files = config->files;
     options->overrides = config->overrides;

@@ -130,6 +130,8 @@ CheckpointFile::CheckpointFile(const std::string& path) : path_(path) {
     state = text.toStringRef();
     torch::serialize::InputArchive ema;
     has_ema_ = archive_.try_read("ema", ema);
+    torch::serialize::InputArchive optimizer;
+    has_optimizer_ = archive_.try_read("optimizer", optimizer);
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {

@@ -50,6 +50,7 @@ class CheckpointFile {
   const Config& config() const { return config_; }
   const TrainState& state() const { return state_; }
   bool has_ema() const { return has_ema_; }
+  bool has_optimizer() const { return has_optimizer_; }  // false for an exported model
   // Each throws InputError naming the file and the part when it does not fit.
   void load_model(torch::nn::Module& model, bool ema);
   void load_optimizer(torch::optim::Optimizer& optimizer);
@@ -59,7 +60,7 @@ class CheckpointFile {
   std::string path_;
   Config config_;
   TrainState state_;
-  bool has_ema_ = false;
+  bool has_ema_ = false, has_optimizer_ = false;
   torch::serialize::InputArchive archive_;
 };
 

@@ -25,6 +25,28 @@ bool allowed_on_resume(const std::string& key) {
   return key.rfind("run.", 0) == 0 && key != "run.seed";
 }
 
+bool allowed_on_branch(const std::string& key) {
+  return key.rfind("model.", 0) != 0 && key.rfind("diffusion.", 0) != 0;
+}
+
+// The first key where `given` differs from `run` and `allowed` refuses it, as a sentence
+// ending in `rule`; train.steps is always allowed down to the checkpoint's step.
+std::string config_mismatch(const Config& run, int64_t step, const Config& given,
+                            bool (*allowed)(const std::string&), const std::string& rule) {
+  const auto a = flatten(run), b = flatten(given);
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    const auto& key = a[i].first;
+    if (key == "train.steps") {
+      if (given.train.steps >= step) continue;
+      return "train.steps is " + b[i].second + " here, below the checkpoint's step " +
+             std::to_string(step);
+    }
+    if (a[i].second == b[i].second || allowed(key)) continue;
+    return key + " is " + b[i].second + " here but " + a[i].second + " in the run; " + rule;
+  }
+  return "";
+}
+
 // Threads per process: run.threads, or the cores shared among the processes of this machine.
 int threads_for(const Config& config, const DistributedEnv& env) {
   if (config.run.threads > 0 || env.local_world_size <= 1)
@@ -36,24 +58,23 @@ int threads_for(const Config& config, const DistributedEnv& env) {
 }  // namespace
 
 std::string resume_config_mismatch(const Config& run, int64_t step, const Config& given) {
-  const auto a = flatten(run), b = flatten(given);
-  for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
-    const auto& key = a[i].first;
-    if (a[i].second == b[i].second || allowed_on_resume(key)) continue;
-    if (key == "train.steps") {
-      if (given.train.steps >= step) continue;
-      return "train.steps is " + b[i].second + " here, below the checkpoint's step " +
-             std::to_string(step);
-    }
-    return key + " is " + b[i].second + " here but " + a[i].second +
-           " in the run; a resumed run may change only train.steps and run.* other than run.seed";
-  }
-  return "";
+  return config_mismatch(run, step, given, allowed_on_resume,
+                         "a resumed run may change only train.steps and run.* other than run.seed");
+}
+
+std::string branch_config_mismatch(const Config& run, int64_t step, const Config& given) {
+  return config_mismatch(run, step, given, allowed_on_branch,
+                         "a run started --from a checkpoint may change all but model.* and "
+                         "diffusion.*, which fix what the weights mean");
 }
 
 void run_training(const TrainCommand& command) {
   const DistributedEnv env = DistributedEnv::from_environment();
   if (command.run_dir.empty()) throw InputError("--run-dir: a folder is needed");
+  if (command.resume && !command.from.empty())
+    throw InputError("--from " + command.from +
+                     ": --resume continues the run in --run-dir, --from starts a new one; "
+                     "give one of them");
   fs::path dir = fs::path(command.run_dir).lexically_normal();
   if (!dir.has_filename()) dir = dir.parent_path();  // "runs/a/" -> "runs/a"
   std::vector<std::string> files = command.files;
@@ -93,12 +114,23 @@ void run_training(const TrainCommand& command) {
         write_file_atomic((dir / "config.yaml").string(),
                           dump_config(config, {"SkelMo train run, resolved config (resumed)"}));
     }
-  } else if (dist.is_main()) {
-    if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
-      throw InputError("--run-dir " + dir.string() +
-                       ": exists and is not empty; add --resume to continue its run, or choose "
-                       "another folder");
-    RunDir::create(resolved, "train", command.argv);
+  } else {
+    if (!command.from.empty()) {  // checked before the run directory is made
+      const CheckpointFile file(command.from);
+      if (!file.has_optimizer())
+        throw InputError("--from " + command.from +
+                         ": an exported model (no optimizer state); give a training checkpoint "
+                         "from a run's checkpoints/");
+      const std::string mismatch = branch_config_mismatch(file.config(), file.state().step, config);
+      if (!mismatch.empty()) throw InputError("--from " + command.from + ": " + mismatch);
+    }
+    if (dist.is_main()) {
+      if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
+        throw InputError("--run-dir " + dir.string() +
+                         ": exists and is not empty; add --resume to continue its run, or choose "
+                         "another folder");
+      RunDir::create(resolved, "train", command.argv);
+    }
   }
   logger->info("{} thread(s), rank {} of {}", threads, env.rank, env.world_size);
 
@@ -114,6 +146,7 @@ void run_training(const TrainCommand& command) {
   Trainer trainer(config, std::move(source), std::move(validation), dist,
                   dist.is_main() ? dir.string() : "");
   if (!checkpoint.empty()) trainer.resume(checkpoint);
+  if (!command.from.empty()) trainer.start_from(command.from);
   const TrainResult result = trainer.run();
   if (result.interrupted)
     throw Interrupted("interrupted at step " + std::to_string(result.step) +

@@ -1,10 +1,14 @@
 #pragma once
 // `skelmo train`: the run directory, the launcher's environment, the dataset, then the Trainer.
-//   skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR [--resume]
+//   skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR [--resume | --from CKPT]
 // Without --resume, DIR must not exist or be empty. With --resume, training continues from DIR's
 // latest checkpoint; the config is DIR/config.yaml unless -c is given, and may differ from the
 // checkpoint's only in train.steps (raised, or lowered to no less than the checkpoint's step) and
-// in run.* other than run.seed (machine settings).
+// in run.* other than run.seed (machine settings). With --from, a new run in DIR starts from
+// another run's checkpoint, its whole training state (weights, EMA, optimizer, step, RNG, loader
+// position) but not its best validation: a branch, e.g. to try another augmentation from step N
+// without training the first N steps again. Its config may differ in anything but model.* and
+// diffusion.*, which fix what the weights mean.
 // torch-free.
 #include <string>
 #include <vector>
@@ -17,6 +21,7 @@ struct TrainCommand {
   std::vector<std::string> files, overrides;
   std::string run_dir;
   bool resume = false;
+  std::string from;               // a checkpoint to branch from (--from)
   std::vector<std::string> argv;  // recorded in the run directory
 };
 
@@ -28,5 +33,9 @@ void run_training(const TrainCommand& command);
 // `step` when resuming, as a sentence naming the key and both values, or "" when resuming is
 // allowed: train.steps may change to any value >= step, run.* but run.seed may change.
 std::string resume_config_mismatch(const Config& run, int64_t step, const Config& given);
+
+// The same for a new run branching from that checkpoint (--from): model.* and diffusion.* may not
+// differ, train.steps must be >= step, anything else may.
+std::string branch_config_mismatch(const Config& run, int64_t step, const Config& given);
 
 }  // namespace skelmo::train

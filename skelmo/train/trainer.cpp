@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
@@ -169,6 +170,29 @@ struct Trainer::Impl {
     return figures;
   }
 
+  // The whole training state of a checkpoint: weights, EMA, optimizer, RNG, step, data position.
+  void load(const std::string& path) {
+    CheckpointFile file(path);
+    file.load_model(*model, false);
+    model->to(device);
+    if (ema) {
+      if (file.has_ema())
+        file.load_model(*ema, true);
+      else
+        copy_weights(*ema, *model);
+      ema->to(device);
+    }
+    file.load_optimizer(*optimizer);
+    file.restore_rng();
+    const int world = state.world_size;
+    state = file.state();
+    state.world_size = world;
+    source->restore(state.data);
+    last_checkpoint = path;
+    last_checkpoint_step = state.step;
+    if (writes()) metrics = std::make_unique<MetricsLog>(run_dir + "/metrics.jsonl", state.step);
+  }
+
   [[noreturn]] void fail(const std::string& what, double value, int64_t step) {
     std::string message = "train: " + what + " (" + to_string(config.diffusion.objective) + ", " +
                           to_string(config.diffusion.prediction) + " prediction) is " +
@@ -234,28 +258,16 @@ model::SkelMoModel& Trainer::ema_model() {
 }
 
 void Trainer::resume(const std::string& path) {
+  impl_->load(path);
+  impl_->logger->info("resumed from {} at step {}", path, impl_->state.step);
+}
+
+void Trainer::start_from(const std::string& path) {
   auto& m = *impl_;
-  CheckpointFile file(path);
-  file.load_model(*m.model, false);
-  m.model->to(m.device);
-  if (m.ema) {
-    if (file.has_ema())
-      file.load_model(*m.ema, true);
-    else
-      copy_weights(*m.ema, *m.model);
-    m.ema->to(m.device);
-  }
-  file.load_optimizer(*m.optimizer);
-  file.restore_rng();
-  const int world = m.state.world_size;
-  m.state = file.state();
-  m.state.world_size = world;
-  m.source->restore(m.state.data);
-  m.last_checkpoint = path;
-  m.last_checkpoint_step = m.state.step;
-  if (m.writes())
-    m.metrics = std::make_unique<MetricsLog>(m.run_dir + "/metrics.jsonl", m.state.step);
-  m.logger->info("resumed from {} at step {}", path, m.state.step);
+  m.load(path);
+  m.state.best_mpjpe = std::numeric_limits<double>::infinity();
+  m.state.best_step = -1;
+  m.logger->info("a new run from {} at step {}", path, m.state.step);
 }
 
 TrainResult Trainer::run(const StopFn& stop) {

@@ -50,6 +50,9 @@ class Trainer {
   // Continues from a checkpoint: weights, EMA, optimizer, step, data position, RNG. The
   // checkpoint's model must be this config's (see model_config_mismatch).
   void resume(const std::string& checkpoint);
+  // A new run that starts from another run's checkpoint (`skelmo train --from`): as resume, but
+  // its best validation starts anew, so this run's best.pt is its own.
+  void start_from(const std::string& checkpoint);
   // Trains up to train.steps; `stop` defaults to interrupt_requested() (Ctrl-C). Throws Error for
   // a NaN/Inf loss or gradient, naming the step and the last good checkpoint.
   TrainResult run(const StopFn& stop = {});
