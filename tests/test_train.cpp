@@ -230,6 +230,7 @@ TEST_CASE("checkpoint: load_model gives the saved outputs; bad files and configs
 
   Config other = config;
   other.train.lr = 0.5;  // training keys do not matter to the model
+  other.diffusion.cond_dropout = 0.1;
   CHECK(model_config_mismatch(config, other).empty());
   other.model.dim = 64;
   CHECK(model_config_mismatch(config, other) ==
@@ -420,11 +421,13 @@ TEST_CASE("resume may change train.steps (not below the step) and run.*, nothing
   CHECK_THAT(resume_config_mismatch(run, 7, given), Contains("run.seed"));
 }
 
-TEST_CASE("a run --from a checkpoint may change all but model.* and diffusion.*", "[train]") {
+TEST_CASE("a run --from a checkpoint may change all but what fixes the model's meaning",
+          "[train]") {
   const Config run = ci_config();  // train.steps 12
   Config given = run;
   given.train.lr = 0.5;
   given.data.still_augment = 0.2;
+  given.diffusion.cond_dropout = 0.1;  // how training drops the video, not what the net computes
   given.run.seed = 9;
   CHECK(branch_config_mismatch(run, 7, given).empty());
   given.train.steps = 5;
@@ -436,6 +439,9 @@ TEST_CASE("a run --from a checkpoint may change all but model.* and diffusion.*"
   given = run;
   given.diffusion.steps = 100;
   CHECK_THAT(branch_config_mismatch(run, 7, given), Contains("diffusion.steps"));
+  given = run;
+  given.data.image_size = run.data.image_size * 2;  // the model was built for its image size
+  CHECK_THAT(branch_config_mismatch(run, 7, given), Contains("data.image_size"));
 }
 
 // `skelmo train` end to end, on one tiny dataset built on first use (ci sizes, 16 zoo samples).

@@ -24,8 +24,8 @@ void add_train_command(CLI::App& app) {
   command
       ->add_option("--from", options->from,
                    "start the new run from this checkpoint's training state (weights, EMA, "
-                   "optimizer, step, data position): a branch that may change all but model.* "
-                   "and diffusion.*")
+                   "optimizer, step, data position): a branch that may change all but model.*, "
+                   "diffusion.* (but cond_dropout) and the data sizes")
       ->type_name("CKPT");
   command->callback([config, options] {
     options->files = config->files;

@@ -254,16 +254,18 @@ LoadedModel export_model(const std::string& checkpoint_or_run_dir, const std::st
   return loaded;
 }
 
-std::string model_config_mismatch(const Config& checkpoint, const Config& config) {
+bool fixes_the_model(const std::string& key) {
   static const std::vector<std::string> data_keys = {"data.frames", "data.image_size", "data.views",
                                                      "data.view_size", "data.vertex_samples"};
-  const auto relevant = [](const std::string& key) {
-    return key.rfind("model.", 0) == 0 || key.rfind("diffusion.", 0) == 0 ||
-           std::find(data_keys.begin(), data_keys.end(), key) != data_keys.end();
-  };
+  if (key == "diffusion.cond_dropout") return false;
+  return key.rfind("model.", 0) == 0 || key.rfind("diffusion.", 0) == 0 ||
+         std::find(data_keys.begin(), data_keys.end(), key) != data_keys.end();
+}
+
+std::string model_config_mismatch(const Config& checkpoint, const Config& config) {
   const auto a = flatten(checkpoint), b = flatten(config);
   for (size_t i = 0; i < a.size() && i < b.size(); ++i)
-    if (relevant(a[i].first) && a[i].second != b[i].second)
+    if (fixes_the_model(a[i].first) && a[i].second != b[i].second)
       return a[i].first + ": the checkpoint has " + a[i].second + ", the config has " + b[i].second;
   return "";
 }

@@ -92,9 +92,13 @@ LoadedModel load_model(const std::string& checkpoint_or_run_dir, bool ema = true
 LoadedModel export_model(const std::string& checkpoint_or_run_dir, const std::string& out,
                          bool ema = true);
 
-// The keys that must agree between a checkpoint's config and a config used with its model:
-// model.*, diffusion.*, and the data sizes the model was built for (data.frames, image_size,
-// views, view_size, vertex_samples). The first key that differs, as
+// Whether a config key fixes what a model's weights mean, so that a checkpoint's config and a
+// config used with its model must agree on it: model.*, diffusion.* but diffusion.cond_dropout
+// (how often training drops the video, not what the network computes), and the data sizes the
+// model was built for (data.frames, image_size, views, view_size, vertex_samples).
+bool fixes_the_model(const std::string& key);
+
+// The first key that fixes_the_model() and that differs, as
 // "model.dim: the checkpoint has 64, the config has 32", or "" when they agree.
 std::string model_config_mismatch(const Config& checkpoint, const Config& config);
 

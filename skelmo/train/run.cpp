@@ -26,7 +26,7 @@ bool allowed_on_resume(const std::string& key) {
 }
 
 bool allowed_on_branch(const std::string& key) {
-  return key.rfind("model.", 0) != 0 && key.rfind("diffusion.", 0) != 0;
+  return !fixes_the_model(key);
 }
 
 // The first key where `given` differs from `run` and `allowed` refuses it, as a sentence
@@ -64,8 +64,8 @@ std::string resume_config_mismatch(const Config& run, int64_t step, const Config
 
 std::string branch_config_mismatch(const Config& run, int64_t step, const Config& given) {
   return config_mismatch(run, step, given, allowed_on_branch,
-                         "a run started --from a checkpoint may change all but model.* and "
-                         "diffusion.*, which fix what the weights mean");
+                         "a run started --from a checkpoint may change all but what fixes the "
+                         "model's meaning (model.*, diffusion.* but cond_dropout, the data sizes)");
 }
 
 void run_training(const TrainCommand& command) {

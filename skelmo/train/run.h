@@ -7,8 +7,9 @@
 // in run.* other than run.seed (machine settings). With --from, a new run in DIR starts from
 // another run's checkpoint, its whole training state (weights, EMA, optimizer, step, RNG, loader
 // position) but not its best validation: a branch, e.g. to try another augmentation from step N
-// without training the first N steps again. Its config may differ in anything but model.* and
-// diffusion.*, which fix what the weights mean.
+// without training the first N steps again. Its config may differ in anything but the keys that
+// fix what the weights mean (train::fixes_the_model: model.*, diffusion.* but cond_dropout, and
+// the data sizes).
 // torch-free.
 #include <string>
 #include <vector>
@@ -34,8 +35,8 @@ void run_training(const TrainCommand& command);
 // allowed: train.steps may change to any value >= step, run.* but run.seed may change.
 std::string resume_config_mismatch(const Config& run, int64_t step, const Config& given);
 
-// The same for a new run branching from that checkpoint (--from): model.* and diffusion.* may not
-// differ, train.steps must be >= step, anything else may.
+// The same for a new run branching from that checkpoint (--from): the keys that fix the model's
+// meaning (fixes_the_model) may not differ, train.steps must be >= step, anything else may.
 std::string branch_config_mismatch(const Config& run, int64_t step, const Config& given);
 
 }  // namespace skelmo::train

@@ -1,0 +1,67 @@
+"""Paired comparison of `skelmo eval` runs on the same cases (session 9).
+
+Each EVAL_DIR holds a results.json from `skelmo eval --methods model,static ...` on the same
+cases (the same --split, --limit and data.root). Prints, per group of cases (unseen family,
+held-out characters, all), the rest pose held (static, from the first directory), each run's
+model MPJPE after IK, and each run's difference from the first run and from the rest pose, with a
+95% bootstrap interval over cases (10,000 resamples, seed 0).
+
+  /usr/bin/python3 experiments/small-zoo/paired.py EVAL_DIR [EVAL_DIR ...]
+"""
+import json
+import random
+import sys
+
+
+def load(directory):
+    """{case id: (split reason, {method: mpjpe})} of one eval directory."""
+    with open(f"{directory}/results.json") as f:
+        cases = json.load(f)["cases"]
+    return {c["id"]: (c["split_reason"], {m: v["mpjpe"][0] for m, v in c["metrics"].items()})
+            for c in cases}
+
+
+def mean(values):
+    return sum(values) / len(values)
+
+
+def interval(differences, rng, resamples=10000):
+    """95% percentile bootstrap interval of the mean of `differences`."""
+    n = len(differences)
+    means = sorted(mean([differences[rng.randrange(n)] for _ in range(n)])
+                   for _ in range(resamples))
+    return means[int(0.025 * resamples)], means[int(0.975 * resamples) - 1]
+
+
+def cell(differences, rng):
+    low, high = interval(differences, rng)
+    return f"{mean(differences):+.4f} [{low:+.4f}, {high:+.4f}]"
+
+
+def main(directories):
+    runs = [load(d) for d in directories]
+    ids = sorted(runs[0])
+    for run, directory in zip(runs, directories):
+        if sorted(run) != ids:
+            sys.exit(f"{directory}/results.json: its cases differ from {directories[0]}'s")
+    groups = {"unseen_family": [], "held_out_character": [], "all": ids}
+    for i in ids:
+        groups[runs[0][i][0]].append(i)
+    rng = random.Random(0)
+    print("| cases | n | rest pose held | run | model | model - rest pose | model - first run |")
+    print("|---|---:|---:|---|---:|---|---|")
+    for group, members in groups.items():
+        rest = [runs[0][i][1]["static"] for i in members]
+        first = [runs[0][i][1]["model"] for i in members]
+        for run, directory in zip(runs, directories):
+            model = [run[i][1]["model"] for i in members]
+            to_rest = cell([m - r for m, r in zip(model, rest)], rng)
+            to_first = cell([m - f for m, f in zip(model, first)], rng) if run is not runs[0] else ""
+            print(f"| {group} | {len(members)} | {mean(rest):.4f} | {directory} | "
+                  f"{mean(model):.4f} | {to_rest} | {to_first} |")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    main(sys.argv[1:])
