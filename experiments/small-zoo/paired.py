@@ -15,8 +15,11 @@ import sys
 
 def load(directory):
     """{case id: (split reason, {method: mpjpe})} of one eval directory."""
-    with open(f"{directory}/results.json") as f:
-        cases = json.load(f)["cases"]
+    try:
+        with open(f"{directory}/results.json") as f:
+            cases = json.load(f)["cases"]
+    except (OSError, ValueError, KeyError) as e:
+        sys.exit(f"{directory}/results.json: not a skelmo eval result ({e})")
     return {c["id"]: (c["split_reason"], {m: v["mpjpe"][0] for m, v in c["metrics"].items()})
             for c in cases}
 
