@@ -1,10 +1,10 @@
 """Paired comparison of `skelmo eval` runs on the same cases (session 9).
 
 Each EVAL_DIR holds a results.json from `skelmo eval --methods model,static ...` on the same
-cases (the same --split, --limit and data.root). Prints, per group of cases (unseen family,
-held-out characters, all), the rest pose held (static, from the first directory), each run's
-model MPJPE after IK, and each run's difference from the first run and from the rest pose, with a
-95% bootstrap interval over cases (10,000 resamples, seed 0).
+cases (the same --split, --limit and data.root). Prints, per group of cases (each split reason,
+e.g. unseen family and held-out characters, then all), the rest pose held (static, from the
+first directory), each run's model MPJPE after IK, and each run's difference from the first run
+and from the rest pose, with a 95% bootstrap interval over cases (10,000 resamples, seed 0).
 
   /usr/bin/python3 experiments/small-zoo/paired.py EVAL_DIR [EVAL_DIR ...]
 """
@@ -47,9 +47,10 @@ def main(directories):
     for run, directory in zip(runs, directories):
         if sorted(run) != ids:
             sys.exit(f"{directory}/results.json: its cases differ from {directories[0]}'s")
-    groups = {"unseen_family": [], "held_out_character": [], "all": ids}
+    groups = {}  # split reason (in order of first appearance) -> case ids, then all of them
     for i in ids:
-        groups[runs[0][i][0]].append(i)
+        groups.setdefault(runs[0][i][0], []).append(i)
+    groups["all"] = ids
     rng = random.Random(0)
     print("| cases | n | rest pose held | run | model | model - rest pose | model - first run |")
     print("|---|---:|---:|---|---:|---|---|")
