@@ -59,6 +59,8 @@ data:
   topology_augment: 0.0
   # probability that a training window holds its first frame, video and motion: a still video means a still motion; must be in [0, 1]
   still_augment: 0.0
+  # probability that a training sample is mirrored left-right (character, motion, video and views together: the world a mirror shows is as valid as this one); needs even data.views; must be in [0, 1]
+  mirror_augment: 0.0
 
 # the denoiser (paper Sec. 4)
 model:

@@ -152,6 +152,9 @@ TEST_CASE("cross-field rules name the key, where it was set and the rule", "[con
   CHECK_THAT(load_error({}, {"sample.steps=2000"}),
              Contains("must not exceed diffusion.steps (1000)"));
   CHECK_THAT(load_error({}, {"model.video.backbone=dinov2"}), Contains("dinov2 needs patch 14"));
+  CHECK_THAT(load_error({}, {"data.views=5", "data.mirror_augment=0.5"}),
+             Contains("data.mirror_augment: needs an even data.views"));
+  CHECK(load_error({}, {"data.views=6", "data.mirror_augment=0.5"}).empty());
   Config c;
   c.diffusion.schedule = Schedule::linear;
   c.diffusion.beta_start = 0.5;

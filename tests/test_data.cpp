@@ -14,6 +14,7 @@
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/build.h"
 #include "skelmo/data/loader.h"
+#include "skelmo/zoo/character.h"
 #include "skelmo/zoo/motion.h"
 
 using namespace skelmo;
@@ -242,6 +243,76 @@ TEST_CASE("still augmentation holds the window's first frame in video and motion
   CHECK(!torch::equal(moving.motion[0].slice(0, 0, L), first(moving.motion[0])));
   CHECK(torch::equal(still.inputs.rest, moving.inputs.rest));
   CHECK(torch::equal(still.inputs.views, moving.inputs.views));
+}
+
+namespace {
+
+// The character as a mirror at x = 0 shows it: the root's rest transform mirrored (every global
+// transform follows), the mesh's x negated and its triangles' winding reversed.
+zoo::Character mirrored(zoo::Character c) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m(0, 0) = -1.0f;
+  c.skeleton.rest_local[0] = Transform::from_matrix(m * c.skeleton.rest_local[0].matrix());
+  for (Eigen::Vector3f& v : c.mesh.vertices) v.x() = -v.x();
+  for (Eigen::Vector3f& n : c.mesh.normals) n.x() = -n.x();
+  for (Eigen::Vector3i& f : c.mesh.faces) std::swap(f[1], f[2]);
+  c.mesh.bind_to_rest(c.skeleton.rest_global());
+  return c;
+}
+
+// A sample of the character at rest: its views (rendered), a still motion of 2 frames and a
+// video whose left half is dark (so that a flip shows).
+Sample rest_sample(const zoo::Character& c, const DataConfig& data) {
+  Sample s;
+  s.info.id = c.name;
+  RestOptions rest;
+  rest.views = int(data.views);
+  rest.view_size = int(data.view_size);
+  rest.vertex_samples = int(data.vertex_samples);
+  add_rest(s, c.skeleton, c.mesh, rest, 11);
+  add_motion(s, c.skeleton, Motion::rest(c.skeleton, 2, 24.0f));
+  const int S = int(data.image_size);
+  cv::Mat frame(S, S, CV_8UC3, cv::Scalar(200, 200, 200));
+  frame(cv::Rect(0, 0, S / 2, S)).setTo(cv::Scalar(20, 40, 60));
+  add_video(s, {2, frame});
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("mirror augmentation gives the sample of the mirrored character", "[data]") {
+  Config config = small_data_config();
+  config.data.views = 4;  // views 1 and 3 are each other's mirror
+  config.data.view_size = 64;
+  const zoo::Character character = zoo::make_character(zoo::Family::quadruped, 3);
+  BatchOptions options = BatchOptions::from(config.data);
+  const Batch plain = collate({rest_sample(character, config.data)}, options, {5});
+  const Batch rendered = collate({rest_sample(mirrored(character), config.data)}, options, {5});
+  options.mirror_augment = 1.0;
+  const Batch augmented = collate({rest_sample(character, config.data)}, options, {5});
+  const model::ModelInputs &a = augmented.inputs, &r = rendered.inputs;
+
+  // Geometry: what rendering the mirrored character gives.
+  CHECK(torch::allclose(a.rest, r.rest, 0.0, 1e-5));
+  CHECK(torch::allclose(augmented.motion, rendered.motion, 0.0, 1e-5));
+  CHECK(torch::equal(a.skin, r.skin));
+  CHECK((a.projections - r.projections).abs().max().item<float>() < 1e-4f);
+  const double agree = (a.visibility == r.visibility).to(torch::kFloat).mean().item<double>();
+  CHECK(agree > 0.99);
+  CHECK(!torch::allclose(a.projections, plain.inputs.projections, 0.0, 1e-3));
+  // Images: flipped left-right, the views swapped as their cameras are.
+  const auto flip = [](const torch::Tensor& x) { return x.flip({-1}); };
+  CHECK(torch::equal(a.video, flip(plain.inputs.video)));
+  CHECK(!torch::equal(a.video, plain.inputs.video));
+  for (int64_t n = 0; n < 4; ++n)
+    CHECK(torch::equal(a.views[0][n], flip(plain.inputs.views[0][(4 - n) % 4])));
+  // The mirrored character's renders differ from the flipped ones only by the light (fixed in
+  // world space, so it lands on the other side): the silhouettes agree.
+  const auto silhouette = [](const torch::Tensor& views) {  // [N, 3, S, S] -> [N, S, S]
+    return views.amin(1) < 0.9;
+  };
+  const auto same = (silhouette(a.views[0]) == silhouette(r.views[0])).to(torch::kFloat);
+  CHECK(same.mean().item<double>() > 0.98);
 }
 
 TEST_CASE("the loader's order is seeded, bucketed, resumable and split over ranks", "[data]") {

@@ -45,6 +45,10 @@ std::vector<ConfigProblem> validate(const Config& c) {
           std::to_string(c.data.view_size) + " must be a multiple of model.video.patch (" +
               std::to_string(m.video.patch) + ")");
 
+  require(c.data.mirror_augment == 0.0 || c.data.views % 2 == 0, "data.mirror_augment",
+          "needs an even data.views (a mirrored orbit view is another view only then), not " +
+              std::to_string(c.data.views));
+
   const auto& d = c.diffusion;
   if (d.schedule == Schedule::linear) {
     require(d.beta_start < d.beta_end, "diffusion.beta_start",

@@ -73,7 +73,7 @@ struct DataConfig {
   int64_t zoo_count, shard_size, jpeg_quality, workers;
   int64_t fps, frames, image_size, views, view_size, vertex_samples, max_joints, max_vertices,
       max_render_size;
-  double topology_augment, still_augment;
+  double topology_augment, still_augment, mirror_augment;
   SKELMO_SECTION_DEFAULTS(DataConfig)
   template <class V>
   void visit(V& v) {
@@ -114,6 +114,10 @@ struct DataConfig {
     v("still_augment", still_augment, 0.0,
       "probability that a training window holds its first frame, video and motion: a still video "
       "means a still motion",
+      in_range(0.0, 1.0));
+    v("mirror_augment", mirror_augment, 0.0,
+      "probability that a training sample is mirrored left-right (character, motion, video and "
+      "views together: the world a mirror shows is as valid as this one); needs even data.views",
       in_range(0.0, 1.0));
   }
 };

@@ -61,11 +61,15 @@ void remove_leaf(Sample& s, int j) {
   for (int32_t& k : s.skin_joints) k = k == j ? parent - (parent > j) : k - (k > j);
 }
 
-cv::Mat resized(const cv::Mat& rgb, int size) {
-  if (rgb.rows == size && rgb.cols == size) return rgb;
-  cv::Mat out;
-  cv::resize(rgb, out, {size, size}, 0, 0, rgb.rows > size ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return out;
+// Resized to size x size, and flipped left-right when `mirror`.
+cv::Mat resized(const cv::Mat& rgb, int size, bool mirror) {
+  cv::Mat out = rgb;
+  if (rgb.rows != size || rgb.cols != size)
+    cv::resize(rgb, out, {size, size}, 0, 0, rgb.rows > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+  if (!mirror) return out;
+  cv::Mat flipped;
+  cv::flip(out, flipped, 1);
+  return flipped;
 }
 
 // RGB 8-bit -> [3, H, W] float in [0, 1], with a colour gain and offset per channel.
@@ -110,6 +114,7 @@ BatchOptions BatchOptions::training(const DataConfig& data) {
   options.random_crop = true;
   options.topology_augment = data.topology_augment;
   options.still_augment = data.still_augment;
+  options.mirror_augment = data.mirror_augment;
   options.image_augment = true;
   return options;
 }
@@ -224,9 +229,16 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
     const bool still = options.still_augment > 0 &&
                        std::uniform_real_distribution<double>(0, 1)(rng) < options.still_augment;
     const auto source = [&](int64_t l) { return start + (still ? 0 : l); };
+    // Mirror augmentation: the sample as seen in a mirror at x = 0. Every camera is symmetric
+    // about that plane: the front camera sits on it, and orbit view n's mirror image is view
+    // N - n (same elevation for even N), so x flips sign, images flip and views swap.
+    const bool mirror = options.mirror_augment > 0 &&
+                        std::uniform_real_distribution<double>(0, 1)(rng) < options.mirror_augment;
+    const float sx[3] = {mirror ? -1.0f : 1.0f, 1.0f, 1.0f};
+    const auto view_of = [&](int64_t n) { return mirror ? (N - n) % N : n; };
     for (int64_t j = 0; j < Js; ++j) {
       joint_mask[b][j] = true;
-      for (int k = 0; k < 3; ++k) rest[b][j][k] = s.rest[size_t(j * 3 + k)];
+      for (int k = 0; k < 3; ++k) rest[b][j][k] = sx[k] * s.rest[size_t(j * 3 + k)];
       for (int64_t i = 0; i < Js; ++i) {
         hops[b][j][i] = s.hops[size_t(j * Js + i)];
         relations[b][j][i] = s.relations[size_t(j * Js + i)];
@@ -236,13 +248,14 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
       frame_mask[b][l] = true;
       for (int64_t j = 0; j < Js; ++j)
         for (int k = 0; k < 3; ++k)
-          motion[b][l][j][k] = s.positions[size_t((source(l) * Js + j) * 3 + k)];
+          motion[b][l][j][k] = sx[k] * s.positions[size_t((source(l) * Js + j) * 3 + k)];
     }
     for (int64_t n = 0; n < N; ++n)
       for (int64_t v = 0; v < V; ++v) {
-        projections[b][n][v][0] = s.projections[size_t((n * V + v) * 2)];
-        projections[b][n][v][1] = s.projections[size_t((n * V + v) * 2 + 1)];
-        visibility[b][n][v] = s.visible[size_t(n * V + v)] != 0;
+        const size_t from = size_t(view_of(n) * V + v);
+        projections[b][n][v][0] = sx[0] * s.projections[from * 2];
+        projections[b][n][v][1] = s.projections[from * 2 + 1];
+        visibility[b][n][v] = s.visible[from] != 0;
       }
     for (int64_t v = 0; v < V; ++v)
       for (int k = 0; k < s.influences; ++k) {
@@ -254,11 +267,11 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
     const Jitter view_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
     float* video = in.video[b].data_ptr<float>();
     for (int64_t l = 0; l < frames; ++l)
-      write_image(resized(decode_image(s.video[size_t(source(l))], s.info.id), int(S)),
+      write_image(resized(decode_image(s.video[size_t(source(l))], s.info.id), int(S), mirror),
                   video + l * 3 * S * S, video_jitter.gain, video_jitter.offset);
     float* views = in.views[b].data_ptr<float>();
     for (int64_t n = 0; n < N; ++n)
-      write_image(resized(decode_image(s.views[size_t(n)], s.info.id), int(Sv)),
+      write_image(resized(decode_image(s.views[size_t(view_of(n))], s.info.id), int(Sv), mirror),
                   views + n * 3 * Sv * Sv, view_jitter.gain, view_jitter.offset);
     batch.infos.push_back(s.info);
   }
