@@ -353,8 +353,9 @@ TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, re
   // The static baseline's MPJPE, by hand: the rest pose against the case's true motion.
   const auto draw = data::draw_zoo(cases[0], 8, float(config.data.fps));
   const Skeleton& skeleton = draw.character.skeleton;
-  const double by_hand = mpjpe(joint_positions(skeleton, Motion::rest(skeleton, 8, 24)),
-                               joint_positions(skeleton, draw.motion));
+  const JointPositions rest = joint_positions(skeleton, Motion::rest(skeleton, 8, 24)),
+                       truth = joint_positions(skeleton, draw.motion);
+  const double by_hand = mpjpe(rest, truth);
   CHECK(r["cases"][0]["id"] == cases[0].id);
   CHECK(r["cases"][0]["metrics"]["static"]["mpjpe"][0].get<double>() ==
         Approx(by_hand).epsilon(1e-5));
@@ -362,6 +363,20 @@ TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, re
   CHECK(r["methods"]["optimize"]["by_split"]["overall"]["mpjpe"]["mean_of_k"]["count"] == 2);
   CHECK(fs::exists(dir.path("out/results.json")));
   CHECK_THAT(test::read_file(dir.path("out/results.md")), Contains("| static |"));
+
+  // The first model window (data.frames frames): what the trainer's validation sees of a clip.
+  Config short_window = config;
+  short_window.data.frames = 3;
+  options.methods = {"static"};
+  const nlohmann::json w = evaluate(short_window, options, dir.path("window"));
+  const auto first3 = [](JointPositions p) {
+    p.frames = 3;
+    p.xyz.resize(size_t(3 * p.joints * 3));
+    return p;
+  };
+  const double first_window = w["cases"][0]["metrics"]["static"]["mpjpe_first_window"][0];
+  CHECK(first_window == Approx(mpjpe(first3(rest), first3(truth))).epsilon(1e-5));
+  CHECK(first_window != Approx(by_hand).epsilon(1e-3));
 
   options.methods = {"bogus"};
   CHECK_THROWS_WITH(evaluate(config, options, dir.path("x")), Contains("'bogus' is not a method"));

@@ -139,6 +139,14 @@ Prediction predict_optimize(const Case& c, const EvalOptions& o, uint64_t seed) 
   return p;
 }
 
+// The first `frames` frames (all when there are fewer).
+JointPositions first_frames(const JointPositions& p, int frames) {
+  JointPositions out = p;
+  out.frames = std::min(p.frames, frames);
+  out.xyz.resize(size_t(out.frames) * p.joints * 3);
+  return out;
+}
+
 // Every metric of one prediction: metric -> [K] values.
 std::map<std::string, std::vector<double>> case_metrics(const Config& config, const Case& c,
                                                         const Prediction& p) {
@@ -157,6 +165,10 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
     const JointPositions positions = joint_positions(skeleton, motion);
     const PointSequence vertices = skinned_vertices(mesh, skeleton, motion);
     m["mpjpe"].push_back(mpjpe(positions, truth));
+    // What the trainer's validation sees of a clip: its first model window.
+    const int window = int(config.data.frames);
+    m["mpjpe_first_window"].push_back(
+        mpjpe(first_frames(positions, window), first_frames(truth, window)));
     if (!p.raw.empty()) {
       m["mpjpe_before_ik"].push_back(mpjpe(p.raw[k], truth));
       m["bone_length_error"].push_back(bone_length_error(p.raw[k], skeleton));
@@ -307,6 +319,7 @@ std::string results_table(const nlohmann::json& results) {
   static const std::vector<std::pair<std::string, std::string>> columns = {
       {"mpjpe_before_ik", "MPJPE before IK"},
       {"mpjpe", "MPJPE"},
+      {"mpjpe_first_window", "MPJPE, first window"},
       {"mpjpe_swapped", "MPJPE before IK, swapped video"},
       {"cd", "CD"},
       {"vertex_mse", "vertex MSE"},
