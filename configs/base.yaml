@@ -188,6 +188,8 @@ sample:
   guidance: 1.0
   # motions sampled per video (different noise); the first is the main output; must be in [1, 64]
   samples: 1
+  # draws (different noise) averaged into each motion, joint positions before IK; > 1 estimates the mean of what the video allows: a lower MPJPE, a smoother motion; must be in [1, 64]
+  average: 1
   # share of the window (data.frames) that consecutive windows of a longer video overlap and cross-fade over; must be in [0, 0.9]
   window_overlap: 0.5
   # fit rotations to the generated joints (paper Sec. 5.1)

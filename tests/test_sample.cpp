@@ -287,7 +287,8 @@ TEST_CASE("the sampling config is the checkpoint's, with layers, flags and model
                     Contains("sample.guidance: needs a model trained with diffusion.cond_dropout"));
 }
 
-TEST_CASE("generation is deterministic, one motion per sample, the same whatever K", "[sample]") {
+TEST_CASE("generation is deterministic, one motion per sample, the same whatever K; averaged draws",
+          "[sample]") {
   const auto& f = fixture();
   auto loaded = skelmo::train::load_model(f.checkpoint);
   const skelmo::Asset asset = skelmo::import_gltf(f.asset, skelmo::import_options(f.config.data));
@@ -318,6 +319,15 @@ TEST_CASE("generation is deterministic, one motion per sample, the same whatever
   CHECK(max_abs_diff(two.positions[0].xyz, guided.positions[0].xyz) < 1e-5f);
   CHECK(max_abs_diff(two.positions[0].xyz, two.positions[1].xyz) > 1e-3f);
   CHECK(max_abs_diff(guided.positions[0].xyz, a.positions[0].xyz) > 1e-4f);  // guidance acts
+  // average = 2: one motion, the mean of the two draws above.
+  options.average = 2;
+  const auto mean = sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
+  REQUIRE(mean.positions.size() == 1);
+  std::vector<float> by_hand = two.positions[0].xyz;
+  for (size_t i = 0; i < by_hand.size(); ++i)
+    by_hand[i] = 0.5f * (by_hand[i] + two.positions[1].xyz[i]);
+  CHECK(max_abs_diff(mean.positions[0].xyz, by_hand) < 1e-5f);
+  options.average = 1;
   options.seed = 1;
   const auto reseeded =
       sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);

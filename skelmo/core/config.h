@@ -271,7 +271,7 @@ struct EvalConfig {
 
 struct SampleConfig {
   Sampler sampler;
-  int64_t steps, samples, ik_iterations;
+  int64_t steps, samples, average, ik_iterations;
   double eta, guidance, window_overlap, ik_tolerance;
   bool ik;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
@@ -284,6 +284,10 @@ struct SampleConfig {
       in_range(0.0, 100.0));
     v("samples", samples, 1,
       "motions sampled per video (different noise); the first is the main output", in_range(1, 64));
+    v("average", average, 1,
+      "draws (different noise) averaged into each motion, joint positions before IK; > 1 "
+      "estimates the mean of what the video allows: a lower MPJPE, a smoother motion",
+      in_range(1, 64));
     v("window_overlap", window_overlap, 0.5,
       "share of the window (data.frames) that consecutive windows of a longer video overlap "
       "and cross-fade over",

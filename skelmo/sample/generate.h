@@ -24,6 +24,7 @@ namespace skelmo::sample {
 struct GenerateOptions {
   diffusion::SampleOptions diffusion;     // sampler, steps, eta, guidance
   int samples = 1;                        // K
+  int average = 1;                        // A: draws averaged into each of the K motions
   uint64_t seed = 0;                      // run.seed
   int window = 40;                        // L = data.frames
   int image_size = 128, view_size = 128;  // data.image_size, data.view_size
@@ -43,9 +44,10 @@ struct Generated {
   double sampling_seconds = 0;            // the denoising loops
 };
 
-// Samples K motions for `frames` (RGB, data.image_size, data.fps). The initial noise of sample k
-// is one tensor over the whole video [F, J, 3] drawn from (run.seed, k); each window takes its
-// slice, so overlapping windows start from the same noise on the frames they share. Stochastic
+// Samples K motions for `frames` (RGB, data.image_size, data.fps), each the mean of A draws
+// (draws k * A .. k * A + A - 1). The initial noise of draw d is one tensor over the whole video
+// [F, J, 3] drawn from (run.seed, d); each window takes its slice, so overlapping windows start
+// from the same noise on the frames they share. Stochastic
 // steps (DDPM, DDIM with eta > 0) draw from (run.seed, window). The same inputs and seed give the
 // same motions. `model` must be on `device`, in eval mode.
 Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,

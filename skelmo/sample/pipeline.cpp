@@ -99,11 +99,11 @@ SampleResult run_job(SampleJob& job) {
   const GenerateOptions options = GenerateOptions::from(config);
   const diffusion::GaussianDiffusion diffusion(config.diffusion);
   logger->info(
-      "{} {} steps (eta {}, guidance {}), {} sample(s), seed {}, window {} frames, "
-      "overlap {}, on {}",
+      "{} {} steps (eta {}, guidance {}), {} sample(s) of {} draw(s) each, seed {}, window {} "
+      "frames, overlap {}, on {}",
       to_string(options.diffusion.sampler), options.diffusion.steps, options.diffusion.eta,
-      options.diffusion.guidance, options.samples, options.seed, options.window, options.overlap,
-      job.device.str());
+      options.diffusion.guidance, options.samples, options.average, options.seed, options.window,
+      options.overlap, job.device.str());
   SampleResult result;
   result.generated = generate(*job.model, diffusion, rest, job.video.frames, options, job.device);
   job.seconds.views_features += result.generated.condition_seconds;
@@ -173,6 +173,7 @@ nlohmann::json write_job(SampleJob& job, const SampleResult& result) {
       {"eta", options.diffusion.eta},
       {"guidance", options.diffusion.guidance},
       {"samples", options.samples},
+      {"average", options.average},
       {"seed", options.seed},
       {"window", options.window},
       {"overlap", options.overlap},
