@@ -47,9 +47,9 @@ struct Generated {
 // Samples K motions for `frames` (RGB, data.image_size, data.fps), each the mean of A draws
 // (draws k * A .. k * A + A - 1). The initial noise of draw d is one tensor over the whole video
 // [F, J, 3] drawn from (run.seed, d); each window takes its slice, so overlapping windows start
-// from the same noise on the frames they share. Stochastic
-// steps (DDPM, DDIM with eta > 0) draw from (run.seed, window). The same inputs and seed give the
-// same motions. `model` must be on `device`, in eval mode.
+// from the same noise on the frames they share. Stochastic steps (DDPM, DDIM with eta > 0) draw
+// from (run.seed, window). The same inputs and seed give the same motions. `model` must be on
+// `device`, in eval mode.
 Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
                    const data::Sample& rest, const std::vector<cv::Mat>& frames,
                    const GenerateOptions& options, c10::Device device);
