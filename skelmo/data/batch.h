@@ -20,7 +20,8 @@ struct BatchOptions {
                                   // inserting a joint on a bone (AnyTop)
   double still_augment = 0.0;     // probability that the window holds its first frame
                                   // (video and motion still)
-  double mirror_augment = 0.0;    // probability that the sample is mirrored in x (mirrored())
+  double mirror_augment = 0.0;    // probability that the sample is mirrored at x = 0 (x
+                                  // negated, images flipped, orbit views n and N - n swapped)
   bool image_augment = false;     // light colour jitter of video and views
   static BatchOptions from(const DataConfig& data);      // sizes from the config, no augmentation
   static BatchOptions training(const DataConfig& data);  // and the config's augmentation
