@@ -10,6 +10,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -504,6 +505,39 @@ std::vector<double> grad_norms(const std::string& run_dir) {
 }
 
 }  // namespace
+
+TEST_CASE("validation windows: fixed, anywhere in the clip, partners' videos their own",
+          "[train]") {
+  const auto dataset = data::Dataset::open(ci_dataset());
+  Config config = load_config({"configs/ci.yaml"}).config;
+  config.data.root = ci_dataset();
+  config.data.frames = 3;  // windows of 3 frames in clips of 8: starts 0..5
+  config.train.val_samples = 64;
+  const ValidationSet set = validation_set(*dataset, config, 0, 1);
+  const ValidationSet again = validation_set(*dataset, config, 0, 1);
+  const int64_t n = set.batch.size();
+  REQUIRE(n >= 2);
+  CHECK(torch::equal(set.batch.motion, again.batch.motion));
+  std::set<int64_t> starts;
+  for (int64_t p = 0; p < n; ++p) {
+    const auto& all = dataset->samples();
+    const auto it = std::find_if(all.begin(), all.end(), [&](const data::SampleInfo& info) {
+      return info.id == set.batch.infos[size_t(p)].id;
+    });
+    REQUIRE(it != all.end());
+    const data::Sample s = dataset->read(int64_t(it - all.begin()));
+    const int64_t Js = s.num_joints(), Ls = s.num_frames();
+    const auto clip = torch::from_blob(const_cast<float*>(s.positions.data()), {Ls, Js, 3});
+    int64_t found = -1;
+    for (int64_t start = 0; start + 3 <= Ls && found < 0; ++start)
+      if (torch::equal(clip.slice(0, start, start + 3), set.batch.motion[p].slice(1, 0, Js)))
+        found = start;
+    CHECK(found >= 0);
+    starts.insert(found);
+    CHECK(torch::equal(set.swapped_video[p], set.batch.inputs.video[(p + 1) % n]));
+  }
+  CHECK(starts.size() > 1);  // not all first frames
+}
 
 TEST_CASE("skelmo train: configs/ci.yaml end to end, and what a run directory refuses",
           "[train][cli]") {

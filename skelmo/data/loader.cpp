@@ -179,10 +179,13 @@ int64_t Loader::batches_per_epoch() const {
 }
 
 Batch load_batch(const Dataset& dataset, const std::vector<int64_t>& indices,
-                 const BatchOptions& options) {
+                 const BatchOptions& options, std::vector<uint64_t> seeds) {
+  if (seeds.empty()) seeds.assign(indices.size(), 0);
+  TORCH_CHECK(seeds.size() == indices.size(), "load_batch: ", seeds.size(), " seeds for ",
+              indices.size(), " samples");
   std::vector<Sample> samples;
   for (int64_t i : indices) samples.push_back(dataset.read(i));
-  return collate(std::move(samples), options, std::vector<uint64_t>(indices.size(), 0));
+  return collate(std::move(samples), options, seeds);
 }
 
 }  // namespace skelmo::data

@@ -46,8 +46,9 @@ class Loader {
   std::unique_ptr<Impl> impl_;
 };
 
-// A fixed batch of samples `indices` (validation): no augmentation, first frames.
+// A fixed batch of samples `indices` (validation), collated with `options`; sample i's random
+// choices (its window start, with options.random_crop) come from seeds[i], all 0 when empty.
 Batch load_batch(const Dataset& dataset, const std::vector<int64_t>& indices,
-                 const BatchOptions& options);
+                 const BatchOptions& options, std::vector<uint64_t> seeds = {});
 
 }  // namespace skelmo::data

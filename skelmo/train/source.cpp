@@ -185,9 +185,19 @@ ValidationSet validation_set(const data::Dataset& dataset, const Config& config,
     partners.push_back(indices[size_t((p + 1) % n)]);
   }
   if (mine.empty()) return set;
-  const auto options = data::BatchOptions::from(config.data);
-  set.batch = data::load_batch(dataset, mine, options);
-  const auto partner = data::load_batch(dataset, partners, options);
+  // Each sample's window starts at a place drawn once from its index, not at its first frame:
+  // the subset then covers whole clips (a gait passes the origin mid-clip, a turn ends far from
+  // the rest pose). A partner's video is its own window, as when it is validated itself.
+  auto options = data::BatchOptions::from(config.data);
+  options.random_crop = true;
+  const uint64_t window_seed = mix_seed(uint64_t(config.run.seed), hash_text("validation window"));
+  const auto seeds = [&](const std::vector<int64_t>& samples) {
+    std::vector<uint64_t> out;
+    for (auto i : samples) out.push_back(mix_seed(window_seed, uint64_t(i)));
+    return out;
+  };
+  set.batch = data::load_batch(dataset, mine, options, seeds(mine));
+  const auto partner = data::load_batch(dataset, partners, options, seeds(partners));
   set.swapped_video = partner.inputs.video;
   set.swapped_video_features = partner.inputs.video_features;
   return set;

@@ -65,8 +65,8 @@ struct ValidationSet {
   int64_t total = 0;                 // samples in the whole subset
 };
 
-// `train.val_samples` samples of the val split drawn once from run.seed; InputError when the
-// dataset has no val split.
+// `train.val_samples` samples of the val split drawn once from run.seed, each a data.frames
+// window whose start is drawn once from its index; InputError when the dataset has no val split.
 ValidationSet validation_set(const data::Dataset& dataset, const Config& config, int rank,
                              int world_size);
 // A synthetic subset of options.sizes.batch samples (never the training stream's samples).
