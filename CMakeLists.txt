@@ -144,6 +144,7 @@ set(SKELMO_MODEL_SOURCES
   skelmo/model/safetensors.cpp
   skelmo/model/synthetic.cpp
   skelmo/model/topology.cpp
+  skelmo/model/tracks.cpp
   skelmo/model/video.cpp
 )
 set(SKELMO_DIFFUSION_SOURCES

@@ -82,6 +82,8 @@ model:
   topology_bias: embedding
   # motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), or offset: global xyz minus the rest pose (zero = the rest pose held); one of global|relative|offset
   representation: global
+  # each joint also follows the spot under its framed rest place through the driving video (Lucas-Kanade optical flow): the displacement joins its frame tokens and moves its joint<->patch locality prior with it; false = the paper's model
+  tracks: false
   # video encoder (paper Sec. 4.3)
   video:
     # image backbone: conv (patch encoder trained jointly) or dinov2 (ViT-S/14, converted weights); one of conv|dinov2

@@ -15,6 +15,7 @@
 #include "skelmo/model/safetensors.h"
 #include "skelmo/model/synthetic.h"
 #include "skelmo/model/topology.h"
+#include "skelmo/model/tracks.h"
 #include "skelmo/model/video.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/views.h"
@@ -664,4 +665,98 @@ TEST_CASE("a clip's change is each real frame minus their mean, and nothing for 
   CHECK(change[1].slice(0, 0, 3).sum(0).abs().max().item<float>() < 1e-5f);  // sums to zero
   const auto still = video.select(1, 0).unsqueeze(1).expand({2, 4, 3, 8, 8}).contiguous();
   CHECK(video_change(still, mask).abs().max().item<float>() < 1e-6f);
+}
+
+TEST_CASE("point tracks follow what moves under a joint and let go of what leaves the frame",
+          "[model]") {
+  torch::manual_seed(5);
+  // A textured 24 px square moves 2 px right and 1 px down per frame over a flat background.
+  const int64_t L = 6, S = 64;
+  auto video = torch::full({1, L, 3, S, S}, 0.3f);
+  const auto texture = torch::rand({3, 24, 24});
+  for (int64_t l = 0; l < L; ++l)
+    video[0][l].slice(1, 10 + l, 34 + l).slice(2, 8 + 2 * l, 32 + 2 * l).copy_(texture);
+  // Joint 0 on the square, joint 1 on the still background, joints 2 and 3 padding.
+  auto start = torch::tensor({{{20.0f, 20.0f}, {50.0f, 50.0f}, {20.0f, 63.0f}, {0.0f, 0.0f}}});
+  auto joints = torch::tensor({{true, true, false, false}});
+  const auto tracks = point_tracks(video, torch::ones({1, L}, torch::kBool), start, joints);
+  REQUIRE(tracks.sizes() == torch::IntArrayRef({1, L, 4, 3}));
+  for (int64_t l = 0; l < L; ++l) {
+    CHECK(tracks[0][l][0][0].item<float>() == Approx(20.0f + l).margin(0.3));
+    CHECK(tracks[0][l][0][1].item<float>() == Approx(20.0f + 2 * l).margin(0.3));
+    CHECK(tracks[0][l][0][2].item<float>() == 1.0f);
+    CHECK(tracks[0][l][1][0].item<float>() == Approx(50.0f).margin(0.3));
+    CHECK(tracks[0][l][1][1].item<float>() == Approx(50.0f).margin(0.3));
+  }
+  CHECK(tracks[0].slice(1, 2).abs().sum().item<float>() == 0.0f);  // padded joints
+  // A point carried past the border is let go where it was last seen; padded frames are zero.
+  // The square now moves 3 px right per frame from columns 30..53: the point at column 50 would
+  // be at 65 in frame 5.
+  const int64_t L2 = 7;
+  auto leaving = torch::full({1, L2, 3, S, S}, 0.3f);
+  for (int64_t l = 0; l < L2; ++l) {
+    const int64_t left = 30 + 3 * l, width = std::min<int64_t>(24, S - left);
+    leaving[0][l].slice(1, 10, 34).slice(2, left, left + width).copy_(texture.slice(2, 0, width));
+  }
+  auto mask = torch::ones({1, L2}, torch::kBool);
+  mask[0][L2 - 1] = false;
+  const auto gone = point_tracks(leaving, mask, torch::tensor({{{20.0f, 50.0f}}}),
+                                 torch::ones({1, 1}, torch::kBool));
+  CHECK(gone[0][3][0][1].item<float>() == Approx(59.0f).margin(0.5));
+  CHECK(gone[0][3][0][2].item<float>() == 1.0f);
+  CHECK(gone[0][5][0][2].item<float>() == 0.0f);
+  CHECK(gone[0][5][0][1].item<float>() <= float(S - 1));
+  CHECK(gone[0][L2 - 1].abs().sum().item<float>() == 0.0f);
+}
+
+TEST_CASE("model.tracks: a still video gives the model without tracks; a moving one moves them",
+          "[model]") {
+  torch::manual_seed(3);
+  ModelConfig config = tiny_config();
+  config.injection.enabled = false;
+  SkelMoModel plain(config);
+  config.tracks = true;
+  SkelMoModel tracked(config);
+  plain->eval();
+  tracked->eval();
+  {
+    // The same weights; track_in is the one module only the tracked model has (zero at first).
+    torch::NoGradGuard no_grad;
+    auto from = plain->named_parameters();
+    for (auto& p : tracked->named_parameters())
+      if (from.contains(p.key()))
+        p.value().copy_(from[p.key()]);
+      else
+        CHECK(p.key().rfind("track_in.", 0) == 0);
+  }
+  SyntheticSizes sizes;
+  sizes.image = 32;
+  auto in = synthetic_batch(sizes).inputs;
+  in.video = in.video.slice(1, 0, 1).expand_as(in.video).contiguous();  // still
+  const auto x_t = torch::randn({sizes.batch, sizes.frames, sizes.joints, 3});
+  const auto t = torch::full({sizes.batch}, 10, torch::kLong);
+  torch::NoGradGuard no_grad;
+  const auto still = tracked->condition(in);
+  CHECK(still.tracks.slice(-1, 0, 2).abs().max().item<float>() < 1e-3);
+  CHECK(max_abs(run(plain, in, x_t, t), tracked->forward(x_t, t, in, still)) < 1e-5);
+  // The whole video shifted 2 px right per frame: every held track moves 2 px = 0.25 patch
+  // (8 px patches) per frame, and the outputs change even with track_in still zero (the
+  // locality prior follows the tracks).
+  auto moving = in;
+  moving.video = in.video.clone();
+  for (int64_t l = 1; l < sizes.frames; ++l)
+    moving.video.select(1, l).copy_(torch::roll(in.video.select(1, 0), {2 * l}, {3}));
+  const auto moved = tracked->condition(moving);
+  const auto held = moved.tracks.select(-1, 2) > 0;
+  CHECK(held.any().item<bool>());
+  const auto cols = moved.tracks.select(-1, 1).select(1, sizes.frames - 1);
+  const auto expected = 0.25 * double(sizes.frames - 1);
+  const auto held_last = held.select(1, sizes.frames - 1);
+  CHECK(((cols - expected).abs() < 0.1).logical_or(~held_last).all().item<bool>());
+  CHECK(max_abs(tracked->forward(x_t, t, moving, moved), tracked->forward(x_t, t, moving, still)) >
+        1e-6);
+  // Dropping the video drops the tracks too.
+  const auto drop = torch::ones({sizes.batch}, torch::kBool);
+  CHECK(max_abs(tracked->forward(x_t, t, moving, moved, drop),
+                tracked->forward(x_t, t, in, still, drop)) < 1e-5);
 }

@@ -626,6 +626,42 @@ TEST_CASE("skelmo train --from: a new run from another's checkpoint, refused wit
   for (const char* refused : {"m", "e"}) CHECK(!fs::exists(runs.path(refused)));
 }
 
+TEST_CASE("skelmo train --weights: a new run from another's weights, the modules it adds fresh",
+          "[train][cli]") {
+  test::TempDir runs;
+  const std::string first = runs.path("first");
+  REQUIRE(test::run_skelmo(train_args(first, "--set train.steps=13")).code == 0);
+  const std::string from = first + "/checkpoints/step-00000013.pt";
+  // The checkpoint's EMA weights land in every parameter both models have; the tracks module is
+  // what it lacks.
+  const LoadedModel ema = load_model(from, true);
+  ModelConfig with_tracks = ema.config.model;
+  with_tracks.tracks = true;
+  model::SkelMoModel tracked(with_tracks);
+  CHECK(CheckpointFile(from).load_matching(*tracked) ==
+        std::vector<std::string>{"track_in.weight", "track_in.bias"});
+  const auto mine = tracked->named_parameters();
+  for (const auto& p : ema.model->named_parameters()) CHECK(torch::equal(p.value(), mine[p.key()]));
+
+  const std::string t = runs.path("t");
+  const test::Run r = test::run_skelmo(
+      train_args(t, "--weights " + from + " --set model.tracks=true --set train.steps=5"));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(test::read_file(t + "/skelmo.log"), Contains("track_in.weight"));
+  CHECK(load_model(t + "/checkpoints/step-00000005.pt").config.model.tracks);
+  // Another width does not fit; nor may --weights come with --from. Nothing is written.
+  const test::Run wide =
+      test::run_skelmo(train_args(runs.path("w"), "--weights " + from + " --set model.dim=64"));
+  CHECK(wide.code == 2);
+  CHECK_THAT(wide.err, Contains("--weights") && Contains("in the model of this config"));
+  const test::Run both =
+      test::run_skelmo(train_args(runs.path("b"), "--weights " + from + " --from " + from));
+  CHECK(both.code == 2);
+  CHECK_THAT(both.err, Contains("give one of them"));
+  for (const char* refused : {"w", "b"}) CHECK(!fs::exists(runs.path(refused)));
+}
+
 TEST_CASE("skelmo train: two processes on loopback reach the weights of one with the whole batch",
           "[train][cli]") {
   test::TempDir dir;

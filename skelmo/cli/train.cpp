@@ -1,4 +1,5 @@
-// skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR [--resume | --from CKPT]
+// skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR
+//              [--resume | --from CKPT | --weights CKPT]
 // Trains the denoiser on data.root; under torchrun (--no-python) as data-parallel processes.
 #include <memory>
 
@@ -26,6 +27,11 @@ void add_train_command(CLI::App& app) {
                    "start the new run from this checkpoint's training state (weights, EMA, "
                    "optimizer, step, data position): a branch that may change all but model.*, "
                    "diffusion.* (but cond_dropout) and the data sizes")
+      ->type_name("CKPT");
+  command
+      ->add_option("--weights", options->weights,
+                   "start the new run at step 0 from this checkpoint's weights only (its EMA); "
+                   "the config may add modules, which start at their initialization")
       ->type_name("CKPT");
   command->callback([config, options] {
     options->files = config->files;

@@ -169,6 +169,7 @@ struct ModelConfig {
   double mlp_ratio, dropout;
   TopologyBias topology_bias;
   Representation representation;
+  bool tracks;
   VideoEncoderConfig video;
   FusionConfig fusion;
   InjectionConfig injection;
@@ -189,6 +190,10 @@ struct ModelConfig {
     v("representation", representation, Representation::global,
       "motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), or offset: "
       "global xyz minus the rest pose (zero = the rest pose held)");
+    v("tracks", tracks, false,
+      "each joint also follows the spot under its framed rest place through the driving video "
+      "(Lucas-Kanade optical flow): the displacement joins its frame tokens and moves its "
+      "joint<->patch locality prior with it; false = the paper's model");
     v.section("video", video, "video encoder (paper Sec. 4.3)");
     v.section("fusion", fusion, "bidirectional video-skeleton fusion (paper Sec. 4.3)");
     v.section("injection", injection, "skinning-aware texture-semantic injection (paper Sec. 4.2)");

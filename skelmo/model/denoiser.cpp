@@ -3,6 +3,7 @@
 #include "skelmo/core/error.h"
 #include "skelmo/model/injection.h"
 #include "skelmo/model/representation.h"
+#include "skelmo/model/tracks.h"
 
 namespace skelmo::model {
 namespace {
@@ -175,6 +176,13 @@ SkelMoModelImpl::SkelMoModelImpl(const ModelConfig& config) : config_(config) {
                                         .fusion(config.fusion.mode)
                                         .injection(config.injection.enabled)
                                         .injection_heads(config.injection.heads)));
+  if (config.tracks) {
+    // Zero at first: a model warm-started from one without tracks begins as that model.
+    track_in = register_module("track_in", torch::nn::Linear(3, dim));
+    torch::NoGradGuard no_grad;
+    track_in->weight.zero_();
+    track_in->bias.zero_();
+  }
   norm_out = register_module("norm_out", layer_norm(dim));
   out = register_module("out", torch::nn::Linear(dim, 3));
   {
@@ -204,7 +212,19 @@ Condition SkelMoModelImpl::condition(const ModelInputs& in) {
   cond.video = video_condition(in);
   cond.parents = parents_from_relations(in.relations, in.joint_mask);
   cond.rest = in.rest;
-  cond.place = joint_grid_place(in.rest, in.joint_mask, patch_side(cond.video));
+  const int64_t side = patch_side(cond.video);
+  cond.place = joint_grid_place(in.rest, in.joint_mask, side);
+  if (config_.tracks) {
+    TORCH_CHECK(in.video.defined(),
+                "model: model.tracks follows the video frames, which are "
+                "missing (precomputed video features only)");
+    const double pixels = double(in.video.size(3)), per_patch = pixels / double(side);
+    const auto start = joint_grid_place(in.rest, in.joint_mask, in.video.size(3));  // pixels
+    const auto track = point_tracks(in.video, in.frame_mask, start, in.joint_mask);
+    const auto moved = (track.slice(-1, 0, 2) - start.unsqueeze(1)) / per_patch;  // [B, L, J, 2]
+    cond.tracks = torch::cat({moved, track.slice(-1, 2)}, -1).to(in.rest.dtype()) *
+                  in.joint_mask.to(in.rest.dtype()).view({in.rest.size(0), 1, -1, 1});
+  }
   return cond;
 }
 
@@ -265,7 +285,9 @@ torch::Tensor SkelMoModelImpl::embed(const torch::Tensor& x_t, const torch::Tens
   // position) and where it would be seen (its place): at high noise x_t says neither.
   const auto rest_embedding = rest_in->forward(rest).unsqueeze(1);  // [B, 1, J, C]
   const auto place = place_embedding(condition.place, config_.dim).unsqueeze(1);
-  auto h = torch::cat({rest_embedding, motion_in->forward(x_t) + rest_embedding}, 1) + place;
+  auto frames_in = motion_in->forward(x_t) + rest_embedding;  // [B, L, J, C]
+  if (track_in) frames_in = frames_in + track_in->forward(condition.tracks);
+  auto h = torch::cat({rest_embedding, frames_in}, 1) + place;
   const auto time = time_embed->forward(sinusoidal_embedding(t, config_.dim).to(h.dtype()));
   const auto frames = torch::arange(L + 1, t.options().dtype(torch::kLong));
   const auto position = sinusoidal_embedding(frames, config_.dim).to(h.dtype());  // [L+1, C]
@@ -287,10 +309,14 @@ BlockContext SkelMoModelImpl::context(const ModelInputs& in, const Condition& co
   const auto keys = torch::cat(
       {torch::ones({B, 1}, joints.options()), in.frame_mask.to(torch::kBool)}, 1);  // [B, T]
   ctx.temporal_mask = (band_rest.unsqueeze(0) & keys.unsqueeze(1)).unsqueeze(1).unsqueeze(1);
-  const auto near =
-      place_bias(condition.place, patch_side(condition.video), kPlaceSigma);  // [B, J, P]
-  ctx.joint_patch.bias = near.view({B, 1, 1, J, -1});
-  ctx.patch_joint.bias = near.transpose(1, 2).reshape({B, 1, 1, -1, J});
+  // Joints and patches read each other near the joint's place: its rest place, or with tracks
+  // where that place has moved to in each frame.
+  const auto place = condition.tracks.defined()
+                         ? condition.place.unsqueeze(1) + condition.tracks.slice(-1, 0, 2)
+                         : condition.place.unsqueeze(1);  // [B, L or 1, J, 2]
+  const auto near = place_bias(place, patch_side(condition.video), kPlaceSigma);  // [B, *, J, P]
+  ctx.joint_patch.bias = near.unsqueeze(2);                                       // [B, *, 1, J, P]
+  ctx.patch_joint.bias = near.transpose(-1, -2).unsqueeze(2);                     // [B, *, 1, P, J]
   if (config_.injection.enabled) {
     ctx.joint_features = condition.joint_features;
     ctx.injection_keys =
@@ -299,13 +325,17 @@ BlockContext SkelMoModelImpl::context(const ModelInputs& in, const Condition& co
   return ctx;
 }
 
-torch::Tensor SkelMoModelImpl::video_stream(const Condition& condition,
-                                            const torch::Tensor& drop_video) {
-  if (!drop_video.defined()) return condition.video;
+Condition SkelMoModelImpl::without_video(const Condition& condition,
+                                         const torch::Tensor& drop_video) {
+  if (!drop_video.defined()) return condition;
   TORCH_CHECK(drop_video.dim() == 1 && drop_video.size(0) == condition.video.size(0),
               "model: drop_video ", drop_video.sizes(), " must be [B]");
-  return torch::where(drop_video.to(torch::kBool).view({-1, 1, 1, 1}),
-                      null_video.expand_as(condition.video), condition.video);
+  const auto drop = drop_video.to(torch::kBool).view({-1, 1, 1, 1});
+  Condition out = condition;
+  out.video = torch::where(drop, null_video.expand_as(condition.video), condition.video);
+  if (condition.tracks.defined())
+    out.tracks = torch::where(drop, torch::zeros_like(condition.tracks), condition.tracks);
+  return out;
 }
 
 torch::Tensor SkelMoModelImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t,
@@ -315,8 +345,9 @@ torch::Tensor SkelMoModelImpl::forward(const torch::Tensor& x_t, const torch::Te
   const int64_t L = in.frame_mask.size(1);
   TORCH_CHECK(condition.video.dim() == 4 && condition.video.size(1) == L, "model: condition video ",
               condition.video.sizes(), " must be [B, L, P, C] with L = ", L);
-  Streams streams{embed(x_t, t, in, condition), video_stream(condition, drop_video)};
-  const BlockContext ctx = context(in, condition, L);
+  const Condition cond = without_video(condition, drop_video);
+  Streams streams{embed(x_t, t, in, cond), cond.video};
+  const BlockContext ctx = context(in, cond, L);
   for (const auto& block : *blocks) streams = block->as<DenoiserBlockImpl>()->forward(streams, ctx);
   const auto y = out->forward(norm_out->forward(streams.joints.slice(1, 1)));  // [B, L, J, 3]
   return y * motion_mask(in).unsqueeze(-1).to(y.dtype());

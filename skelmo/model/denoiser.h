@@ -54,6 +54,9 @@ struct Condition {
   torch::Tensor parents;         // [B, J] int64, -1 for roots and padding
   torch::Tensor rest;            // [B, J, 3] rest pose (the `offset` representation's origin)
   torch::Tensor place;  // [B, J, 2] where each joint is seen in the patch grid (joint_grid_place)
+  // [B, L, J, 3] (model.tracks; else undefined): how far the spot under each joint's place has
+  // moved in frame l, (row, col) in patches, and 1 while its track holds (point_tracks).
+  torch::Tensor tracks;
 };
 
 struct DenoiserBlockOptions {
@@ -148,12 +151,14 @@ class SkelMoModelImpl : public torch::nn::Module {
   torch::Tensor embed(const torch::Tensor& x_t, const torch::Tensor& t, const ModelInputs& in,
                       const Condition& condition);
   BlockContext context(const ModelInputs& in, const Condition& condition, int64_t frames);
-  torch::Tensor video_stream(const Condition& condition, const torch::Tensor& drop_video);
+  // `condition` with the video of the samples in drop_video [B] bool (optional) replaced by the
+  // learned null token, and their tracks by none.
+  Condition without_video(const Condition& condition, const torch::Tensor& drop_video);
 
   const ModelConfig& config() const { return config_; }
 
   torch::nn::Linear motion_in{nullptr}, rest_in{nullptr}, video_in{nullptr}, view_in{nullptr},
-      out{nullptr};
+      track_in{nullptr}, out{nullptr};
   torch::nn::Sequential time_embed{nullptr};
   TopologyEmbedding topology{nullptr};
   ConvBackbone backbone{nullptr};  // model.video.backbone = conv

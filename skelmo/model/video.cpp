@@ -43,8 +43,8 @@ torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& j
 }
 
 torch::Tensor place_bias(const torch::Tensor& place, int64_t side, double sigma) {
-  const auto grid = patch_grid(side, side, place.options());   // [P, 2]
-  const auto d2 = (place.unsqueeze(2) - grid).pow(2).sum(-1);  // [B, J, P]
+  const auto grid = patch_grid(side, side, place.options());    // [P, 2]
+  const auto d2 = (place.unsqueeze(-2) - grid).pow(2).sum(-1);  // [..., J, P]
   return -d2 / (2.0 * sigma * sigma);
 }
 

@@ -27,8 +27,8 @@ torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& j
                                int64_t side);
 
 // Additive attention logits that favour the patches near each joint's place: -d^2 / (2 sigma^2),
-// d the distance in patches between the joint's place [B, J, 2] and each patch of the side x side
-// grid -> [B, J, side * side]. Joint <-> video attention starts local instead of uniform: with a
+// d the distance in patches between the joint's place [..., J, 2] and each patch of the side x side
+// grid -> [..., J, side * side]. Joint <-> video attention starts local instead of uniform: with a
 // backbone trained from scratch, a joint cannot learn what to read before it reads its own patch.
 torch::Tensor place_bias(const torch::Tensor& place, int64_t side, double sigma);
 

@@ -162,6 +162,45 @@ void CheckpointFile::load_model(torch::nn::Module& model, bool ema) {
                      " weights have other shapes than the model of its config");
 }
 
+namespace {
+
+// load_matching() for one module and its archive, recursively; names are "prefix.name".
+void copy_matching(torch::nn::Module& module, torch::serialize::InputArchive& archive,
+                   const std::string& prefix, const std::string& path,
+                   std::vector<std::string>& missing) {
+  const auto copy = [&](const std::string& name, torch::Tensor& into, bool buffer) {
+    torch::Tensor read;
+    if (!archive.try_read(name, read, buffer)) return missing.push_back(prefix + name);
+    if (read.sizes() != into.sizes())
+      throw InputError("checkpoint '" + path + "': " + prefix + name + " is " +
+                       c10::str(read.sizes()) + " there but " + c10::str(into.sizes()) +
+                       " in the model of this config");
+    into.copy_(read);
+  };
+  torch::NoGradGuard no_grad;
+  for (auto& p : module.named_parameters(/*recurse=*/false)) copy(p.key(), p.value(), false);
+  for (auto& b : module.named_buffers(/*recurse=*/false)) copy(b.key(), b.value(), true);
+  for (const auto& child : module.named_children()) {
+    torch::serialize::InputArchive sub;
+    if (archive.try_read(child.key(), sub)) {
+      copy_matching(*child.value(), sub, prefix + child.key() + ".", path, missing);
+    } else {
+      for (const auto& p : child.value()->named_parameters())
+        missing.push_back(prefix + child.key() + "." + p.key());
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> CheckpointFile::load_matching(torch::nn::Module& model) {
+  torch::serialize::InputArchive sub;
+  archive_.read(has_ema_ ? "ema" : "model", sub);
+  std::vector<std::string> missing;
+  copy_matching(model, sub, "", path_, missing);
+  return missing;
+}
+
 void CheckpointFile::load_optimizer(torch::optim::Optimizer& optimizer) {
   try {
     torch::serialize::InputArchive sub;

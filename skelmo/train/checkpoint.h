@@ -53,6 +53,10 @@ class CheckpointFile {
   bool has_optimizer() const { return has_optimizer_; }  // false for an exported model
   // Each throws InputError naming the file and the part when it does not fit.
   void load_model(torch::nn::Module& model, bool ema);
+  // Copies the weights (EMA when present) into every same-named parameter and buffer of `model`
+  // and returns the names of those the checkpoint lacks, which keep their values (a module the
+  // new config adds). InputError naming the parameter when a shape differs.
+  std::vector<std::string> load_matching(torch::nn::Module& model);
   void load_optimizer(torch::optim::Optimizer& optimizer);
   void restore_rng();
 

@@ -71,10 +71,10 @@ std::string branch_config_mismatch(const Config& run, int64_t step, const Config
 void run_training(const TrainCommand& command) {
   const DistributedEnv env = DistributedEnv::from_environment();
   if (command.run_dir.empty()) throw InputError("--run-dir: a folder is needed");
-  if (command.resume && !command.from.empty())
-    throw InputError("--from " + command.from +
-                     ": --resume continues the run in --run-dir, --from starts a new one; "
-                     "give one of them");
+  if (int(command.resume) + int(!command.from.empty()) + int(!command.weights.empty()) > 1)
+    throw InputError(
+        "--resume, --from and --weights: --resume continues the run in --run-dir, "
+        "--from and --weights start a new one; give one of them");
   fs::path dir = fs::path(command.run_dir).lexically_normal();
   if (!dir.has_filename()) dir = dir.parent_path();  // "runs/a/" -> "runs/a"
   std::vector<std::string> files = command.files;
@@ -124,6 +124,14 @@ void run_training(const TrainCommand& command) {
       const std::string mismatch = branch_config_mismatch(file.config(), file.state().step, config);
       if (!mismatch.empty()) throw InputError("--from " + command.from + ": " + mismatch);
     }
+    if (!command.weights.empty()) {  // the weights must fit this config's model
+      model::SkelMoModel probe(config.model);
+      try {
+        CheckpointFile(command.weights).load_matching(*probe);
+      } catch (const InputError& e) {
+        throw InputError("--weights " + command.weights + ": " + e.what());
+      }
+    }
     if (dist.is_main()) {
       if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
         throw InputError("--run-dir " + dir.string() +
@@ -147,6 +155,7 @@ void run_training(const TrainCommand& command) {
                   dist.is_main() ? dir.string() : "");
   if (!checkpoint.empty()) trainer.resume(checkpoint);
   if (!command.from.empty()) trainer.start_from(command.from);
+  if (!command.weights.empty()) trainer.start_from_weights(command.weights);
   const TrainResult result = trainer.run();
   if (result.interrupted)
     throw Interrupted("interrupted at step " + std::to_string(result.step) +

@@ -1,6 +1,7 @@
 #pragma once
 // `skelmo train`: the run directory, the launcher's environment, the dataset, then the Trainer.
-//   skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR [--resume | --from CKPT]
+//   skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR
+//                [--resume | --from CKPT | --weights CKPT]
 // Without --resume, DIR must not exist or be empty. With --resume, training continues from DIR's
 // latest checkpoint; the config is DIR/config.yaml unless -c is given, and may differ from the
 // checkpoint's only in train.steps (raised, or lowered to no less than the checkpoint's step) and
@@ -9,7 +10,10 @@
 // position) but not its best validation: a branch, e.g. to try another augmentation from step N
 // without training the first N steps again. Its config may differ in anything but the keys that
 // fix what the weights mean (train::fixes_the_model: model.*, diffusion.* but cond_dropout, and
-// the data sizes).
+// the data sizes). With --weights, a new run at step 0 starts from a checkpoint's weights only
+// (Trainer::start_from_weights): its config may change anything that keeps the shapes of the
+// parameters both models have, e.g. add a module (model.tracks), which starts at its
+// initialization.
 // torch-free.
 #include <string>
 #include <vector>
@@ -23,6 +27,7 @@ struct TrainCommand {
   std::string run_dir;
   bool resume = false;
   std::string from;               // a checkpoint to branch from (--from)
+  std::string weights;            // a checkpoint whose weights start a new run (--weights)
   std::vector<std::string> argv;  // recorded in the run directory
 };
 

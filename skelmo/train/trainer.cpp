@@ -270,6 +270,23 @@ void Trainer::start_from(const std::string& path) {
   m.logger->info("a new run from {} at step {}", path, m.state.step);
 }
 
+void Trainer::start_from_weights(const std::string& path) {
+  auto& m = *impl_;
+  CheckpointFile file(path);
+  const auto missing = file.load_matching(*m.model);
+  m.model->to(m.device);
+  if (m.ema) {
+    copy_weights(*m.ema, *m.model);
+    m.ema->to(m.device);
+  }
+  std::string names;
+  for (const auto& name : missing) names += (names.empty() ? ": " : ", ") + name;
+  m.logger->info(
+      "weights from {} (step {}); {} parameter(s) it lacks start at their "
+      "initialization{}",
+      path, file.state().step, missing.size(), names);
+}
+
 TrainResult Trainer::run(const StopFn& stop) {
   auto& m = *impl_;
   const auto& train = m.config.train;

@@ -53,6 +53,10 @@ class Trainer {
   // A new run that starts from another run's checkpoint (`skelmo train --from`): as resume, but
   // its best validation starts anew, so this run's best.pt is its own.
   void start_from(const std::string& checkpoint);
+  // A new run at step 0 whose model and EMA start as the checkpoint's weights (its EMA when it
+  // has one; `skelmo train --weights`): the parameters it lacks keep their initialization, the
+  // optimizer, schedule and data start fresh.
+  void start_from_weights(const std::string& checkpoint);
   // Trains up to train.steps; `stop` defaults to interrupt_requested() (Ctrl-C). Throws Error for
   // a NaN/Inf loss or gradient, naming the step and the last good checkpoint.
   TrainResult run(const StopFn& stop = {});
