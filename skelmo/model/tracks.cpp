@@ -27,8 +27,9 @@ torch::Tensor point_tracks(const torch::Tensor& video, const torch::Tensor& fram
   const int64_t B = video.size(0), L = video.size(1), J = start.size(1);
   const float H = float(video.size(3)), W = float(video.size(4));
   const auto frames = video.detach().to(torch::kCPU, torch::kFloat);
-  const auto real = frame_mask.to(torch::kCPU, torch::kBool);
-  const auto joints = joint_mask.to(torch::kCPU, torch::kBool);
+  const auto real_frames = frame_mask.to(torch::kCPU, torch::kBool).contiguous();
+  const auto real_joints = joint_mask.to(torch::kCPU, torch::kBool).contiguous();
+  const auto real = real_frames.accessor<bool, 2>(), joints = real_joints.accessor<bool, 2>();
   const auto from = start.detach().to(torch::kCPU, torch::kFloat).contiguous();
   auto out = torch::zeros({B, L, J, 3});
   auto o = out.accessor<float, 4>();
@@ -40,13 +41,13 @@ torch::Tensor point_tracks(const torch::Tensor& video, const torch::Tensor& fram
     std::vector<int64_t> ids;
     std::vector<cv::Point2f> points;  // OpenCV points are (x, y) = (col, row)
     for (int64_t j = 0; j < J; ++j)
-      if (joints[b][j].item<bool>()) {
+      if (joints[b][j]) {
         ids.push_back(j);
         points.emplace_back(f[b][j][1], f[b][j][0]);
       }
     std::vector<uint8_t> held(ids.size(), 1);
     cv::Mat previous;
-    for (int64_t l = 0; l < L && real[b][l].item<bool>(); ++l) {
+    for (int64_t l = 0; l < L && real[b][l]; ++l) {
       cv::Mat current = grey(frames[b][l]);
       if (l > 0 && !points.empty()) {
         std::vector<cv::Point2f> next;
