@@ -5,6 +5,13 @@ training split's seen families) and motion, the rest pose's MPJPE against the cl
 distance of a joint from its rest position), and the mean |dz| and |(dx, dy)| of that offset.
 A front view shows dz only as a change of scale.
 
+Then the same on 16-frame windows (the trainer's validation; every 4th start), beside two
+oracles that take the truth's centroid depth (the mean dz over joints, per frame): "depth change"
+adds only its change within the window to the rest pose (the most a reader of looming could
+add), "all but the window's depth" is the truth itself moved by the window's mean centroid depth
+(its error is that offset alone: what no reader of a front view can know, since the framing's
+scale jitter of +-12% hides a depth of +-0.25 at 2 m).
+
   /usr/bin/python3 experiments/small-zoo/depth_share.py [DATASET] [SAMPLES_PER_SPLIT]
   (defaults: datasets/zoo-30k, 400)
 """
@@ -21,7 +28,9 @@ shards = os.path.join(root, "shards")
 if not os.path.isdir(shards):
     sys.exit(f"{root}: no shards/ folder; build the dataset first (datasets/README.md)")
 
+WINDOW = 16
 sums = collections.defaultdict(lambda: [0.0, 0.0, 0.0, 0])  # error, |dz|, |dxy|, joint-frames
+windows = collections.defaultdict(lambda: [0.0, 0.0, 0.0, 0])  # rest, depth change, hidden, count
 taken = collections.Counter()
 for name in sorted(os.listdir(shards)):
     if min(taken["train"], taken["val"]) >= limit:
@@ -53,15 +62,40 @@ for name in sorted(os.listdir(shards)):
             if group is None:
                 continue
             s = sums[(group, info["motion"])]
-            for l in range(frames):
-                for j in range(joints):
-                    d = [positions[(l * joints + j) * 3 + k] - rest[j * 3 + k] for k in range(3)]
+            offsets = [[[positions[(l * joints + j) * 3 + k] - rest[j * 3 + k] for k in range(3)]
+                        for j in range(joints)] for l in range(frames)]
+            for frame in offsets:
+                for d in frame:
                     s[0] += math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
                     s[1] += abs(d[2])
                     s[2] += math.sqrt(d[0] ** 2 + d[1] ** 2)
                     s[3] += 1
+            depth = [sum(d[2] for d in frame) / joints for frame in offsets]  # centroid dz
+            w = windows[(group, info["motion"])]
+            for begin in range(0, frames - WINDOW + 1, 4):
+                span = range(begin, begin + WINDOW)
+                mean_depth = sum(depth[l] for l in span) / WINDOW
+                for l in span:
+                    change = depth[l] - mean_depth
+                    for d in offsets[l]:
+                        w[0] += math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+                        w[1] += math.sqrt(d[0] ** 2 + d[1] ** 2 + (d[2] - change) ** 2)
+                        w[2] += abs(mean_depth)
+                        w[3] += 1
 
 print("| group | motion | rest-pose MPJPE | mean abs dz | mean abs (dx, dy) |")
 print("|---|---|---:|---:|---:|")
 for (group, motion), (error, dz, dxy, n) in sorted(sums.items()):
     print(f"| {group} | {motion} | {error / n:.4f} | {dz / n:.4f} | {dxy / n:.4f} |")
+
+print()
+print(f"{WINDOW}-frame windows: the rest pose's MPJPE, and with the truth's centroid depth change "
+      "added; the error of the truth moved by the window's mean centroid depth")
+print("| group | motion | rest pose | + depth change | all but the window's depth |")
+print("|---|---|---:|---:|---:|")
+totals = collections.defaultdict(lambda: [0.0, 0.0, 0.0, 0])
+for (group, motion), w in sorted(windows.items()):
+    print(f"| {group} | {motion} | {w[0] / w[3]:.4f} | {w[1] / w[3]:.4f} | {w[2] / w[3]:.4f} |")
+    totals[group] = [a + b for a, b in zip(totals[group], w)]
+for group, w in sorted(totals.items()):
+    print(f"| {group} | all | {w[0] / w[3]:.4f} | {w[1] / w[3]:.4f} | {w[2] / w[3]:.4f} |")
