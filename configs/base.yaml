@@ -125,6 +125,8 @@ diffusion:
   objective: diffusion
   # probability of dropping the video in training (for classifier-free guidance); must be in [0, 1]
   cond_dropout: 0.0
+  # probability that a training sample keeps only its point tracks of the video (its patches dropped): the model also learns to read motion from the tracks alone, a cue that does not depend on the family; needs model.tracks; must be in [0, 1]
+  patch_dropout: 0.0
 
 # optimization (paper Sec. 5.1)
 train:

@@ -155,6 +155,9 @@ TEST_CASE("cross-field rules name the key, where it was set and the rule", "[con
   CHECK_THAT(load_error({}, {"data.views=5", "data.mirror_augment=0.5"}),
              Contains("data.mirror_augment: needs an even data.views"));
   CHECK(load_error({}, {"data.views=6", "data.mirror_augment=0.5"}).empty());
+  CHECK_THAT(load_error({}, {"diffusion.patch_dropout=0.3"}),
+             Contains("diffusion.patch_dropout: needs model.tracks"));
+  CHECK(load_error({}, {"diffusion.patch_dropout=0.3", "model.tracks=true"}).empty());
   Config c;
   c.diffusion.schedule = Schedule::linear;
   c.diffusion.beta_start = 0.5;

@@ -759,4 +759,15 @@ TEST_CASE("model.tracks: a still video gives the model without tracks; a moving 
   const auto drop = torch::ones({sizes.batch}, torch::kBool);
   CHECK(max_abs(tracked->forward(x_t, t, moving, moved, drop),
                 tracked->forward(x_t, t, in, still, drop)) < 1e-5);
+  // Dropping the patches alone (diffusion.patch_dropout) keeps the tracks: the output is the
+  // same whatever the video tokens, and not the output without tracks.
+  const auto patches = torch::full({sizes.batch}, kDropPatches, torch::kLong);
+  auto other_tokens = moved;
+  other_tokens.video = still.video;
+  CHECK(max_abs(tracked->forward(x_t, t, moving, moved, patches),
+                tracked->forward(x_t, t, moving, other_tokens, patches)) < 1e-5);
+  CHECK(max_abs(tracked->forward(x_t, t, moving, moved, patches),
+                tracked->forward(x_t, t, moving, moved, drop)) > 1e-6);
+  CHECK(max_abs(tracked->forward(x_t, t, moving, moved, patches),
+                tracked->forward(x_t, t, moving, moved)) > 1e-6);
 }

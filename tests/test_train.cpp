@@ -24,6 +24,7 @@
 #include "skelmo/core/files.h"
 #include "skelmo/data/build.h"
 #include "skelmo/data/dataset.h"
+#include "skelmo/model/denoiser.h"
 #include "skelmo/train/checkpoint.h"
 #include "skelmo/train/draws.h"
 #include "skelmo/train/interrupt.h"
@@ -178,6 +179,26 @@ TEST_CASE("per-sample draws ignore padding and batch company; mpjpe by hand", "[
   CHECK(draw_per_sample({info("a")}, 7, 11, 4, torch::ones({1, 3}, torch::kBool), regression, true)
             .t[0]
             .item<int64_t>() == regression.steps - 1);
+  // Patch dropout: about its share of samples keep only their tracks, the video dropout wins
+  // where both draw, and neither moves the timestep or the noise.
+  std::vector<data::SampleInfo> many;
+  for (int i = 0; i < 400; ++i) many.push_back(info("s" + std::to_string(i)));
+  const auto joints = torch::ones({400, 3}, torch::kBool);
+  const auto plain = draw_per_sample(many, 7, 11, 4, joints, diffusion, true);
+  DiffusionConfig patches = diffusion;
+  patches.patch_dropout = 0.5;
+  const auto half = draw_per_sample(many, 7, 11, 4, joints, patches, true);
+  CHECK(torch::equal(half.t, plain.t));
+  CHECK(torch::equal(half.noise, plain.noise));
+  const double kept_tracks =
+      (half.drop == model::kDropPatches).to(torch::kDouble).mean().item<double>();
+  CHECK(kept_tracks == Approx(0.5).margin(0.1));
+  CHECK((half.drop != model::kDropVideo).all().item<bool>());
+  patches.cond_dropout = 1.0;
+  CHECK((draw_per_sample(many, 7, 11, 4, joints, patches, true).drop == model::kDropVideo)
+            .all()
+            .item<bool>());
+  CHECK(!draw_per_sample(many, 7, 11, 4, joints, patches, false).drop.defined());  // validation
 
   // Joint errors 3-4-5 (5) and 0 on one frame; the padded frame's error does not count.
   auto truth = torch::zeros({1, 2, 2, 3});

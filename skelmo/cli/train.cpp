@@ -26,7 +26,7 @@ void add_train_command(CLI::App& app) {
       ->add_option("--from", options->from,
                    "start the new run from this checkpoint's training state (weights, EMA, "
                    "optimizer, step, data position): a branch that may change all but model.*, "
-                   "diffusion.* (but cond_dropout) and the data sizes")
+                   "diffusion.* (but the dropouts) and the data sizes")
       ->type_name("CKPT");
   command
       ->add_option("--weights", options->weights,

@@ -62,6 +62,8 @@ std::vector<ConfigProblem> validate(const Config& c) {
           "must not exceed train.steps (" + std::to_string(c.train.steps) + ")");
   require(c.sample.guidance == 1.0 || d.cond_dropout > 0.0, "sample.guidance",
           "needs a model trained with diffusion.cond_dropout > 0");
+  require(d.patch_dropout == 0.0 || c.model.tracks, "diffusion.patch_dropout",
+          "needs model.tracks: the samples it drops the patches of keep only their tracks");
   return problems;
 }
 

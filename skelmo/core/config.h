@@ -203,7 +203,7 @@ struct ModelConfig {
 struct DiffusionConfig {
   int64_t steps;
   Schedule schedule;
-  double beta_start, beta_end, cond_dropout;
+  double beta_start, beta_end, cond_dropout, patch_dropout;
   Prediction prediction;
   Objective objective;
   SKELMO_SECTION_DEFAULTS(DiffusionConfig)
@@ -219,6 +219,11 @@ struct DiffusionConfig {
       "diffusion, or regression: one step from pure noise to x0, to check the video pathway fast");
     v("cond_dropout", cond_dropout, 0.0,
       "probability of dropping the video in training (for classifier-free guidance)",
+      in_range(0.0, 1.0));
+    v("patch_dropout", patch_dropout, 0.0,
+      "probability that a training sample keeps only its point tracks of the video (its patches "
+      "dropped): the model also learns to read motion from the tracks alone, a cue that does not "
+      "depend on the family; needs model.tracks",
       in_range(0.0, 1.0));
   }
 };

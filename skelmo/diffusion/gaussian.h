@@ -13,7 +13,8 @@
 namespace skelmo::diffusion {
 
 // The denoiser as the diffusion code sees it: x_t [B, ...], t [B] int64 in [0, T), drop_video [B]
-// bool (undefined: keep every video) -> network output with x_t's shape.
+// (true or the model's code of what a sample's video loses; undefined: keep every video) ->
+// network output with x_t's shape.
 using DenoiseFn = std::function<torch::Tensor(const torch::Tensor& x_t, const torch::Tensor& t,
                                               const torch::Tensor& drop_video)>;
 
@@ -58,7 +59,7 @@ class GaussianDiffusion {
   // the regression objective uses t = T - 1 and x_t = pure noise. x0 [B, ...], mask as above.
   torch::Tensor loss(const DenoiseFn& denoise, const torch::Tensor& x0,
                      const torch::Tensor& mask) const;
-  // The same with everything given: t [B], noise like x0, drop_video [B] bool or undefined.
+  // The same with everything given: t [B], noise like x0, drop_video as DenoiseFn's.
   torch::Tensor loss(const DenoiseFn& denoise, const torch::Tensor& x0, const torch::Tensor& mask,
                      const torch::Tensor& t, const torch::Tensor& noise,
                      const torch::Tensor& drop_video) const;

@@ -330,11 +330,13 @@ Condition SkelMoModelImpl::without_video(const Condition& condition,
   if (!drop_video.defined()) return condition;
   TORCH_CHECK(drop_video.dim() == 1 && drop_video.size(0) == condition.video.size(0),
               "model: drop_video ", drop_video.sizes(), " must be [B]");
-  const auto drop = drop_video.to(torch::kBool).view({-1, 1, 1, 1});
+  const auto code = drop_video.to(torch::kLong).view({-1, 1, 1, 1});
   Condition out = condition;
-  out.video = torch::where(drop, null_video.expand_as(condition.video), condition.video);
+  out.video =
+      torch::where(code != kKeepVideo, null_video.expand_as(condition.video), condition.video);
   if (condition.tracks.defined())
-    out.tracks = torch::where(drop, torch::zeros_like(condition.tracks), condition.tracks);
+    out.tracks =
+        torch::where(code == kDropVideo, torch::zeros_like(condition.tracks), condition.tracks);
   return out;
 }
 

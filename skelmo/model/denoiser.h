@@ -115,6 +115,12 @@ class DenoiserBlockImpl : public torch::nn::Module {
 };
 TORCH_MODULE(DenoiserBlock);
 
+// What a sample's video loses in a forward pass (drop_video codes; a bool true is kDropVideo):
+// nothing; all of it, video tokens and tracks, for classifier-free guidance
+// (diffusion.cond_dropout); or its patch tokens alone, its point tracks kept
+// (diffusion.patch_dropout).
+constexpr int64_t kKeepVideo = 0, kDropVideo = 1, kDropPatches = 2;
+
 // The whole model; the only module that reads the config.
 class SkelMoModelImpl : public torch::nn::Module {
  public:
@@ -124,8 +130,8 @@ class SkelMoModelImpl : public torch::nn::Module {
   Condition condition(const ModelInputs& in);
 
   // One denoising step. x_t [B, L, J, 3] in the model's representation, t [B] int64 diffusion
-  // steps, drop_video [B] bool (optional): replace that sample's video by the learned null token
-  // (classifier-free guidance). Returns the prediction [B, L, J, 3], zero on padding.
+  // steps, drop_video [B] (optional): what each sample's video loses, kKeepVideo, kDropVideo or
+  // kDropPatches (a bool true is kDropVideo). Returns the prediction [B, L, J, 3], zero on padding.
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const ModelInputs& in,
                         const Condition& condition, const torch::Tensor& drop_video = {});
 
@@ -151,8 +157,8 @@ class SkelMoModelImpl : public torch::nn::Module {
   torch::Tensor embed(const torch::Tensor& x_t, const torch::Tensor& t, const ModelInputs& in,
                       const Condition& condition);
   BlockContext context(const ModelInputs& in, const Condition& condition, int64_t frames);
-  // `condition` with the video of the samples in drop_video [B] bool (optional) replaced by the
-  // learned null token, and their tracks by none.
+  // `condition` with what drop_video [B] (optional, codes as in forward) takes away: the video
+  // tokens replaced by the learned null token, and the tracks by none unless only the patches go.
   Condition without_video(const Condition& condition, const torch::Tensor& drop_video);
 
   const ModelConfig& config() const { return config_; }

@@ -97,9 +97,9 @@ LoadedModel export_model(const std::string& checkpoint_or_run_dir, const std::st
                          bool ema = true);
 
 // Whether a config key fixes what a model's weights mean, so that a checkpoint's config and a
-// config used with its model must agree on it: model.*, diffusion.* but diffusion.cond_dropout
-// (how often training drops the video, not what the network computes), and the data sizes the
-// model was built for (data.frames, image_size, views, view_size, vertex_samples).
+// config used with its model must agree on it: model.*, diffusion.* but cond_dropout and
+// patch_dropout (how often training drops the video, not what the network computes), and the data
+// sizes the model was built for (data.frames, image_size, views, view_size, vertex_samples).
 bool fixes_the_model(const std::string& key);
 
 // The first key that fixes_the_model() and that differs, as

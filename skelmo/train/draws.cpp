@@ -2,6 +2,8 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include "skelmo/model/denoiser.h"
+
 namespace skelmo::train {
 
 uint64_t mix_seed(uint64_t a, uint64_t b) {
@@ -26,7 +28,7 @@ SampleDraws draw_per_sample(const std::vector<data::SampleInfo>& infos, uint64_t
   const int64_t T = diffusion.steps, J = joint_mask.size(1);
   const auto real = joint_mask.to(torch::kCPU, torch::kLong).sum(1);
   auto t = torch::empty({B}, torch::kLong);
-  auto drop = torch::zeros({B}, torch::kBool);
+  auto drop = torch::full({B}, model::kKeepVideo, torch::kLong);
   auto noise = torch::zeros({B, frames, J, 3});
   for (int64_t b = 0; b < B; ++b) {
     auto gen = at::detail::createCPUGenerator(
@@ -35,13 +37,18 @@ SampleDraws draw_per_sample(const std::vector<data::SampleInfo>& infos, uint64_t
     const auto u = torch::rand({2}, gen, torch::kDouble);
     const auto sample_t = std::min<int64_t>(int64_t(u[0].item<double>() * double(T)), T - 1);
     t[b] = diffusion.objective == Objective::regression ? T - 1 : sample_t;
-    drop[b] = u[1].item<double>() < diffusion.cond_dropout;
     const int64_t Jb = real[b].item<int64_t>();
     noise[b].slice(1, 0, Jb).copy_(
         torch::randn({Jb, frames, 3}, gen, torch::kFloat).transpose(0, 1));
+    // Drawn after the noise, so that runs without patch dropout keep the draws they had.
+    const double patches = torch::rand({1}, gen, torch::kDouble).item<double>();
+    if (u[1].item<double>() < diffusion.cond_dropout)
+      drop[b] = model::kDropVideo;
+    else if (patches < diffusion.patch_dropout)
+      drop[b] = model::kDropPatches;
   }
   SampleDraws draws{t, noise, {}};
-  if (dropout && diffusion.cond_dropout > 0.0) draws.drop = drop;
+  if (dropout && (diffusion.cond_dropout > 0.0 || diffusion.patch_dropout > 0.0)) draws.drop = drop;
   return draws;
 }
 

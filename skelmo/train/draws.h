@@ -23,13 +23,15 @@ uint64_t hash_text(const std::string& text);
 struct SampleDraws {
   torch::Tensor t;      // [B] int64 in [0, T); T - 1 for the regression objective
   torch::Tensor noise;  // [B, L, J, 3] float
-  torch::Tensor drop;   // [B] bool video dropout (diffusion.cond_dropout), undefined when 0
+  // [B] int64 what each video loses (model::kKeepVideo, kDropVideo by diffusion.cond_dropout,
+  // kDropPatches by diffusion.patch_dropout); undefined when both are 0
+  torch::Tensor drop;
 };
 
 // Draws for `infos` (the batch's samples) at `step` of stream `seed`. Each sample's noise is drawn
 // as [J_real, L, 3] for its real joints alone (joint_mask [B, J] bool, real joints first) and
 // zero on padding, so it does not depend on how far its batch is padded. `dropout`: draw video
-// dropout.
+// and patch dropout.
 SampleDraws draw_per_sample(const std::vector<data::SampleInfo>& infos, uint64_t seed, int64_t step,
                             int64_t frames, const torch::Tensor& joint_mask,
                             const DiffusionConfig& diffusion, bool dropout);

@@ -65,7 +65,7 @@ std::string resume_config_mismatch(const Config& run, int64_t step, const Config
 std::string branch_config_mismatch(const Config& run, int64_t step, const Config& given) {
   return config_mismatch(run, step, given, allowed_on_branch,
                          "a run started --from a checkpoint may change all but what fixes the "
-                         "model's meaning (model.*, diffusion.* but cond_dropout, the data sizes)");
+                         "model's meaning (model.*, diffusion.* but the dropouts, the data sizes)");
 }
 
 void run_training(const TrainCommand& command) {

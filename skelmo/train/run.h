@@ -9,7 +9,7 @@
 // another run's checkpoint, its whole training state (weights, EMA, optimizer, step, RNG, loader
 // position) but not its best validation: a branch, e.g. to try another augmentation from step N
 // without training the first N steps again. Its config may differ in anything but the keys that
-// fix what the weights mean (train::fixes_the_model: model.*, diffusion.* but cond_dropout, and
+// fix what the weights mean (train::fixes_the_model: model.*, diffusion.* but the dropouts, and
 // the data sizes). With --weights, a new run at step 0 starts from a checkpoint's weights only
 // (Trainer::start_from_weights): its config may change anything that keeps the shapes of the
 // parameters both models have, e.g. add a module (model.tracks), which starts at its
