@@ -196,6 +196,8 @@ sample:
   average: 1
   # share of the window (data.frames) that consecutive windows of a longer video overlap and cross-fade over; must be in [0, 0.9]
   window_overlap: 0.5
+  # read only the point tracks of the driving video, its patches dropped as diffusion.patch_dropout does in training
+  tracks_alone: false
   # fit rotations to the generated joints (paper Sec. 5.1)
   ik: true
   # IK iterations (paper: 150); must be in [1, 100000]

@@ -158,6 +158,9 @@ TEST_CASE("cross-field rules name the key, where it was set and the rule", "[con
   CHECK_THAT(load_error({}, {"diffusion.patch_dropout=0.3"}),
              Contains("diffusion.patch_dropout: needs model.tracks"));
   CHECK(load_error({}, {"diffusion.patch_dropout=0.3", "model.tracks=true"}).empty());
+  CHECK_THAT(
+      load_error({}, {"sample.tracks_alone=true", "model.tracks=true"}),
+      Contains("sample.tracks_alone: needs a model trained with diffusion.patch_dropout > 0"));
   Config c;
   c.diffusion.schedule = Schedule::linear;
   c.diffusion.beta_start = 0.5;

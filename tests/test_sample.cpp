@@ -287,6 +287,36 @@ TEST_CASE("the sampling config is the checkpoint's, with layers, flags and model
                     Contains("sample.guidance: needs a model trained with diffusion.cond_dropout"));
 }
 
+TEST_CASE("sample.tracks_alone drops the driving video's patches, with guidance too", "[sample]") {
+  const auto& f = fixture();
+  skelmo::Config config = f.config;
+  config.model.tracks = true;
+  torch::manual_seed(1);
+  skelmo::model::SkelMoModel model(config.model);
+  model->eval();
+  const skelmo::Asset asset = skelmo::import_gltf(f.asset, skelmo::import_options(config.data));
+  const auto rest = sample::rest_sample(asset, config);
+  std::vector<cv::Mat> frames;
+  for (const auto& frame : f.driving.frames) frames.push_back(sample::normalize_frame(frame, 32));
+  const skelmo::diffusion::GaussianDiffusion diffusion(config.diffusion);
+  auto options = sample::GenerateOptions::from(config);
+  options.diffusion.steps = 2;
+  const auto run = [&] {
+    const auto out = sample::generate(*model, diffusion, rest, frames, options, torch::kCPU);
+    for (float x : out.positions[0].xyz) REQUIRE(std::isfinite(x));
+    return out.positions[0].xyz;
+  };
+  const auto full = run();
+  options.tracks_alone = true;
+  const auto tracks = run();
+  CHECK(max_abs_diff(full, tracks) > 1e-5f);
+  // Under guidance the conditional branch loses its patches too.
+  options.diffusion.guidance = 2.0;
+  const auto guided = run();
+  options.tracks_alone = false;
+  CHECK(max_abs_diff(guided, run()) > 1e-5f);
+}
+
 TEST_CASE("generation is deterministic, one motion per sample, the same whatever K; averaged draws",
           "[sample]") {
   const auto& f = fixture();

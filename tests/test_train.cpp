@@ -332,6 +332,7 @@ TEST_CASE("trainer on synthetic batches: metrics, curves, checkpoints, validatio
       CHECK(line.contains("mpjpe_rest"));
       CHECK(line.contains("mpjpe_swapped"));
       CHECK(line["mpjpe_by"].contains("unseen_family"));
+      CHECK_FALSE(line.contains("mpjpe_tracks_alone"));  // no patch dropout
     }
   }
   CHECK(train_lines == 4);  // steps 3, 6, 9, 12
@@ -743,6 +744,27 @@ TEST_CASE("skelmo train: a peer that never comes or dies fails the others, with 
   CHECK(killed == 1);
   CHECK_THAT(test::read_file(dir.path("k0.err")),
              Contains("distributed: rank 0 of 2") && Contains("a peer process died"));
+}
+
+TEST_CASE("patch dropout: validation also samples with the tracks alone", "[train]") {
+  test::TempDir dir;
+  Config config = ci_config();
+  config.train.steps = 5;
+  config.train.val_every = 5;
+  config.model.tracks = true;
+  config.diffusion.patch_dropout = 0.5;
+  SyntheticRun run(config, dir.path(), nullptr, 7);
+  const TrainResult result = run.trainer.run();
+  REQUIRE(result.last_validation);
+  const auto& v = *result.last_validation;
+  REQUIRE(v.all.tracks_alone);
+  CHECK(*v.all.tracks_alone > 0.0);
+  CHECK(*v.all.tracks_alone != v.all.mpjpe);  // the patches are gone
+  for (const auto& [reason, g] : v.by_reason) CHECK(g.tracks_alone);
+  const auto lines = read_metrics(dir.path("metrics.jsonl"));
+  REQUIRE(lines.back().contains("mpjpe_tracks_alone"));
+  CHECK(lines.back()["mpjpe_tracks_alone"] == *v.all.tracks_alone);
+  CHECK(lines.back()["mpjpe_by"]["unseen_family"].contains("tracks_alone"));
 }
 
 TEST_CASE("trainer: one batch is learned until its samples beat the rest pose", "[train]") {

@@ -64,6 +64,8 @@ std::vector<ConfigProblem> validate(const Config& c) {
           "needs a model trained with diffusion.cond_dropout > 0");
   require(d.patch_dropout == 0.0 || c.model.tracks, "diffusion.patch_dropout",
           "needs model.tracks: the samples it drops the patches of keep only their tracks");
+  require(!c.sample.tracks_alone || d.patch_dropout > 0.0, "sample.tracks_alone",
+          "needs a model trained with diffusion.patch_dropout > 0");
   return problems;
 }
 

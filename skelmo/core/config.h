@@ -283,7 +283,7 @@ struct SampleConfig {
   Sampler sampler;
   int64_t steps, samples, average, ik_iterations;
   double eta, guidance, window_overlap, ik_tolerance;
-  bool ik;
+  bool tracks_alone, ik;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
   template <class V>
   void visit(V& v) {
@@ -302,6 +302,9 @@ struct SampleConfig {
       "share of the window (data.frames) that consecutive windows of a longer video overlap "
       "and cross-fade over",
       in_range(0.0, 0.9));
+    v("tracks_alone", tracks_alone, false,
+      "read only the point tracks of the driving video, its patches dropped as "
+      "diffusion.patch_dropout does in training");
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("ik_tolerance", ik_tolerance, 1e-5, "IK stops when the mean joint error falls below this",

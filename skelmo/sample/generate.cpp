@@ -39,6 +39,7 @@ GenerateOptions GenerateOptions::from(const Config& config) {
   o.view_size = int(config.data.view_size);
   o.overlap = overlap_frames(o.window, config.sample.window_overlap);
   o.jpeg_quality = int(config.data.jpeg_quality);
+  o.tracks_alone = config.sample.tracks_alone;
   return o;
 }
 
@@ -109,7 +110,13 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
     start = Clock::now();
     const diffusion::DenoiseFn denoise = [&](const torch::Tensor& x, const torch::Tensor& t,
                                              const torch::Tensor& drop) {
-      return model.forward(x, t, in, condition, drop);
+      if (!options.tracks_alone) return model.forward(x, t, in, condition, drop);
+      // sample.tracks_alone: the patches go wherever guidance keeps the video.
+      const auto kept = drop.defined() ? drop.to(torch::kBool).logical_not()
+                                       : torch::ones({x.size(0)}, t.options().dtype(torch::kBool));
+      const auto code =
+          kept.to(torch::kLong) * (model::kDropPatches - model::kDropVideo) + model::kDropVideo;
+      return model.forward(x, t, in, condition, code);
     };
     torch::Tensor x_T = torch::zeros({K, L, J, 3});
     x_T.slice(1, 0, win.frames).copy_(noise.slice(1, win.start, win.start + win.frames));

@@ -30,6 +30,7 @@ struct GenerateOptions {
   int image_size = 128, view_size = 128;  // data.image_size, data.view_size
   int overlap = 20;                       // frames shared by consecutive windows
   int jpeg_quality = 90;                  // data.jpeg_quality: frames pass JPEG as in the dataset
+  bool tracks_alone = false;              // sample.tracks_alone: the video's patches dropped
   static GenerateOptions from(const Config& config);
 };
 

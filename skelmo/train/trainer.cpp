@@ -228,12 +228,14 @@ struct Trainer::Impl {
       draw_curves(run_dir + "/curves.png", metrics->lines());
     }
     std::string by;
-    for (const auto& [reason, g] : result.by_reason)
+    for (const auto& [reason, g] : result.by_reason) {
       by += " " + reason + " " + number(g.mpjpe) + "/" + number(g.rest);
+      if (g.tracks_alone) by += "/" + number(*g.tracks_alone);
+    }
     logger->info(
-        "step {} val loss {} MPJPE {} (rest pose {}, swapped video {}); by split (model/rest):{}",
+        "step {} val loss {} MPJPE {} (rest pose {}, swapped video {}); by split (model/rest{}):{}",
         state.step, number(result.loss), number(result.all.mpjpe), number(result.all.rest),
-        number(result.all.swapped), by);
+        number(result.all.swapped), result.all.tracks_alone ? "/tracks alone" : "", by);
     return result;
   }
 };

@@ -10,16 +10,20 @@ namespace skelmo::train {
 
 nlohmann::json ValidationResult::to_json(int64_t step) const {
   nlohmann::json by = nlohmann::json::object();
-  for (const auto& [reason, g] : by_reason)
+  for (const auto& [reason, g] : by_reason) {
     by[reason] = {{"mpjpe", g.mpjpe}, {"rest", g.rest}, {"swapped", g.swapped}, {"count", g.count}};
-  return {{"step", step},
-          {"val_loss", loss},
-          {"mpjpe", all.mpjpe},
-          {"mpjpe_rest", all.rest},
-          {"mpjpe_swapped", all.swapped},
-          {"mpjpe_by", by},
-          {"val_count", all.count},
-          {"seconds", seconds}};
+    if (g.tracks_alone) by[reason]["tracks_alone"] = *g.tracks_alone;
+  }
+  nlohmann::json line = {{"step", step},
+                         {"val_loss", loss},
+                         {"mpjpe", all.mpjpe},
+                         {"mpjpe_rest", all.rest},
+                         {"mpjpe_swapped", all.swapped},
+                         {"mpjpe_by", by},
+                         {"val_count", all.count},
+                         {"seconds", seconds}};
+  if (all.tracks_alone) line["mpjpe_tracks_alone"] = *all.tracks_alone;
+  return line;
 }
 
 torch::Tensor mpjpe_per_sample(const torch::Tensor& prediction, const torch::Tensor& truth,
@@ -32,6 +36,13 @@ torch::Tensor mpjpe_per_sample(const torch::Tensor& prediction, const torch::Ten
 }
 
 namespace {
+
+// Sums per split reason in validate(): mpjpe, rest, swapped, tracks alone, samples.
+constexpr int64_t kFigures = 5;
+
+bool tracks_alone(const Config& config) {
+  return config.diffusion.patch_dropout > 0.0;
+}
 
 // Adds the figures of `batch` (a chunk of the subset) to `s`, laid out as in validate(). The
 // swapped videos are the chunk's partners' [B, L, 3, H, W] (and features, when defined).
@@ -80,15 +91,29 @@ void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion
   const auto e_model = mpjpe_per_sample(predicted, truth, mask).cpu();
   const auto e_rest = mpjpe_per_sample(rest, truth, mask).cpu();
   const auto e_swapped = mpjpe_per_sample(swapped, truth, mask).cpu();
+  auto e_tracks = torch::zeros_like(e_model);
+  if (tracks_alone(config)) {
+    const auto patches = torch::full({batch.size()}, model::kDropPatches,
+                                     torch::TensorOptions().dtype(torch::kLong).device(device));
+    const diffusion::DenoiseFn tracks_denoise =
+        [&](const torch::Tensor& x, const torch::Tensor& step, const torch::Tensor&) {
+          return model.forward(x, step, in, cond, patches);
+        };
+    const auto tracked = model.decode_motion(
+        diffusion::sample(diffusion, tracks_denoise, noise, mask, options), cond);
+    e_tracks = mpjpe_per_sample(tracked, truth, mask).cpu();
+  }
   for (int64_t b = 0; b < batch.size(); ++b) {
     const auto& reason = batch.infos[size_t(b)].split_reason;
     const auto r = std::lower_bound(reasons.begin(), reasons.end(), reason) - reasons.begin();
     TORCH_CHECK(size_t(r) < reasons.size() && reasons[size_t(r)] == reason,
                 "validation: split_reason ", reason, " is not in the subset's list");
-    s[2 + 4 * r] += e_model[b].item<double>();
-    s[3 + 4 * r] += e_rest[b].item<double>();
-    s[4 + 4 * r] += e_swapped[b].item<double>();
-    s[5 + 4 * r] += 1.0;
+    double* g = s + 2 + kFigures * r;
+    g[0] += e_model[b].item<double>();
+    g[1] += e_rest[b].item<double>();
+    g[2] += e_swapped[b].item<double>();
+    g[3] += e_tracks[b].item<double>();
+    g[4] += 1.0;
   }
 }
 
@@ -102,8 +127,8 @@ ValidationResult validate(model::SkelMoModelImpl& model,
   const bool was_training = model.is_training();
   model.eval();
   const auto R = int64_t(set.reasons.size());
-  // [loss sum, loss count, then per reason: mpjpe, rest, swapped, samples]
-  auto sums = torch::zeros({2 + 4 * R}, torch::kDouble);
+  // [loss sum, loss count, then kFigures per reason]
+  auto sums = torch::zeros({2 + kFigures * R}, torch::kDouble);
   // In chunks of the training batch, so that memory stays what training needs.
   const int64_t B = set.batch.size(), chunk = std::max<int64_t>(1, config.train.batch_size);
   for (int64_t begin = 0; begin < B; begin += chunk) {
@@ -121,17 +146,21 @@ ValidationResult validate(model::SkelMoModelImpl& model,
   ValidationResult result;
   auto s = sums.accessor<double, 1>();
   result.loss = s[0] / std::max(s[1], 1.0);
+  double tracks_sum = 0;
   for (int64_t r = 0; r < R; ++r) {
-    MpjpeGroup g;
-    g.count = int64_t(s[5 + 4 * r]);
-    const double n = std::max(s[5 + 4 * r], 1.0);
-    g.mpjpe = s[2 + 4 * r] / n, g.rest = s[3 + 4 * r] / n, g.swapped = s[4 + 4 * r] / n;
-    result.by_reason[set.reasons[size_t(r)]] = g;
-    result.all.mpjpe += s[2 + 4 * r], result.all.rest += s[3 + 4 * r];
-    result.all.swapped += s[4 + 4 * r], result.all.count += g.count;
+    const auto g = [&](int64_t k) { return s[2 + kFigures * r + k]; };
+    MpjpeGroup group;
+    group.count = int64_t(g(4));
+    const double n = std::max(g(4), 1.0);
+    group.mpjpe = g(0) / n, group.rest = g(1) / n, group.swapped = g(2) / n;
+    if (tracks_alone(config)) group.tracks_alone = g(3) / n;
+    result.by_reason[set.reasons[size_t(r)]] = group;
+    result.all.mpjpe += g(0), result.all.rest += g(1), result.all.swapped += g(2);
+    tracks_sum += g(3), result.all.count += group.count;
   }
   const double n = std::max<double>(double(result.all.count), 1.0);
   result.all.mpjpe /= n, result.all.rest /= n, result.all.swapped /= n;
+  if (tracks_alone(config)) result.all.tracks_alone = tracks_sum / n;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -3,12 +3,14 @@
 // fixed timesteps and noise, and the MPJPE of DDIM samples (train.val_steps steps) against two
 // baselines: the rest pose held still, and the model's samples when each sample is driven by
 // another sample's video. A model that does not beat the rest pose, or does not get worse with a
-// swapped video, is not following its video, whatever its loss says.
+// swapped video, is not following its video, whatever its loss says. A model trained to read its
+// point tracks alone (diffusion.patch_dropout) is also sampled with only its tracks of the video.
 #include <torch/torch.h>
 
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "skelmo/diffusion/gaussian.h"
@@ -20,6 +22,7 @@ namespace skelmo::train {
 
 struct MpjpeGroup {
   double mpjpe = 0, rest = 0, swapped = 0;  // mean over samples, normalized units
+  std::optional<double> tracks_alone;       // the video's patches dropped (patch_dropout > 0)
   int64_t count = 0;
 };
 
@@ -28,7 +31,8 @@ struct ValidationResult {
   MpjpeGroup all;
   std::map<std::string, MpjpeGroup> by_reason;  // by SampleInfo::split_reason
   double seconds = 0;
-  // {"step", "val_loss", "mpjpe", "mpjpe_rest", "mpjpe_swapped", "mpjpe_by", "seconds"}
+  // {"step", "val_loss", "mpjpe", "mpjpe_rest", "mpjpe_swapped", ["mpjpe_tracks_alone",]
+  // "mpjpe_by", "seconds"}
   nlohmann::json to_json(int64_t step) const;
 };
 
