@@ -61,6 +61,8 @@ data:
   still_augment: 0.0
   # probability that a training sample is mirrored left-right (character, motion, video and views together: the world a mirror shows is as valid as this one); needs even data.views; must be in [0, 1]
   mirror_augment: 0.0
+  # point tracks (model.tracks) follow the whole clip from its first frame and a window takes its rows of them: a window that starts mid-clip sees how far each spot has moved since the clip began (where a turn has got to), not only within the window; needs model.tracks
+  clip_tracks: false
 
 # the denoiser (paper Sec. 4)
 model:
@@ -84,6 +86,8 @@ model:
   representation: global
   # each joint also follows the spot under its framed rest place through the driving video (Lucas-Kanade optical flow): the displacement joins its frame tokens and moves its joint<->patch locality prior with it; false = the paper's model
   tracks: false
+  # each frame also gets the rest pose turned about the vertical axis by the heading fitted to its point tracks (least squares over the held tracks, whatever the character is), which joins its frame tokens; needs model.tracks
+  heading: false
   # video encoder (paper Sec. 4.3)
   video:
     # image backbone: conv (patch encoder trained jointly) or dinov2 (ViT-S/14, converted weights); one of conv|dinov2

@@ -161,6 +161,11 @@ TEST_CASE("cross-field rules name the key, where it was set and the rule", "[con
   CHECK_THAT(
       load_error({}, {"sample.tracks_alone=true", "model.tracks=true"}),
       Contains("sample.tracks_alone: needs a model trained with diffusion.patch_dropout > 0"));
+  CHECK_THAT(load_error({}, {"data.clip_tracks=true"}),
+             Contains("data.clip_tracks: needs model.tracks"));
+  CHECK_THAT(load_error({}, {"model.heading=true"}), Contains("model.heading: needs model.tracks"));
+  CHECK(
+      load_error({}, {"data.clip_tracks=true", "model.heading=true", "model.tracks=true"}).empty());
   Config c;
   c.diffusion.schedule = Schedule::linear;
   c.diffusion.beta_start = 0.5;

@@ -14,6 +14,8 @@
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/build.h"
 #include "skelmo/data/loader.h"
+#include "skelmo/model/tracks.h"
+#include "skelmo/model/video.h"
 #include "skelmo/zoo/character.h"
 #include "skelmo/zoo/motion.h"
 
@@ -243,6 +245,39 @@ TEST_CASE("still augmentation holds the window's first frame in video and motion
   CHECK(!torch::equal(moving.motion[0].slice(0, 0, L), first(moving.motion[0])));
   CHECK(torch::equal(still.inputs.rest, moving.inputs.rest));
   CHECK(torch::equal(still.inputs.views, moving.inputs.views));
+}
+
+TEST_CASE("clip tracks: a window's point tracks are its rows of the tracks over its clip",
+          "[data]") {
+  test::TempDir dir;
+  Config config = small_data_config();
+  config.data.frames = 12;  // clips of 12 frames, windows of 6 below
+  config.data.image_size = 64;
+  build_dataset(config, zoo_build(dir.path("ds"), 4));
+  const auto dataset = Dataset::open(dir.path("ds"));
+  std::vector<Sample> samples{dataset->read(2)};
+  REQUIRE(samples[0].num_frames() == 12);
+  BatchOptions options = BatchOptions::from(config.data);
+  options.frames = 6;
+  options.window_start = 4;
+  const Batch plain = collate(samples, options, {5});
+  CHECK(!plain.inputs.tracks.defined());
+  options.clip_tracks = true;
+  const Batch tracked = collate(samples, options, {5});
+  // The window's frames are the same; its tracks are rows 4..9 of the clip's frames 0..9 tracked.
+  CHECK(torch::equal(tracked.inputs.video, plain.inputs.video));
+  options.frames = 10;
+  options.window_start = 0;
+  options.clip_tracks = false;
+  const auto clip = collate(samples, options, {5}).inputs;
+  const auto places = model::joint_grid_place(clip.rest, clip.joint_mask, clip.video.size(3));
+  const auto expected = model::point_tracks(clip.video, clip.frame_mask, places, clip.joint_mask);
+  REQUIRE(tracked.inputs.tracks.sizes() == torch::IntArrayRef({1, 6, clip.rest.size(1), 3}));
+  CHECK(torch::allclose(tracked.inputs.tracks[0], expected[0].slice(0, 4, 10)));
+  // Not the tracks of the window alone, which start at the rest places in its first frame.
+  const auto window = model::point_tracks(plain.inputs.video, plain.inputs.frame_mask, places,
+                                          plain.inputs.joint_mask);
+  CHECK(!torch::allclose(tracked.inputs.tracks, window));
 }
 
 namespace {

@@ -709,6 +709,47 @@ TEST_CASE("point tracks follow what moves under a joint and let go of what leave
   CHECK(gone[0][L2 - 1].abs().sum().item<float>() == 0.0f);
 }
 
+TEST_CASE("model.heading: the heading fitted to the tracks of a turned body is its turn",
+          "[model]") {
+  torch::manual_seed(9);
+  const int64_t J = 9, S = 128;
+  const auto rest = (torch::rand({1, J, 3}) - 0.5) * torch::tensor({0.8f, 1.2f, 0.6f});
+  auto joint_mask = torch::ones({1, J}, torch::kBool);
+  joint_mask[0][J - 1] = false;  // padding
+  const auto start = joint_grid_place(rest, joint_mask, S);
+  const auto turns = torch::tensor({{0.0f, 0.3f, -0.7f, 1.4f, 2.5f, 0.5f}});
+  const int64_t L = turns.size(1);
+  // The turned bodies seen from the front, 1.2 times larger (nearer) from frame 2 on.
+  const auto turned = rest.unsqueeze(1) + turned_rest_offsets(rest, turns, joint_mask);
+  const auto a0 = (start[0][1][1] - start[0][0][1]) / (rest[0][1][0] - rest[0][0][0]);
+  const auto scale = torch::tensor({1.0f, 1.0f, 1.2f, 1.2f, 1.2f, 1.2f}).view({1, L, 1});
+  const auto x = turned.select(-1, 0) - rest.select(-1, 0).mean(1, true).unsqueeze(1);
+  auto tracks = torch::zeros({1, L, J, 3});
+  tracks.select(-1, 0).copy_(start.select(-1, 0).unsqueeze(1).expand({1, L, J}));
+  tracks.select(-1, 1).copy_(a0 * scale * x + 40.0f);
+  tracks.select(-1, 2).fill_(1.0f);
+  tracks[0][L - 1].slice(0, 2).select(-1, 2).zero_();  // frame 5: 2 tracks hold, too few
+  const auto heading = track_heading(tracks, start, rest, joint_mask);
+  REQUIRE(heading.sizes() == torch::IntArrayRef({1, L}));
+  for (int64_t l = 0; l + 1 < L; ++l)
+    CHECK(heading[0][l].item<float>() == Approx(turns[0][l].item<float>()).margin(0.01));
+  CHECK(heading[0][L - 1].item<float>() == 0.0f);
+  // The offsets turn the rest pose about its centroid: lengths in the ground plane kept, y kept.
+  const auto real = joint_mask[0].nonzero().squeeze(1);
+  const auto centre = rest.index_select(1, real).mean(1, true);
+  const auto d = turned - centre.unsqueeze(1);
+  const auto r = (rest - centre).unsqueeze(1);
+  const auto flat = [](const torch::Tensor& v) {
+    return (v.select(-1, 0).pow(2) + v.select(-1, 2).pow(2)).sqrt();
+  };
+  CHECK(torch::allclose(flat(d).index_select(2, real),
+                        flat(r).expand_as(flat(d)).index_select(2, real), 1e-4, 1e-5));
+  CHECK(torch::equal(turned.select(-1, 1), rest.select(-1, 1).unsqueeze(1).expand({1, L, J})));
+  CHECK(
+      turned_rest_offsets(rest, turns, joint_mask)[0].select(1, J - 1).abs().max().item<float>() ==
+      0.0f);
+}
+
 TEST_CASE("model.tracks: a still video gives the model without tracks; a moving one moves them",
           "[model]") {
   torch::manual_seed(3);
@@ -770,4 +811,33 @@ TEST_CASE("model.tracks: a still video gives the model without tracks; a moving 
                 tracked->forward(x_t, t, moving, moved, drop)) > 1e-6);
   CHECK(max_abs(tracked->forward(x_t, t, moving, moved, patches),
                 tracked->forward(x_t, t, moving, moved)) > 1e-6);
+}
+
+TEST_CASE("model.heading joins the frame tokens and goes with the video, not with the patches",
+          "[model]") {
+  torch::manual_seed(4);
+  ModelConfig config = tiny_config();
+  config.injection.enabled = false;
+  config.tracks = config.heading = true;
+  SkelMoModel model(config);
+  model->eval();
+  SyntheticSizes sizes;
+  sizes.image = 32;
+  auto in = synthetic_batch(sizes).inputs;
+  for (int64_t l = 1; l < sizes.frames; ++l)  // the video shifted 2 px right per frame
+    in.video.select(1, l).copy_(torch::roll(in.video.select(1, 0), {2 * l}, {3}));
+  torch::NoGradGuard no_grad;
+  const auto cond = model->condition(in);
+  REQUIRE(cond.heading.sizes() == torch::IntArrayRef({sizes.batch, sizes.frames, sizes.joints, 3}));
+  const auto x_t = torch::randn({sizes.batch, sizes.frames, sizes.joints, 3});
+  const auto t = torch::full({sizes.batch}, 10, torch::kLong);
+  // heading_in starts at zero: the heading changes nothing until it is learned.
+  auto turned = cond;
+  turned.heading = cond.heading + 0.3;
+  CHECK(max_abs(model->forward(x_t, t, in, cond), model->forward(x_t, t, in, turned)) < 1e-6);
+  model->heading_in->weight.normal_();
+  CHECK(max_abs(model->forward(x_t, t, in, cond), model->forward(x_t, t, in, turned)) > 1e-4);
+  const auto code = [&](int64_t c) { return torch::full({sizes.batch}, c, torch::kLong); };
+  CHECK(model->without_video(turned, code(kDropVideo)).heading.abs().max().item<float>() == 0.0f);
+  CHECK(torch::equal(model->without_video(turned, code(kDropPatches)).heading, turned.heading));
 }

@@ -74,6 +74,7 @@ struct DataConfig {
   int64_t fps, frames, image_size, views, view_size, vertex_samples, max_joints, max_vertices,
       max_render_size;
   double topology_augment, still_augment, mirror_augment;
+  bool clip_tracks;
   SKELMO_SECTION_DEFAULTS(DataConfig)
   template <class V>
   void visit(V& v) {
@@ -119,6 +120,10 @@ struct DataConfig {
       "probability that a training sample is mirrored left-right (character, motion, video and "
       "views together: the world a mirror shows is as valid as this one); needs even data.views",
       in_range(0.0, 1.0));
+    v("clip_tracks", clip_tracks, false,
+      "point tracks (model.tracks) follow the whole clip from its first frame and a window takes "
+      "its rows of them: a window that starts mid-clip sees how far each spot has moved since the "
+      "clip began (where a turn has got to), not only within the window; needs model.tracks");
   }
 };
 
@@ -169,7 +174,7 @@ struct ModelConfig {
   double mlp_ratio, dropout;
   TopologyBias topology_bias;
   Representation representation;
-  bool tracks;
+  bool tracks, heading;
   VideoEncoderConfig video;
   FusionConfig fusion;
   InjectionConfig injection;
@@ -194,6 +199,10 @@ struct ModelConfig {
       "each joint also follows the spot under its framed rest place through the driving video "
       "(Lucas-Kanade optical flow): the displacement joins its frame tokens and moves its "
       "joint<->patch locality prior with it; false = the paper's model");
+    v("heading", heading, false,
+      "each frame also gets the rest pose turned about the vertical axis by the heading fitted to "
+      "its point tracks (least squares over the held tracks, whatever the character is), which "
+      "joins its frame tokens; needs model.tracks");
     v.section("video", video, "video encoder (paper Sec. 4.3)");
     v.section("fusion", fusion, "bidirectional video-skeleton fusion (paper Sec. 4.3)");
     v.section("injection", injection, "skinning-aware texture-semantic injection (paper Sec. 4.2)");

@@ -6,6 +6,8 @@
 
 #include "skelmo/asset/skeleton.h"
 #include "skelmo/core/error.h"
+#include "skelmo/model/tracks.h"
+#include "skelmo/model/video.h"
 
 namespace skelmo::data {
 namespace {
@@ -106,6 +108,7 @@ BatchOptions BatchOptions::from(const DataConfig& data) {
   options.frames = int(data.frames);
   options.image_size = int(data.image_size);
   options.view_size = int(data.view_size);
+  options.clip_tracks = data.clip_tracks;
   return options;
 }
 
@@ -203,6 +206,7 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
   in.projections = torch::zeros({B, N, V, 2});
   in.visibility = torch::zeros({B, N, V}, torch::kBool);
   in.skin = torch::zeros({B, J, V});
+  if (options.clip_tracks) in.tracks = torch::zeros({B, L, J, 3});
   batch.motion = torch::zeros({B, L, J, 3});
 
   auto rest = in.rest.accessor<float, 3>();
@@ -223,7 +227,10 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
                        " joint positions for " + std::to_string(Ls) + " frames of " +
                        std::to_string(Js) + " joints");
     const int64_t start =
-        options.random_crop && Ls > L ? std::uniform_int_distribution<int64_t>(0, Ls - L)(rng) : 0;
+        options.window_start >= 0
+            ? std::min<int64_t>(options.window_start, std::max<int64_t>(Ls - 1, 0))
+        : options.random_crop && Ls > L ? std::uniform_int_distribution<int64_t>(0, Ls - L)(rng)
+                                        : 0;
     const int64_t frames = std::min(L, Ls - start);
     // Still augmentation: every frame of the window is its first one, in the video and the motion.
     const bool still = options.still_augment > 0 &&
@@ -265,10 +272,28 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
 
     const Jitter video_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
     const Jitter view_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
-    float* video = in.video[b].data_ptr<float>();
-    for (int64_t l = 0; l < frames; ++l)
-      write_image(resized(decode_image(s.video[size_t(source(l))], s.info.id), int(S), mirror),
-                  video + l * 3 * S * S, video_jitter.gain, video_jitter.offset);
+    // With clip tracks every frame up to the window's end is decoded and tracked from the clip's
+    // first frame; the window takes its rows of both.
+    const int64_t decoded = options.clip_tracks ? start + frames : frames;
+    const auto frame_of = [&](int64_t l) { return options.clip_tracks ? l : source(l); };
+    auto clip = options.clip_tracks ? torch::zeros({decoded, 3, S, S}) : in.video[b];
+    float* pixels = clip.data_ptr<float>();
+    for (int64_t l = 0; l < decoded; ++l)
+      write_image(resized(decode_image(s.video[size_t(frame_of(l))], s.info.id), int(S), mirror),
+                  pixels + l * 3 * S * S, video_jitter.gain, video_jitter.offset);
+    if (options.clip_tracks) {
+      std::vector<int64_t> rows;
+      for (int64_t l = 0; l < frames; ++l) rows.push_back(source(l));
+      const auto window = torch::tensor(rows);
+      in.video[b].slice(0, 0, frames).copy_(clip.index_select(0, window));
+      const auto joints = torch::ones({1, Js}, torch::kBool);
+      const auto places =
+          model::joint_grid_place(in.rest[b].slice(0, 0, Js).unsqueeze(0), joints, S);
+      const auto tracks =
+          model::point_tracks(clip.unsqueeze(0), torch::ones({1, decoded}, torch::kBool), places,
+                              joints)[0];  // [decoded, Js, 3]
+      in.tracks[b].slice(0, 0, frames).slice(1, 0, Js).copy_(tracks.index_select(0, window));
+    }
     float* views = in.views[b].data_ptr<float>();
     for (int64_t n = 0; n < N; ++n)
       write_image(resized(decode_image(s.views[size_t(view_of(n))], s.info.id), int(Sv), mirror),

@@ -23,6 +23,8 @@ struct BatchOptions {
   double mirror_augment = 0.0;    // probability that the sample is mirrored at x = 0 (x
                                   // negated, images flipped, orbit views n and N - n swapped)
   bool image_augment = false;     // light colour jitter of video and views
+  bool clip_tracks = false;       // point tracks over the clip up to the window (inputs.tracks)
+  int window_start = -1;          // a fixed window start (the sampler's windows); -1: above
   static BatchOptions from(const DataConfig& data);      // sizes from the config, no augmentation
   static BatchOptions training(const DataConfig& data);  // and the config's augmentation
 };

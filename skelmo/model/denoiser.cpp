@@ -183,6 +183,12 @@ SkelMoModelImpl::SkelMoModelImpl(const ModelConfig& config) : config_(config) {
     track_in->weight.zero_();
     track_in->bias.zero_();
   }
+  if (config.heading) {  // zero at first too
+    heading_in = register_module("heading_in", torch::nn::Linear(3, dim));
+    torch::NoGradGuard no_grad;
+    heading_in->weight.zero_();
+    heading_in->bias.zero_();
+  }
   norm_out = register_module("norm_out", layer_norm(dim));
   out = register_module("out", torch::nn::Linear(dim, 3));
   {
@@ -209,23 +215,33 @@ Condition SkelMoModelImpl::condition(const ModelInputs& in) {
   check_inputs(in);
   Condition cond;
   if (config_.injection.enabled) cond = texture_condition(in);
-  cond.video = video_condition(in);
   cond.parents = parents_from_relations(in.relations, in.joint_mask);
   cond.rest = in.rest;
+  window_condition(in, cond);
+  return cond;
+}
+
+void SkelMoModelImpl::window_condition(const ModelInputs& in, Condition& cond) {
+  cond.video = video_condition(in);
   const int64_t side = patch_side(cond.video);
   cond.place = joint_grid_place(in.rest, in.joint_mask, side);
-  if (config_.tracks) {
-    TORCH_CHECK(in.video.defined(),
-                "model: model.tracks follows the video frames, which are "
-                "missing (precomputed video features only)");
-    const double pixels = double(in.video.size(3)), per_patch = pixels / double(side);
-    const auto start = joint_grid_place(in.rest, in.joint_mask, in.video.size(3));  // pixels
-    const auto track = point_tracks(in.video, in.frame_mask, start, in.joint_mask);
-    const auto moved = (track.slice(-1, 0, 2) - start.unsqueeze(1)) / per_patch;  // [B, L, J, 2]
-    cond.tracks = torch::cat({moved, track.slice(-1, 2)}, -1).to(in.rest.dtype()) *
-                  in.joint_mask.to(in.rest.dtype()).view({in.rest.size(0), 1, -1, 1});
+  if (!config_.tracks) return;
+  TORCH_CHECK(in.video.defined(),
+              "model: model.tracks follows the video frames, which are "
+              "missing (precomputed video features only)");
+  const double pixels = double(in.video.size(3)), per_patch = pixels / double(side);
+  const auto start = joint_grid_place(in.rest, in.joint_mask, in.video.size(3));  // pixels
+  const auto track =
+      in.tracks.defined() ? in.tracks : point_tracks(in.video, in.frame_mask, start, in.joint_mask);
+  const auto moved = (track.slice(-1, 0, 2) - start.unsqueeze(1)) / per_patch;  // [B, L, J, 2]
+  const auto joints = in.joint_mask.to(in.rest.dtype()).view({in.rest.size(0), 1, -1, 1});
+  cond.tracks = torch::cat({moved, track.slice(-1, 2)}, -1).to(in.rest.dtype()) * joints;
+  if (config_.heading) {
+    const auto frames = in.frame_mask.to(in.rest.dtype()).view({in.rest.size(0), -1, 1, 1});
+    cond.heading = turned_rest_offsets(in.rest, track_heading(track, start, in.rest, in.joint_mask),
+                                       in.joint_mask) *
+                   frames;
   }
-  return cond;
 }
 
 torch::Tensor SkelMoModelImpl::video_condition(const ModelInputs& in) {
@@ -287,6 +303,7 @@ torch::Tensor SkelMoModelImpl::embed(const torch::Tensor& x_t, const torch::Tens
   const auto place = place_embedding(condition.place, config_.dim).unsqueeze(1);
   auto frames_in = motion_in->forward(x_t) + rest_embedding;  // [B, L, J, C]
   if (track_in) frames_in = frames_in + track_in->forward(condition.tracks);
+  if (heading_in) frames_in = frames_in + heading_in->forward(condition.heading);
   auto h = torch::cat({rest_embedding, frames_in}, 1) + place;
   const auto time = time_embed->forward(sinusoidal_embedding(t, config_.dim).to(h.dtype()));
   const auto frames = torch::arange(L + 1, t.options().dtype(torch::kLong));
@@ -337,6 +354,9 @@ Condition SkelMoModelImpl::without_video(const Condition& condition,
   if (condition.tracks.defined())
     out.tracks =
         torch::where(code == kDropVideo, torch::zeros_like(condition.tracks), condition.tracks);
+  if (condition.heading.defined())
+    out.heading =
+        torch::where(code == kDropVideo, torch::zeros_like(condition.heading), condition.heading);
   return out;
 }
 

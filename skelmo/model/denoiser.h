@@ -44,6 +44,10 @@ struct ModelInputs {
   // Optional precomputed backbone tokens (a frozen DINOv2): used instead of video / views.
   torch::Tensor video_features;  // [B, L, P, C_backbone]
   torch::Tensor view_features;   // [B, N, P, C_backbone]
+  // Optional point tracks of the window, [B, L, J, 3] as point_tracks() gives them (pixels of
+  // `video`), made by the loader over the whole clip (data.clip_tracks); undefined: the model
+  // tracks the window's own frames.
+  torch::Tensor tracks;
 };
 
 // Everything the denoiser needs that does not change across denoising steps.
@@ -57,6 +61,9 @@ struct Condition {
   // [B, L, J, 3] (model.tracks; else undefined): how far the spot under each joint's place has
   // moved in frame l, (row, col) in patches, and 1 while its track holds (point_tracks).
   torch::Tensor tracks;
+  // [B, L, J, 3] (model.heading; else undefined): the rest pose turned about the vertical axis by
+  // frame l's heading fitted to the tracks, minus the rest pose (track_heading).
+  torch::Tensor heading;
 };
 
 struct DenoiserBlockOptions {
@@ -116,8 +123,8 @@ class DenoiserBlockImpl : public torch::nn::Module {
 TORCH_MODULE(DenoiserBlock);
 
 // What a sample's video loses in a forward pass (drop_video codes; a bool true is kDropVideo):
-// nothing; all of it, video tokens and tracks, for classifier-free guidance
-// (diffusion.cond_dropout); or its patch tokens alone, its point tracks kept
+// nothing; all of it, video tokens, tracks and heading, for classifier-free guidance
+// (diffusion.cond_dropout); or its patch tokens alone, its point tracks and heading kept
 // (diffusion.patch_dropout).
 constexpr int64_t kKeepVideo = 0, kDropVideo = 1, kDropPatches = 2;
 
@@ -126,8 +133,12 @@ class SkelMoModelImpl : public torch::nn::Module {
  public:
   explicit SkelMoModelImpl(const ModelConfig& config);
 
-  // Once per sample: video tokens, joint texture features, injection mask, parents.
+  // Once per sample: video tokens, joint texture features, injection mask, parents, and what
+  // window_condition() sets.
   Condition condition(const ModelInputs& in);
+  // What changes from window to window of one video, in place: the video tokens, the joints'
+  // places, tracks and heading.
+  void window_condition(const ModelInputs& in, Condition& condition);
 
   // One denoising step. x_t [B, L, J, 3] in the model's representation, t [B] int64 diffusion
   // steps, drop_video [B] (optional): what each sample's video loses, kKeepVideo, kDropVideo or
@@ -158,13 +169,14 @@ class SkelMoModelImpl : public torch::nn::Module {
                       const Condition& condition);
   BlockContext context(const ModelInputs& in, const Condition& condition, int64_t frames);
   // `condition` with what drop_video [B] (optional, codes as in forward) takes away: the video
-  // tokens replaced by the learned null token, and the tracks by none unless only the patches go.
+  // tokens replaced by the learned null token, and the tracks and heading by none unless only
+  // the patches go.
   Condition without_video(const Condition& condition, const torch::Tensor& drop_video);
 
   const ModelConfig& config() const { return config_; }
 
   torch::nn::Linear motion_in{nullptr}, rest_in{nullptr}, video_in{nullptr}, view_in{nullptr},
-      track_in{nullptr}, out{nullptr};
+      track_in{nullptr}, heading_in{nullptr}, out{nullptr};
   torch::nn::Sequential time_embed{nullptr};
   TopologyEmbedding topology{nullptr};
   ConvBackbone backbone{nullptr};  // model.video.backbone = conv

@@ -74,4 +74,47 @@ torch::Tensor point_tracks(const torch::Tensor& video, const torch::Tensor& fram
   return out.to(video.device());
 }
 
+torch::Tensor track_heading(const torch::Tensor& tracks, const torch::Tensor& start,
+                            const torch::Tensor& rest, const torch::Tensor& joint_mask) {
+  torch::NoGradGuard no_grad;
+  const auto real = joint_mask.to(rest.dtype());              // [B, J]
+  const auto n = real.sum(1, /*keepdim=*/true).clamp_min(1);  // [B, 1]
+  const auto x = rest.select(-1, 0), z = rest.select(-1, 2);  // [B, J]
+  // The rest's own scale a0 [B, 1, 1] from its frame-0 places: col0 = a0 x + c0.
+  const auto col0 = start.select(-1, 1).to(rest.dtype());
+  const auto dx = (x - (x * real).sum(1, true) / n) * real;
+  const auto dc = (col0 - (col0 * real).sum(1, true) / n) * real;
+  const auto a0 = ((dx * dc).sum(1, true) / (dx * dx).sum(1, true).clamp_min(1e-12))
+                      .clamp_min(1e-6)
+                      .unsqueeze(1);
+  // Per frame, weighted least squares in rest units u = col / a0 = a x + b z + c.
+  const auto w = tracks.select(-1, 2).to(rest.dtype()) * real.unsqueeze(1);  // [B, L, J]
+  const auto u = tracks.select(-1, 1).to(rest.dtype()) / a0;
+  const auto A = torch::stack({x, z, torch::ones_like(x)}, -1).unsqueeze(1);  // [B, 1, J, 3]
+  const auto wA = A * w.unsqueeze(-1);                                        // [B, L, J, 3]
+  auto M = torch::matmul(wA.transpose(-1, -2), A);                            // [B, L, 3, 3]
+  auto v = torch::matmul(wA.transpose(-1, -2), u.unsqueeze(-1));              // [B, L, 3, 1]
+  // The ridge: 1e-5 per held track on (a - 1, b), next to x^2 and z^2 of 0.01-0.05 per joint.
+  const auto held = w.sum(-1);  // [B, L]
+  const auto ridge = (1e-5 * held + 1e-6).view({held.size(0), held.size(1), 1, 1});
+  const auto pull = torch::tensor({1.0, 1.0, 0.0}, rest.options()).diag();
+  M = M + ridge * pull + 1e-6 * torch::eye(3, rest.options());
+  v = v + ridge * torch::tensor({1.0, 0.0, 0.0}, rest.options()).view({3, 1});
+  const auto fit = torch::linalg_solve(M, v).squeeze(-1);  // [B, L, 3]
+  const auto heading = torch::atan2(fit.select(-1, 1), fit.select(-1, 0));
+  return torch::where(held >= 3, heading, torch::zeros_like(heading));
+}
+
+torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor& heading,
+                                  const torch::Tensor& joint_mask) {
+  const auto real = joint_mask.to(rest.dtype()).unsqueeze(-1);  // [B, J, 1]
+  const auto centre = (rest * real).sum(1, true) / real.sum(1, true).clamp_min(1);
+  const auto d = (rest - centre).unsqueeze(1);                                  // [B, 1, J, 3]
+  const auto c = heading.cos().unsqueeze(-1), s = heading.sin().unsqueeze(-1);  // [B, L, 1]
+  const auto x = d.select(-1, 0), z = d.select(-1, 2);                          // [B, 1, J]
+  const auto offsets =
+      torch::stack({(c - 1) * x + s * z, torch::zeros_like(c * x), -s * x + (c - 1) * z}, -1);
+  return offsets * real.unsqueeze(1);
+}
+
 }  // namespace skelmo::model

@@ -15,4 +15,19 @@ namespace skelmo::model {
 torch::Tensor point_tracks(const torch::Tensor& video, const torch::Tensor& frame_mask,
                            const torch::Tensor& start, const torch::Tensor& joint_mask);
 
+// The heading of every frame (model.heading), a cue that holds for any character: tracks
+// [B, L, J, 3] (point_tracks), start [B, J, 2] their frame-0 places (joint_grid_place of `rest`,
+// linear in its x), rest [B, J, 3], joint_mask [B, J] -> [B, L] radians about +Y (x' = x cos +
+// z sin). A front view shows a body turned by h at col = a0 (x cos h + z sin h) + c, so per frame
+// col = a x + b z + c is fitted over the held tracks by least squares, a weak ridge pulling
+// (a, b) to the rest's (a0, 0) where the joints span little x or z, and h = atan2(b, a): free
+// of scale (travel in depth). 0 where fewer than 3 tracks hold.
+torch::Tensor track_heading(const torch::Tensor& tracks, const torch::Tensor& start,
+                            const torch::Tensor& rest, const torch::Tensor& joint_mask);
+
+// rest [B, J, 3] turned about the vertical axis through its centroid (real joints) by heading
+// [B, L], minus the rest -> [B, L, J, 3], zero on padded joints.
+torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor& heading,
+                                  const torch::Tensor& joint_mask);
+
 }  // namespace skelmo::model

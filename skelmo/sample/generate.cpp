@@ -40,6 +40,7 @@ GenerateOptions GenerateOptions::from(const Config& config) {
   o.overlap = overlap_frames(o.window, config.sample.window_overlap);
   o.jpeg_quality = int(config.data.jpeg_quality);
   o.tracks_alone = config.sample.tracks_alone;
+  o.clip_tracks = config.data.clip_tracks;
   return o;
 }
 
@@ -83,28 +84,31 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   batch_options.frames = L;
   batch_options.image_size = options.image_size;
   batch_options.view_size = options.view_size;
+  batch_options.clip_tracks = options.clip_tracks;
+  // The whole video once; each window is collated from the frames up to its end, as the
+  // trainer's windows are from their clips (clip tracks start at the video's first frame).
+  data::Sample video = rest;
+  data::add_video(video, frames, options.jpeg_quality);
   std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
   model::Condition condition;
   Progress progress("sample", int64_t(out.windows.size()));
   for (size_t w = 0; w < out.windows.size(); ++w) {
     const Window& win = out.windows[w];
     auto start = Clock::now();
-    data::Sample s = rest;
+    data::Sample s = video;
     s.info.id = rest.info.id + " window " + std::to_string(w);
-    data::add_video(
-        s,
-        std::vector<cv::Mat>(frames.begin() + win.start, frames.begin() + win.start + win.frames),
-        options.jpeg_quality);
-    s.positions.assign(size_t(win.frames) * J * 3, 0.0f);  // no motion: collate wants the shape
+    s.video.resize(size_t(win.start + win.frames));
+    s.positions.assign(s.video.size() * J * 3, 0.0f);  // no motion: collate wants the shape
+    batch_options.window_start = win.start;
     const data::Batch batch = data::collate({std::move(s)}, batch_options, {options.seed + w});
     const model::ModelInputs in = train::map_inputs(
         batch.inputs, [&](const torch::Tensor& x) { return repeat_batch(x, K).to(device); });
-    // The texture features, injection mask and parents hold for every window; the video tokens
-    // are the window's.
+    // The texture features, injection mask and parents hold for every window; the video tokens,
+    // tracks and heading are the window's.
     if (w == 0)
       condition = model.condition(in);
     else
-      condition.video = model.video_condition(in);
+      model.window_condition(in, condition);
     out.condition_seconds += seconds_since(start);
 
     start = Clock::now();

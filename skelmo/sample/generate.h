@@ -31,6 +31,7 @@ struct GenerateOptions {
   int overlap = 20;                       // frames shared by consecutive windows
   int jpeg_quality = 90;                  // data.jpeg_quality: frames pass JPEG as in the dataset
   bool tracks_alone = false;              // sample.tracks_alone: the video's patches dropped
+  bool clip_tracks = false;               // data.clip_tracks: tracks from the video's first frame
   static GenerateOptions from(const Config& config);
 };
 

@@ -33,6 +33,7 @@ model::ModelInputs map_inputs(const model::ModelInputs& in,
   out.skin = g(in.skin);
   out.video_features = g(in.video_features);
   out.view_features = g(in.view_features);
+  out.tracks = g(in.tracks);
   return out;
 }
 
