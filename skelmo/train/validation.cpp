@@ -75,11 +75,14 @@ void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion
   const auto predicted =
       model.decode_motion(diffusion::sample(diffusion, denoise, noise, mask, options), cond);
 
-  auto swapped_in = in;  // the same characters, driven by their partners' videos
+  // The same characters, driven by their partners' videos: tokens, tracks and heading all from
+  // the partner's window (its frames tracked from their first, the clip before it not at hand).
+  auto swapped_in = in;
   swapped_in.video = to_device(swapped_video);
   if (swapped_features.defined()) swapped_in.video_features = to_device(swapped_features);
+  swapped_in.tracks = torch::Tensor();
   auto swapped_cond = cond;
-  swapped_cond.video = model.video_condition(swapped_in);
+  model.window_condition(swapped_in, swapped_cond);
   const diffusion::DenoiseFn swapped_denoise =
       [&](const torch::Tensor& x, const torch::Tensor& step, const torch::Tensor& drop) {
         return model.forward(x, step, swapped_in, swapped_cond, drop);
