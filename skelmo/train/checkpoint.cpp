@@ -294,9 +294,9 @@ LoadedModel export_model(const std::string& checkpoint_or_run_dir, const std::st
 }
 
 bool fixes_the_model(const std::string& key) {
-  static const std::vector<std::string> data_keys = {"data.frames", "data.image_size", "data.views",
-                                                     "data.view_size", "data.vertex_samples",
-                                                     "data.clip_tracks"};
+  static const std::vector<std::string> data_keys = {"data.frames",         "data.image_size",
+                                                     "data.views",          "data.view_size",
+                                                     "data.vertex_samples", "data.clip_tracks"};
   if (key == "diffusion.cond_dropout" || key == "diffusion.patch_dropout") return false;
   return key.rfind("model.", 0) == 0 || key.rfind("diffusion.", 0) == 0 ||
          std::find(data_keys.begin(), data_keys.end(), key) != data_keys.end();
