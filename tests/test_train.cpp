@@ -16,6 +16,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "helpers.h"
@@ -373,6 +374,42 @@ TEST_CASE("trainer on synthetic batches: metrics, curves, checkpoints, validatio
   CHECK(stopped.interrupted);
   CHECK(stopped.step == 1);
   CHECK(stopped.checkpoint == step_checkpoint_path(other.path(), 1));
+}
+
+TEST_CASE("curves: the unseen family gets its own panel, tracks alone their own line", "[train]") {
+  test::TempDir dir;
+  const auto count_colour = [](const cv::Mat& image, const cv::Rect& area, cv::Vec3b bgr) {
+    int n = 0;
+    for (int y = area.y; y < area.y + area.height; ++y)
+      for (int x = area.x; x < area.x + area.width; ++x) n += image.at<cv::Vec3b>(y, x) == bgr;
+    return n;
+  };
+  const cv::Vec3b tracks_colour(30, 160, 200);
+  std::vector<nlohmann::json> lines;
+  for (int step : {10, 20, 30}) {
+    lines.push_back({{"step", step}, {"loss", 0.1 / step}});
+    lines.push_back({{"step", step},
+                     {"val_loss", 0.2 / step},
+                     {"mpjpe", 0.08},
+                     {"mpjpe_rest", 0.09},
+                     {"mpjpe_swapped", 0.1}});
+  }
+  draw_curves(dir.path("plain.png"), lines);
+  const auto plain = cv::imread(dir.path("plain.png"));
+  CHECK(plain.cols == 1000);
+  CHECK(count_colour(plain, {0, 0, plain.cols, plain.rows}, tracks_colour) == 0);
+
+  for (auto& line : lines)
+    if (line.contains("mpjpe")) {
+      line["mpjpe_tracks_alone"] = 0.07;
+      line["mpjpe_by"]["unseen_family"] = {
+          {"mpjpe", 0.07}, {"rest", 0.075}, {"swapped", 0.08}, {"tracks_alone", 0.068}};
+    }
+  draw_curves(dir.path("unseen.png"), lines);
+  const auto unseen = cv::imread(dir.path("unseen.png"));
+  REQUIRE(unseen.cols == 1500);
+  CHECK(count_colour(unseen, {500, 0, 500, 400}, tracks_colour) > 50);   // all samples
+  CHECK(count_colour(unseen, {1000, 0, 500, 400}, tracks_colour) > 50);  // the unseen family
 }
 
 TEST_CASE("trainer: a run stopped and resumed ends with the weights of an uninterrupted one",

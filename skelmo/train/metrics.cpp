@@ -20,14 +20,33 @@ struct Series {
   std::vector<cv::Point2d> points;
 };
 
-std::vector<cv::Point2d> pick(const std::vector<nlohmann::json>& lines, const char* key) {
+// The (step, value) points of the lines that hold a finite number at `pointer` (a JSON
+// pointer, e.g. "/mpjpe_by/unseen_family/rest").
+std::vector<cv::Point2d> pick(const std::vector<nlohmann::json>& lines,
+                              const std::string& pointer) {
+  const nlohmann::json::json_pointer at(pointer);
   std::vector<cv::Point2d> out;
   for (const auto& line : lines) {
-    if (!line.contains(key) || !line.contains("step") || !line[key].is_number()) continue;
-    const double y = line[key].get<double>();
+    if (!line.contains(at) || !line.contains("step") || !line[at].is_number()) continue;
+    const double y = line[at].get<double>();
     if (std::isfinite(y)) out.push_back({line["step"].get<double>(), y});
   }
   return out;
+}
+
+// The validation MPJPE series of all val samples (`top`: "mpjpe", "mpjpe_rest", ...) or of the
+// unseen family alone ("mpjpe_by/unseen_family/": "mpjpe", "rest", ...).
+std::vector<Series> mpjpe_series(const std::vector<nlohmann::json>& lines, bool top) {
+  const auto key = [&](const std::string& name) {
+    return top ? "/mpjpe" + std::string(name.empty() ? "" : "_") + name
+               : "/mpjpe_by/unseen_family/" + (name.empty() ? std::string("mpjpe") : name);
+  };
+  std::vector<Series> series = {{"model", {200, 90, 30}, pick(lines, key(""))},
+                                {"rest pose", {120, 120, 120}, pick(lines, key("rest"))},
+                                {"swapped video", {40, 40, 220}, pick(lines, key("swapped"))}};
+  auto tracks = pick(lines, key("tracks_alone"));
+  if (!tracks.empty()) series.push_back({"tracks alone", {30, 160, 200}, std::move(tracks)});
+  return series;
 }
 
 std::string label(double v) {
@@ -128,16 +147,19 @@ void MetricsLog::append(const nlohmann::json& line) {
 }
 
 void draw_curves(const std::string& png_path, const std::vector<nlohmann::json>& lines) {
-  cv::Mat canvas(400, 1000, CV_8UC3, cv::Scalar(255, 255, 255));
+  // loss | val MPJPE of all samples | of the unseen family alone (issue 7's criterion), when
+  // the val split has one.
+  const bool unseen = !pick(lines, "/mpjpe_by/unseen_family/mpjpe").empty();
+  cv::Mat canvas(400, unseen ? 1500 : 1000, CV_8UC3, cv::Scalar(255, 255, 255));
   draw_panel(canvas, {0, 0, 500, 400}, "train loss (log)",
-             {{"loss", {200, 90, 30}, pick(lines, "loss")},
-              {"val loss", {40, 160, 40}, pick(lines, "val_loss")}},
+             {{"loss", {200, 90, 30}, pick(lines, "/loss")},
+              {"val loss", {40, 160, 40}, pick(lines, "/val_loss")}},
              true);
-  draw_panel(canvas, {500, 0, 500, 400}, "val MPJPE (normalized units)",
-             {{"model", {200, 90, 30}, pick(lines, "mpjpe")},
-              {"rest pose", {120, 120, 120}, pick(lines, "mpjpe_rest")},
-              {"swapped video", {40, 40, 220}, pick(lines, "mpjpe_swapped")}},
+  draw_panel(canvas, {500, 0, 500, 400}, "val MPJPE (normalized units)", mpjpe_series(lines, true),
              false);
+  if (unseen)
+    draw_panel(canvas, {1000, 0, 500, 400}, "val MPJPE, unseen family", mpjpe_series(lines, false),
+               false);
   std::vector<uchar> png;
   if (!cv::imencode(".png", canvas, png)) throw Error(png_path + ": PNG encoding failed");
   write_file_atomic(png_path, std::string(png.begin(), png.end()));
