@@ -622,12 +622,13 @@ TEST_CASE("the video pathway: a model learns a motion that only its video shows"
 }
 
 TEST_CASE("joint tokens are placed where the framed front camera sees their joints", "[model]") {
-  // Two rigs of different proportions, joints at depth 0: each joint's grid embedding is nearest
-  // to the embedding of the patch the framed camera (render/framing.h, height 0) sees it in, and
-  // its place bias is highest at that patch. (No joint sits on a patch border: x = 0 is one.)
+  // Two rigs of different proportions: each joint's grid embedding is nearest to the embedding
+  // of the patch the framed camera (render/framing.h, height 0; the second rig's frame set by its
+  // depth) sees it in at the origin's depth, and its place bias is highest at that patch. (No
+  // joint sits on a patch border: x = 0 is one.)
   const std::vector<std::vector<Eigen::Vector3f>> rigs = {
-      {{0.02f, -0.45f, 0}, {0.12f, 0.4f, 0}, {-0.31f, 0.07f, 0}, {0.2f, -0.2f, 0}},
-      {{0.05f, 0.02f, 0}, {-0.13f, 0.04f, 0}, {0.09f, -0.07f, 0}, {-0.02f, 0.11f, 0}}};
+      {{0.02f, -0.45f, 0.1f}, {0.12f, 0.4f, 0}, {-0.31f, 0.07f, -0.05f}, {0.2f, -0.2f, 0}},
+      {{0.05f, 0.02f, 0.3f}, {-0.13f, 0.04f, 0}, {0.09f, -0.07f, -0.4f}, {-0.02f, 0.11f, 0}}};
   const int64_t side = 8, patch = 16, dim = 64, J = 4;
   auto rest = torch::zeros({2, J, 3});
   for (int64_t b = 0; b < 2; ++b)
@@ -642,7 +643,8 @@ TEST_CASE("joint tokens are placed where the framed front camera sees their join
     const render::Camera camera =
         render::front_camera(int(side * patch), 2.0f, 0.0f, render::framed_fov_degrees(rig, 2.0f));
     for (int64_t j = 0; j < J; ++j) {
-      const Eigen::Vector2f u = camera.project(rig[size_t(j)]);
+      const Eigen::Vector3f& p = rig[size_t(j)];
+      const Eigen::Vector2f u = camera.project({p.x(), p.y(), 0.0f});
       const int64_t seen = int64_t(u.y()) / patch * side + int64_t(u.x()) / patch;
       const int64_t nearest = (patches - joints[b][j]).norm(2, -1).argmin().item<int64_t>();
       CHECK(nearest == seen);
@@ -771,7 +773,7 @@ TEST_CASE("model.tracks: a still video gives the model without tracks; a moving 
         CHECK(p.key().rfind("track_in.", 0) == 0);
   }
   SyntheticSizes sizes;
-  sizes.image = 32;
+  sizes.image = 64;  // the tracker's 15 px window stays clear of the rolled-over border
   auto in = synthetic_batch(sizes).inputs;
   in.video = in.video.slice(1, 0, 1).expand_as(in.video).contiguous();  // still
   const auto x_t = torch::randn({sizes.batch, sizes.frames, sizes.joints, 3});

@@ -110,19 +110,31 @@ TEST_CASE("projection follows the pinhole formula of the front camera", "[render
 
 TEST_CASE("the framed front camera fits the rest joints inside the frame with the margin",
           "[render]") {
-  // A tall thin rig and a flat wide one: each one's widest joint lands at 1 / kFrameMargin of
-  // the half frame, whatever the proportions (the depth axis does not count).
+  // A tall thin rig and a long one seen end-on: the farthest joint from the vertical axis, or
+  // the highest, lands at 1 / kFrameMargin of the half frame when turned side-on, whatever the
+  // proportions; turned about the vertical axis by any angle, every joint stays in frame.
   for (const std::vector<Eigen::Vector3f>& joints :
-       {std::vector<Eigen::Vector3f>{{0, -0.5f, 0}, {0.05f, 0.45f, 0}, {0, 0, 0.5f}},
-        std::vector<Eigen::Vector3f>{{-0.3f, 0, 0.4f}, {0.1f, 0.02f, -0.5f}}}) {
+       {std::vector<Eigen::Vector3f>{{0, -0.5f, 0}, {0.05f, 0.45f, 0}, {0, 0, 0.3f}},
+        std::vector<Eigen::Vector3f>{{-0.1f, 0, 0.5f}, {0.1f, 0.02f, -0.5f}, {0, 0.1f, 0}}}) {
     const int size = 200;
     const Camera cam = front_camera(size, 2.0f, 0.0f, framed_fov_degrees(joints, 2.0f));
     float widest = 0;  // pixels from the image centre, at the origin's depth
     for (const Eigen::Vector3f& p : joints) {
-      const Eigen::Vector2f u = cam.project({p.x(), p.y(), 0.0f});
+      const Eigen::Vector2f u = cam.project({std::hypot(p.x(), p.z()), p.y(), 0.0f});
       widest = std::max({widest, std::abs(u.x() - 100.0f), std::abs(u.y() - 100.0f)});
     }
     CHECK(widest == Approx(100.0f / kFrameMargin).epsilon(1e-4));
+    float farthest = 0;  // over turns, in pixels from the centre
+    for (int degrees = 0; degrees < 360; degrees += 5) {
+      const Eigen::Matrix3f turn =
+          Eigen::AngleAxisf(float(degrees) * float(M_PI) / 180.0f, Eigen::Vector3f::UnitY())
+              .toRotationMatrix();
+      for (const Eigen::Vector3f& p : joints) {
+        const Eigen::Vector2f u = cam.project(turn * p);
+        farthest = std::max({farthest, std::abs(u.x() - 100.0f), std::abs(u.y() - 100.0f)});
+      }
+    }
+    CHECK(farthest < 100.0f);
   }
   // A point-like rig still gets a finite field of view.
   CHECK(framed_fov_degrees({{0, 0, 0}}, 2.0f) > 0.0f);

@@ -1,10 +1,13 @@
 #pragma once
 // How the protocol's front camera frames a character (DESIGN.md, "Videos"): it stays 2 m away
 // and its field of view is chosen so that the frame spans kFrameMargin times the rest joints'
-// largest |x| or |y| on each side of the origin. A character then fills most of its driving
-// video whatever its proportions (a long bird seen from the front is small in a fixed 50 degree
-// view: a few pixels at 64 px). The sampler assumes users' videos are framed on the character
-// the same way (centre crop), and the model's joint_grid_place places joints by it.
+// largest height |y| or distance from the vertical axis hypot(x, z) on each side of the origin.
+// A character then fills much of its driving video whatever its proportions (a long bird seen
+// from the front is small in a fixed 50 degree view: a few pixels at 64 px), and stays in it
+// when it turns about the vertical axis: framed on |x| and |y| alone (dataset format 2), a fish
+// or a snake seen end-on left the frame as it turned side-on (20-50% of its joints outside).
+// The sampler assumes users' videos are framed on the character the same way (centre crop),
+// and the model's joint_grid_place places joints by it.
 #include <Eigen/Core>
 #include <vector>
 

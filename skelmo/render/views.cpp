@@ -15,7 +15,7 @@ Camera front_camera(int size, float distance, float height, float fov_y_degrees)
 float frame_half_extent(const std::vector<Eigen::Vector3f>& rest_joints) {
   float extent = 0.0f;
   for (const Eigen::Vector3f& p : rest_joints)
-    extent = std::max({extent, std::abs(p.x()), std::abs(p.y())});
+    extent = std::max({extent, std::hypot(p.x(), p.z()), std::abs(p.y())});
   return std::max(kFrameMargin * extent, kMinFrameHalfExtent);
 }
 
