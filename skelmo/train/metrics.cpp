@@ -34,17 +34,22 @@ std::vector<cv::Point2d> pick(const std::vector<nlohmann::json>& lines,
   return out;
 }
 
-// The validation MPJPE series of all val samples (`top`: "mpjpe", "mpjpe_rest", ...) or of the
-// unseen family alone ("mpjpe_by/unseen_family/": "mpjpe", "rest", ...).
-std::vector<Series> mpjpe_series(const std::vector<nlohmann::json>& lines, bool top) {
-  const auto key = [&](const std::string& name) {
-    return top ? "/mpjpe" + std::string(name.empty() ? "" : "_") + name
-               : "/mpjpe_by/unseen_family/" + (name.empty() ? std::string("mpjpe") : name);
-  };
-  std::vector<Series> series = {{"model", {200, 90, 30}, pick(lines, key(""))},
-                                {"rest pose", {120, 120, 120}, pick(lines, key("rest"))},
-                                {"swapped video", {40, 40, 220}, pick(lines, key("swapped"))}};
-  auto tracks = pick(lines, key("tracks_alone"));
+// Where a metrics line keeps the validation MPJPE figures (JSON pointers): of all val samples,
+// and of the unseen family alone (validation.cpp writes both).
+struct MpjpeKeys {
+  const char *model, *rest, *swapped, *tracks_alone;
+};
+constexpr MpjpeKeys kAllSamples{"/mpjpe", "/mpjpe_rest", "/mpjpe_swapped", "/mpjpe_tracks_alone"};
+constexpr MpjpeKeys kUnseenFamily{"/mpjpe_by/unseen_family/mpjpe", "/mpjpe_by/unseen_family/rest",
+                                  "/mpjpe_by/unseen_family/swapped",
+                                  "/mpjpe_by/unseen_family/tracks_alone"};
+
+// model, rest pose, swapped video, and tracks alone when the run has them.
+std::vector<Series> mpjpe_series(const std::vector<nlohmann::json>& lines, const MpjpeKeys& keys) {
+  std::vector<Series> series = {{"model", {200, 90, 30}, pick(lines, keys.model)},
+                                {"rest pose", {120, 120, 120}, pick(lines, keys.rest)},
+                                {"swapped video", {40, 40, 220}, pick(lines, keys.swapped)}};
+  auto tracks = pick(lines, keys.tracks_alone);
   if (!tracks.empty()) series.push_back({"tracks alone", {30, 160, 200}, std::move(tracks)});
   return series;
 }
@@ -149,17 +154,17 @@ void MetricsLog::append(const nlohmann::json& line) {
 void draw_curves(const std::string& png_path, const std::vector<nlohmann::json>& lines) {
   // loss | val MPJPE of all samples | of the unseen family alone (issue 7's criterion), when
   // the val split has one.
-  const bool unseen = !pick(lines, "/mpjpe_by/unseen_family/mpjpe").empty();
-  cv::Mat canvas(400, unseen ? 1500 : 1000, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto unseen = mpjpe_series(lines, kUnseenFamily);
+  const bool has_unseen = !unseen.front().points.empty();
+  cv::Mat canvas(400, has_unseen ? 1500 : 1000, CV_8UC3, cv::Scalar(255, 255, 255));
   draw_panel(canvas, {0, 0, 500, 400}, "train loss (log)",
              {{"loss", {200, 90, 30}, pick(lines, "/loss")},
               {"val loss", {40, 160, 40}, pick(lines, "/val_loss")}},
              true);
-  draw_panel(canvas, {500, 0, 500, 400}, "val MPJPE (normalized units)", mpjpe_series(lines, true),
-             false);
-  if (unseen)
-    draw_panel(canvas, {1000, 0, 500, 400}, "val MPJPE, unseen family", mpjpe_series(lines, false),
-               false);
+  draw_panel(canvas, {500, 0, 500, 400}, "val MPJPE (normalized units)",
+             mpjpe_series(lines, kAllSamples), false);
+  if (has_unseen)
+    draw_panel(canvas, {1000, 0, 500, 400}, "val MPJPE, unseen family", unseen, false);
   std::vector<uchar> png;
   if (!cv::imencode(".png", canvas, png)) throw Error(png_path + ": PNG encoding failed");
   write_file_atomic(png_path, std::string(png.begin(), png.end()));
