@@ -132,6 +132,16 @@ TEST_CASE("dataset build: splits, records, determinism and the format round trip
   frames.data.frames = 6;
   CHECK_THROWS_WITH(build_dataset(frames, zoo_build(dir.path("a"), 20)),
                     Catch::Contains("frames") && Catch::Contains("dataset was built with"));
+
+  // A dataset of another format version (2: the framing before format 3) is refused, naming
+  // the file and the field, not read with videos framed another way.
+  const std::string info = (fs::path(dir.path("b")) / "dataset.json").string();
+  auto old_info = nlohmann::json::parse(bytes_of(info));
+  old_info["version"] = 2;
+  std::ofstream(info) << old_info.dump();
+  CHECK_THROWS_AS(Dataset::open(dir.path("b")), InputError);
+  CHECK_THROWS_WITH(Dataset::open(dir.path("b")),
+                    Catch::Contains("dataset.json: version: 2") && Catch::Contains("rebuild it"));
 }
 
 TEST_CASE("an interrupted dataset build resumes without redoing finished shards", "[data]") {

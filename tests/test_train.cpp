@@ -627,6 +627,12 @@ TEST_CASE("skelmo train: configs/ci.yaml end to end, and what a run directory re
   const test::Run nothing = test::run_skelmo(train_args(runs.path("b"), "--resume"));
   CHECK(nothing.code == 2);
   CHECK_THAT(nothing.err, Contains("no checkpoint"));
+  // A data.root that is not a dataset is named, and no run directory is left to block a retry.
+  const test::Run no_data =
+      test::run_skelmo(train_args(runs.path("c"), "--set data.root=" + runs.path("nowhere")));
+  CHECK(no_data.code == 2);
+  CHECK_THAT(no_data.err, Contains("nowhere") && Contains("not a dataset"));
+  CHECK_FALSE(fs::exists(runs.path("c")));
 }
 
 TEST_CASE("skelmo train --resume ends with the weights of an uninterrupted run", "[train][cli]") {

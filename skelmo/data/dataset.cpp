@@ -222,7 +222,8 @@ std::shared_ptr<const Dataset> Dataset::open(const std::string& dir) {
   if (dataset->info_.value("version", 0) != kFormatVersion)
     throw InputError(info_path +
                      ": version: " + dataset->info_.value("version", nlohmann::json()).dump() +
-                     ", this build reads version " + std::to_string(kFormatVersion));
+                     ", this build reads version " + std::to_string(kFormatVersion) +
+                     " (rebuild it with `skelmo dataset build`)");
   if (!fs::exists(manifest_path))
     throw InputError(dir +
                      ": the build is unfinished (no manifest.json); run `skelmo dataset "

@@ -100,6 +100,8 @@ void run_training(const TrainCommand& command) {
   install_interrupt_handler();
   Distributed dist(env, config.train.dist_timeout, resolve_device(config.run.device));
 
+  // Opened before the run directory is made: a bad data.root leaves no half-made run behind.
+  auto dataset = data::Dataset::open(config.data.root);
   std::string checkpoint;
   if (command.resume) {
     checkpoint = latest_checkpoint(dir.string());
@@ -142,7 +144,6 @@ void run_training(const TrainCommand& command) {
   }
   logger->info("{} thread(s), rank {} of {}", threads, env.rank, env.world_size);
 
-  auto dataset = data::Dataset::open(config.data.root);
   auto source = loader_source(dataset, train_loader_options(config, env.rank, env.world_size));
   auto validation = validation_set(*dataset, config, env.rank, env.world_size);
   logger->info("data {}: {} training batches per epoch, {} validation samples", dataset->dir(),
