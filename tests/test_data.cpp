@@ -288,6 +288,10 @@ TEST_CASE("clip tracks: a window's point tracks are its rows of the tracks over 
   const auto window = model::point_tracks(plain.inputs.video, plain.inputs.frame_mask, places,
                                           plain.inputs.joint_mask);
   CHECK(!torch::allclose(tracked.inputs.tracks, window));
+  // The whole clip tracked once (as the sampler does): its rows 4..9 are the window's tracks.
+  const auto whole = video_tracks(samples[0], config.data.image_size);
+  REQUIRE(whole.sizes() == torch::IntArrayRef({12, clip.rest.size(1), 3}));
+  CHECK(torch::equal(whole.slice(0, 4, 10), tracked.inputs.tracks[0]));
 }
 
 namespace {

@@ -101,6 +101,15 @@ struct Jitter {
   }
 };
 
+// Frames [3, S, S] of a clip [F, 3, S, S] tracked from their first frame's framed rest places:
+// rest [J, 3] -> [F, J, 3].
+torch::Tensor track_clip(const torch::Tensor& clip, const torch::Tensor& rest) {
+  const auto joints = torch::ones({1, rest.size(0)}, torch::kBool);
+  const auto places = model::joint_grid_place(rest.unsqueeze(0), joints, clip.size(2));
+  return model::point_tracks(clip.unsqueeze(0), torch::ones({1, clip.size(0)}, torch::kBool),
+                             places, joints)[0];
+}
+
 }  // namespace
 
 BatchOptions BatchOptions::from(const DataConfig& data) {
@@ -120,6 +129,17 @@ BatchOptions BatchOptions::training(const DataConfig& data) {
   options.mirror_augment = data.mirror_augment;
   options.image_augment = true;
   return options;
+}
+
+torch::Tensor video_tracks(const Sample& sample, int image_size) {
+  const int64_t F = sample.num_frames(), J = sample.num_joints(), S = image_size;
+  auto clip = torch::zeros({F, 3, S, S});
+  const Jitter none;
+  for (int64_t l = 0; l < F; ++l)
+    write_image(resized(decode_image(sample.video[size_t(l)], sample.info.id), int(S), false),
+                clip.data_ptr<float>() + l * 3 * S * S, none.gain, none.offset);
+  const auto rest = torch::from_blob(const_cast<float*>(sample.rest.data()), {J, 3}, torch::kFloat);
+  return track_clip(clip, rest.clone());
 }
 
 void drop_end_joints(Sample& s, int count, uint64_t seed) {
@@ -286,12 +306,7 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
       for (int64_t l = 0; l < frames; ++l) rows.push_back(source(l));
       const auto window = torch::tensor(rows);
       in.video[b].slice(0, 0, frames).copy_(clip.index_select(0, window));
-      const auto joints = torch::ones({1, Js}, torch::kBool);
-      const auto places =
-          model::joint_grid_place(in.rest[b].slice(0, 0, Js).unsqueeze(0), joints, S);
-      const auto tracks =
-          model::point_tracks(clip.unsqueeze(0), torch::ones({1, decoded}, torch::kBool), places,
-                              joints)[0];  // [decoded, Js, 3]
+      const auto tracks = track_clip(clip, in.rest[b].slice(0, 0, Js));  // [decoded, Js, 3]
       in.tracks[b].slice(0, 0, frames).slice(1, 0, Js).copy_(tracks.index_select(0, window));
     }
     float* views = in.views[b].data_ptr<float>();

@@ -41,6 +41,13 @@ struct Batch {
 Batch collate(std::vector<Sample> samples, const BatchOptions& options,
               const std::vector<uint64_t>& seeds);
 
+// Point tracks of a sample's whole video from its first frame, [F, J, 3]: model::point_tracks of
+// its frames decoded as collate decodes them (image_size, no augmentation), from the rest
+// joints' framed places. The tracker is causal, so rows [s, s + L) are the tracks collate gives
+// the window starting at frame s with clip_tracks; the sampler tracks a long video once this
+// way rather than from frame 0 again for every window.
+torch::Tensor video_tracks(const Sample& sample, int image_size);
+
 // Topology augmentation (AnyTop), in place: drop `count` end joints (their skin goes to their
 // parents), or insert a joint in the middle of the bone above joint `child`. Local rotations no
 // longer fit the skeleton afterwards and are cleared; hops and relations are recomputed.

@@ -84,11 +84,14 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   batch_options.frames = L;
   batch_options.image_size = options.image_size;
   batch_options.view_size = options.view_size;
-  batch_options.clip_tracks = options.clip_tracks;
   // The whole video once; each window is collated from the frames up to its end, as the
-  // trainer's windows are from their clips (clip tracks start at the video's first frame).
+  // trainer's windows are from their clips. Clip tracks (from the video's first frame) are made
+  // once for the whole video and each window takes its rows, as collate would give them.
   data::Sample video = rest;
   data::add_video(video, frames, options.jpeg_quality);
+  const torch::Tensor tracks = options.clip_tracks
+                                   ? data::video_tracks(video, options.image_size)
+                                   : torch::Tensor();  // [F, J, 3]
   std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
   model::Condition condition;
   Progress progress("sample", int64_t(out.windows.size()));
@@ -100,7 +103,12 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
     s.video.resize(size_t(win.start + win.frames));
     s.positions.assign(s.video.size() * J * 3, 0.0f);  // no motion: collate wants the shape
     batch_options.window_start = win.start;
-    const data::Batch batch = data::collate({std::move(s)}, batch_options, {options.seed + w});
+    data::Batch batch = data::collate({std::move(s)}, batch_options, {options.seed + w});
+    if (tracks.defined()) {
+      batch.inputs.tracks = torch::zeros({1, L, J, 3});
+      batch.inputs.tracks[0].slice(0, 0, win.frames)
+          .copy_(tracks.slice(0, win.start, win.start + win.frames));
+    }
     const model::ModelInputs in = train::map_inputs(
         batch.inputs, [&](const torch::Tensor& x) { return repeat_batch(x, K).to(device); });
     // The texture features, injection mask and parents hold for every window; the video tokens,
