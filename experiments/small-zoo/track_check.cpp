@@ -26,7 +26,8 @@ using namespace skelmo;
 namespace {
 
 cv::Mat grey(const torch::Tensor& frame) {  // as model/tracks.cpp
-  const auto rgb = (frame.permute({1, 2, 0}).clamp(0, 1) * 255).round().to(torch::kUInt8).contiguous();
+  const auto rgb =
+      (frame.permute({1, 2, 0}).clamp(0, 1) * 255).round().to(torch::kUInt8).contiguous();
   cv::Mat colour(int(rgb.size(0)), int(rgb.size(1)), CV_8UC3, rgb.data_ptr<uint8_t>()), out;
   cv::cvtColor(colour, out, cv::COLOR_RGB2GRAY);
   return out;
@@ -124,9 +125,9 @@ int main(int argc, char** argv) {
         const Eigen::Vector2f uv = camera.project(p) * scale;
         return Eigen::Vector2f(uv.y(), uv.x());
       };
-      const std::string group =
-          split == Split::train ? "train " + info.motion
-                                : info.split_reason + " " + info.category + " " + info.motion;
+      const std::string group = split == Split::train
+                                    ? "train " + info.motion
+                                    : info.split_reason + " " + info.category + " " + info.motion;
       samples[group] += 1;
       for (int t = 0; t < 2; ++t) {
         const auto& tracks = trackers[size_t(t)];
@@ -137,8 +138,9 @@ int main(int argc, char** argv) {
             s[0] += 1;
             if (tracks[l][j][2].item<float>() < 0.5f) continue;
             const Eigen::Vector2f moved = place(l, j) - place(0, j);
-            const Eigen::Vector2f tracked(tracks[l][j][0].item<float>() - tracks[0][j][0].item<float>(),
-                                          tracks[l][j][1].item<float>() - tracks[0][j][1].item<float>());
+            const Eigen::Vector2f tracked(
+                tracks[l][j][0].item<float>() - tracks[0][j][0].item<float>(),
+                tracks[l][j][1].item<float>() - tracks[0][j][1].item<float>());
             s[1] += 1;
             s[2] += moved.norm();
             s[3] += (tracked - moved).norm();

@@ -101,8 +101,8 @@ struct Jitter {
   }
 };
 
-// Frames [3, S, S] of a clip [F, 3, S, S] tracked from their first frame's framed rest places:
-// rest [J, 3] -> [F, J, 3].
+// A clip's frames [F, 3, S, S] tracked from the framed places of rest [J, 3] in its first frame
+// -> [F, J, 3].
 torch::Tensor track_clip(const torch::Tensor& clip, const torch::Tensor& rest) {
   const auto joints = torch::ones({1, rest.size(0)}, torch::kBool);
   const auto places = model::joint_grid_place(rest.unsqueeze(0), joints, clip.size(2));
@@ -138,8 +138,7 @@ torch::Tensor video_tracks(const Sample& sample, int image_size) {
   for (int64_t l = 0; l < F; ++l)
     write_image(resized(decode_image(sample.video[size_t(l)], sample.info.id), int(S), false),
                 clip.data_ptr<float>() + l * 3 * S * S, none.gain, none.offset);
-  const auto rest = torch::from_blob(const_cast<float*>(sample.rest.data()), {J, 3}, torch::kFloat);
-  return track_clip(clip, rest.clone());
+  return track_clip(clip, torch::tensor(sample.rest).view({J, 3}));
 }
 
 void drop_end_joints(Sample& s, int count, uint64_t seed) {

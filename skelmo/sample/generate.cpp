@@ -89,9 +89,8 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   // once for the whole video and each window takes its rows, as collate would give them.
   data::Sample video = rest;
   data::add_video(video, frames, options.jpeg_quality);
-  const torch::Tensor tracks = options.clip_tracks
-                                   ? data::video_tracks(video, options.image_size)
-                                   : torch::Tensor();  // [F, J, 3]
+  const torch::Tensor tracks = options.clip_tracks ? data::video_tracks(video, options.image_size)
+                                                   : torch::Tensor();  // [F, J, 3]
   std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
   model::Condition condition;
   Progress progress("sample", int64_t(out.windows.size()));
@@ -106,7 +105,8 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
     data::Batch batch = data::collate({std::move(s)}, batch_options, {options.seed + w});
     if (tracks.defined()) {
       batch.inputs.tracks = torch::zeros({1, L, J, 3});
-      batch.inputs.tracks[0].slice(0, 0, win.frames)
+      batch.inputs.tracks[0]
+          .slice(0, 0, win.frames)
           .copy_(tracks.slice(0, win.start, win.start + win.frames));
     }
     const model::ModelInputs in = train::map_inputs(
