@@ -60,6 +60,7 @@ set(SKELMO_ASSET_SOURCES
 )
 set(SKELMO_RENDER_SOURCES
   skelmo/render/camera.cpp
+  skelmo/render/foreground.cpp
   skelmo/render/preview.cpp
   skelmo/render/rasterizer.cpp
   skelmo/render/skinned.cpp

@@ -88,6 +88,8 @@ model:
   tracks: false
   # each frame also gets the rest pose turned about the vertical axis by the heading fitted to its point tracks (least squares over the held tracks, whatever the character is), which joins its frame tokens; needs model.tracks
   heading: false
+  # each frame also gets its foreground's moments (centroid, spread, lean, skew, size against the backdrop read from the frame's borders), which join all its joint tokens: shows a turn or travel in depth that point tracks miss
+  silhouette: false
   # video encoder (paper Sec. 4.3)
   video:
     # image backbone: conv (patch encoder trained jointly) or dinov2 (ViT-S/14, converted weights); one of conv|dinov2

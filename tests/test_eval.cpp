@@ -275,19 +275,6 @@ TEST_CASE("aggregate reports mean, std and count per category and overall, best 
   CHECK_THROWS_WITH(a.add("bird", "cd", {std::nan("")}), Contains("is not finite"));
 }
 
-TEST_CASE("foreground mask of a rendered frame matches the rasterizer's coverage", "[eval]") {
-  const zoo::Character worm = zoo::worm(3, 600);
-  render::RenderMesh mesh = render::to_render_mesh(worm.mesh);
-  render::RenderOptions options;
-  options.background = {0.3f, 0.5f, 0.9f};
-  const render::Frame f = render::render(mesh, render::front_camera(96), options);
-  const cv::Mat mask = foreground_mask(f.rgb, 24);
-  const int both = cv::countNonZero(mask & f.mask), either = cv::countNonZero(mask | f.mask);
-  REQUIRE(either > 200);
-  CHECK(double(both) / either > 0.95);
-  CHECK_THROWS_WITH(foreground_mask(cv::Mat(8, 8, CV_8U), 24), Contains("8-bit RGB"));
-}
-
 TEST_CASE("the optimization baseline recovers a bending chain from its video", "[eval]") {
   const zoo::Character worm = zoo::worm(3, 800);
   const Motion truth = bend(worm.skeleton, 8);

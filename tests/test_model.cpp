@@ -843,3 +843,70 @@ TEST_CASE("model.heading joins the frame tokens and goes with the video, not wit
   CHECK(model->without_video(turned, code(kDropVideo)).heading.abs().max().item<float>() == 0.0f);
   CHECK(torch::equal(model->without_video(turned, code(kDropPatches)).heading, turned.heading));
 }
+
+TEST_CASE("silhouette moments: where a body is, how wide and tall, and which side its bulk is on",
+          "[model]") {
+  // A dark body on a vertical gradient: a 16x8 block (rows x cols) with a 4x4 knob on its
+  // right, moving 3 px right per frame and widening 2 px per frame; frame 3 is empty backdrop,
+  // frame 4 padding.
+  const int64_t L = 5, S = 64;
+  auto video = torch::zeros({1, L, 3, S, S});
+  for (int64_t r = 0; r < S; ++r) video[0].select(2, r).fill_(0.4f + 0.5f * float(r) / S);
+  for (int64_t l = 0; l < 3; ++l) {
+    const int64_t left = 20 + 3 * l, width = 8 + 2 * l;
+    video[0][l].slice(1, 24, 40).slice(2, left, left + width).fill_(0.05f);
+    video[0][l].slice(1, 30, 34).slice(2, left + width, left + width + 4).fill_(0.05f);
+  }
+  auto frames = torch::ones({1, L}, torch::kBool);
+  frames[0][L - 1] = false;
+  const auto m = silhouette_moments(video, frames);
+  REQUIRE(m.sizes() == torch::IntArrayRef({1, L, kSilhouetteFeatures}));
+  // Frame 0: block columns 20..27 and knob 28..31, rows 24..39.
+  const double area = 16 * 8 + 16, col = (16 * 8 * 23.5 + 16 * 29.5) / area;
+  CHECK(m[0][0][0].item<double>() == Approx(2 * 32.0 / S - 1).margin(1e-4));  // rows centred
+  CHECK(m[0][0][1].item<double>() == Approx(2 * (col + 0.5) / S - 1).margin(1e-4));
+  const double var_row = (16 * 8 * (16 * 16 - 1) / 12.0 + 16 * (4 * 4 - 1) / 12.0) / area;
+  CHECK(m[0][0][2].item<double>() == Approx(8 * std::sqrt(var_row) / S).margin(1e-4));
+  CHECK(m[0][0][6].item<double>() == Approx(2 * std::sqrt(area / (S * S))).margin(1e-4));
+  CHECK(m[0][0][7].item<float>() == 1.0f);
+  CHECK(m[0][0][5].item<float>() > 0.05f);  // the knob: bulk on the left, a tail on the right
+  for (int64_t l = 1; l < 3; ++l) {
+    CHECK(m[0][l][1].item<float>() > m[0][l - 1][1].item<float>() + 0.05f);  // moves right
+    CHECK(m[0][l][3].item<float>() > m[0][l - 1][3].item<float>() + 0.05f);  // widens
+    CHECK(m[0][l][0].item<float>() == Approx(0.0f).margin(1e-4));            // rows stay centred
+  }
+  CHECK(m[0][3].abs().max().item<float>() == 0.0f);  // nothing but backdrop
+  CHECK(m[0][4].abs().max().item<float>() == 0.0f);  // padded
+  // A backdrop whose left and right borders differ is not read at all.
+  auto textured = video.clone();
+  textured[0][0].slice(2, S / 2, S).mul_(0.5);
+  CHECK(silhouette_moments(textured, frames)[0][0].abs().max().item<float>() == 0.0f);
+  CHECK(silhouette_moments(textured, frames)[0][1].abs().max().item<float>() > 0.0f);
+}
+
+TEST_CASE("model.silhouette joins every joint's frame tokens and goes with the video", "[model]") {
+  torch::manual_seed(4);
+  ModelConfig config = tiny_config();
+  config.injection.enabled = false;
+  config.silhouette = true;
+  SkelMoModel model(config);
+  model->eval();
+  SyntheticSizes sizes;
+  sizes.image = 32;
+  const auto in = synthetic_batch(sizes).inputs;
+  torch::NoGradGuard no_grad;
+  const auto cond = model->condition(in);
+  REQUIRE(cond.silhouette.sizes() ==
+          torch::IntArrayRef({sizes.batch, sizes.frames, kSilhouetteFeatures}));
+  const auto x_t = torch::randn({sizes.batch, sizes.frames, sizes.joints, 3});
+  const auto t = torch::full({sizes.batch}, 10, torch::kLong);
+  // silhouette_in starts at zero: a model warm-started from one without it begins as that model.
+  auto moved = cond;
+  moved.silhouette = cond.silhouette + 0.3;
+  CHECK(max_abs(model->forward(x_t, t, in, cond), model->forward(x_t, t, in, moved)) < 1e-6);
+  model->silhouette_in->weight.normal_();
+  CHECK(max_abs(model->forward(x_t, t, in, cond), model->forward(x_t, t, in, moved)) > 1e-4);
+  const auto code = [&](int64_t c) { return torch::full({sizes.batch}, c, torch::kLong); };
+  CHECK(model->without_video(moved, code(kDropVideo)).silhouette.abs().max().item<float>() == 0.0f);
+  CHECK(torch::equal(model->without_video(moved, code(kDropPatches)).silhouette, moved.silhouette));
+}

@@ -174,7 +174,7 @@ struct ModelConfig {
   double mlp_ratio, dropout;
   TopologyBias topology_bias;
   Representation representation;
-  bool tracks, heading;
+  bool tracks, heading, silhouette;
   VideoEncoderConfig video;
   FusionConfig fusion;
   InjectionConfig injection;
@@ -203,6 +203,10 @@ struct ModelConfig {
       "each frame also gets the rest pose turned about the vertical axis by the heading fitted to "
       "its point tracks (least squares over the held tracks, whatever the character is), which "
       "joins its frame tokens; needs model.tracks");
+    v("silhouette", silhouette, false,
+      "each frame also gets its foreground's moments (centroid, spread, lean, skew, size against "
+      "the backdrop read from the frame's borders), which join all its joint tokens: shows a "
+      "turn or travel in depth that point tracks miss");
     v.section("video", video, "video encoder (paper Sec. 4.3)");
     v.section("fusion", fusion, "bidirectional video-skeleton fusion (paper Sec. 4.3)");
     v.section("injection", injection, "skinning-aware texture-semantic injection (paper Sec. 4.2)");

@@ -14,6 +14,7 @@
 
 #include "skelmo/core/error.h"
 #include "skelmo/eval/metrics.h"
+#include "skelmo/render/foreground.h"
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/skinned.h"
 
@@ -283,8 +284,9 @@ Targets make_targets(const std::vector<cv::Mat>& frames, const std::vector<cv::M
   std::mt19937_64 rng(o.seed + 1);
   std::vector<cv::Mat> gray(L), interior(L);
   for (int l = 0; l < L; ++l) {
-    const cv::Mat m = given_masks.empty() ? foreground_mask(frames[l], o.background_threshold)
-                                          : cv::Mat(given_masks[l] > 0);
+    const cv::Mat m = given_masks.empty()
+                          ? render::foreground_mask(frames[l], o.background_threshold)
+                          : cv::Mat(given_masks[l] > 0);
     cv::Mat distance;
     // Distance from each outside pixel centre to the nearest foreground pixel centre, less one
     // pixel: the true outline runs between the two, so a point on it costs nothing (without the
@@ -399,38 +401,6 @@ torch::Tensor visibility(const Skeleton& skeleton, const SkinnedMesh& mesh, cons
 }
 
 }  // namespace
-
-cv::Mat foreground_mask(const cv::Mat& rgb, int threshold) {
-  if (rgb.type() != CV_8UC3 || rgb.rows < 2 || rgb.cols < 2)
-    throw InputError("foreground_mask: expects an 8-bit RGB image of at least 2x2 pixels");
-  // The border's median colour, channel by channel.
-  std::vector<std::vector<uchar>> border(3);
-  auto add = [&](int y, int x) {
-    const cv::Vec3b& p = rgb.at<cv::Vec3b>(y, x);
-    for (int c = 0; c < 3; ++c) border[c].push_back(p[c]);
-  };
-  for (int x = 0; x < rgb.cols; ++x) add(0, x), add(rgb.rows - 1, x);
-  for (int y = 1; y + 1 < rgb.rows; ++y) add(y, 0), add(y, rgb.cols - 1);
-  cv::Scalar background;
-  for (int c = 0; c < 3; ++c) {
-    auto mid = border[c].begin() + border[c].size() / 2;
-    std::nth_element(border[c].begin(), mid, border[c].end());
-    background[c] = *mid;
-  }
-  cv::Mat difference, channels[3];
-  cv::absdiff(rgb, background, difference);
-  cv::split(difference, channels);
-  const cv::Mat largest = cv::max(cv::max(channels[0], channels[1]), channels[2]);
-  cv::Mat mask = largest > threshold;
-  // Specks of fewer than kSpeck pixels are noise. No morphological opening: it would cut the
-  // thin limbs of small figures (a 2-pixel leg), and the fit would lift the body to match.
-  constexpr int kSpeck = 3;
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  for (int i = 1; i < n; ++i)
-    if (stats.at<int>(i, cv::CC_STAT_AREA) < kSpeck) mask.setTo(0, labels == i);
-  return mask;
-}
 
 OptimizeResult optimize_motion(const Skeleton& skeleton, const SkinnedMesh& mesh,
                                const std::vector<render::Camera>& cameras,

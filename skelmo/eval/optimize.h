@@ -24,10 +24,9 @@
 // and root translations, and a squared pull of the offsets toward the rest pose. The pull decides
 // what a silhouette leaves open, mostly depth: at 1e-3 a chain bending in the image plane was
 // fitted tilted away from the camera by up to 0.13 of its 1 m length.
-// The foreground mask, when the caller gives none, is the set of pixels whose colour differs from
-// the border's median colour by more than a threshold in some channel, less specks of 1-2
-// pixels: right for the flat or gently varying backgrounds of rendered videos, not for cluttered
-// real footage (give masks there). The header is torch-free; the fit runs in LibTorch on CPU.
+// The foreground mask, when the caller gives none, is render::foreground_mask: right for the
+// flat or graded backdrops of rendered videos, not for cluttered real footage (give masks
+// there). The header is torch-free; the fit runs in LibTorch on CPU.
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -55,7 +54,7 @@ struct OptimizeOptions {
       0.1f;  // squared second differences over frames of the rotation offsets (radians), per joint
   float smooth_translation = 1.0f;  // the same for the root translation (units)
   float rest = 1e-2f;               // squared rotation offsets from the rest pose, per joint
-  int background_threshold = 24;    // foreground_mask's colour threshold (0-255)
+  int background_threshold = 24;    // render::foreground_mask's threshold (0-255)
   uint64_t seed = 0;                // vertex and pixel subsamples
 };
 
@@ -66,10 +65,6 @@ struct OptimizeResult {
   // The data terms after the last step (image units), for diagnostics.
   double silhouette = 0, coverage = 0, flow = 0;
 };
-
-// Foreground of an RGB (CV_8UC3) frame against its border colour, as described above: CV_8U,
-// 255 = foreground.
-cv::Mat foreground_mask(const cv::Mat& rgb, int threshold);
 
 // Fits a motion of `frames.size()` frames at `fps` to the video. `frames` [L] CV_8UC3 RGB of one
 // size; `cameras` [L] or one for all, of the frames' size; `masks` [L] CV_8U (nonzero =

@@ -64,6 +64,8 @@ struct Condition {
   // [B, L, J, 3] (model.heading; else undefined): the rest pose turned about the vertical axis by
   // frame l's heading fitted to the tracks, minus the rest pose (track_heading).
   torch::Tensor heading;
+  // [B, L, kSilhouetteFeatures] (model.silhouette; else undefined): silhouette_moments.
+  torch::Tensor silhouette;
 };
 
 struct DenoiserBlockOptions {
@@ -176,7 +178,7 @@ class SkelMoModelImpl : public torch::nn::Module {
   const ModelConfig& config() const { return config_; }
 
   torch::nn::Linear motion_in{nullptr}, rest_in{nullptr}, video_in{nullptr}, view_in{nullptr},
-      track_in{nullptr}, heading_in{nullptr}, out{nullptr};
+      track_in{nullptr}, heading_in{nullptr}, silhouette_in{nullptr}, out{nullptr};
   torch::nn::Sequential time_embed{nullptr};
   TopologyEmbedding topology{nullptr};
   ConvBackbone backbone{nullptr};  // model.video.backbone = conv

@@ -1,20 +1,43 @@
 #include "skelmo/model/tracks.h"
 
+#include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <vector>
 
+#include "skelmo/render/foreground.h"
+
 namespace skelmo::model {
 namespace {
 
-// Frame [3, H, W] float in [0, 1] -> 8-bit grey.
-cv::Mat grey(const torch::Tensor& frame) {
+// Frame [3, H, W] float in [0, 1] -> 8-bit RGB (owning its pixels).
+cv::Mat rgb8(const torch::Tensor& frame) {
   const auto hwc = (frame.permute({1, 2, 0}).clamp(0, 1) * 255).round().to(torch::kUInt8);
   const auto rgb = hwc.contiguous();
-  cv::Mat colour(int(rgb.size(0)), int(rgb.size(1)), CV_8UC3, rgb.data_ptr<uint8_t>());
+  return cv::Mat(int(rgb.size(0)), int(rgb.size(1)), CV_8UC3, rgb.data_ptr<uint8_t>()).clone();
+}
+
+cv::Mat grey(const torch::Tensor& frame) {
   cv::Mat out;
-  cv::cvtColor(colour, out, cv::COLOR_RGB2GRAY);  // copies: `rgb` may go
+  cv::cvtColor(rgb8(frame), out, cv::COLOR_RGB2GRAY);
   return out;
+}
+
+// Whether the frame's backdrop is plain enough for render::foreground_mask: flat or graded
+// down the frame, so that each row's two borders agree. A textured backdrop (the zoo's noise,
+// clutter) differs between them and makes the mask half backdrop.
+bool plain_backdrop(const cv::Mat& rgb, int threshold) {
+  std::vector<int> differences;
+  for (int r = 0; r < rgb.rows; ++r) {
+    const cv::Vec3b &left = rgb.at<cv::Vec3b>(r, 0), &right = rgb.at<cv::Vec3b>(r, rgb.cols - 1);
+    int d = 0;
+    for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(left[c]) - int(right[c])));
+    differences.push_back(d);
+  }
+  std::nth_element(differences.begin(), differences.begin() + differences.size() / 2,
+                   differences.end());
+  return differences[differences.size() / 2] <= threshold;
 }
 
 }  // namespace
@@ -115,6 +138,46 @@ torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor
   const auto offsets =
       torch::stack({(c - 1) * x + s * z, torch::zeros_like(c * x), -s * x + (c - 1) * z}, -1);
   return offsets * real.unsqueeze(1);
+}
+
+torch::Tensor silhouette_moments(const torch::Tensor& video, const torch::Tensor& frame_mask) {
+  torch::NoGradGuard no_grad;
+  TORCH_CHECK(video.dim() == 5 && video.size(2) == 3, "silhouette_moments: video ", video.sizes(),
+              " must be [B, L, 3, H, W]");
+  // The zoo's backdrops differ from a character by far more than JPEG noise (a few levels).
+  constexpr int kThreshold = 24;
+  constexpr double kMinForeground = 4;
+  const int64_t B = video.size(0), L = video.size(1);
+  const double H = double(video.size(3)), W = double(video.size(4));
+  const auto frames = video.detach().to(torch::kCPU, torch::kFloat);
+  const auto real_frames = frame_mask.to(torch::kCPU, torch::kBool).contiguous();
+  const auto real = real_frames.accessor<bool, 2>();
+  auto out = torch::zeros({B, L, kSilhouetteFeatures});
+  auto o = out.accessor<float, 3>();
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t l = 0; l < L; ++l) {
+      if (!real[b][l]) continue;
+      const cv::Mat rgb = rgb8(frames[b][l]);
+      if (!plain_backdrop(rgb, kThreshold / 2)) continue;
+      const cv::Moments m =
+          cv::moments(render::foreground_mask(rgb, kThreshold), /*binaryImage=*/true);
+      if (m.m00 < kMinForeground) continue;
+      // cv::Moments are (x, y) = (col, row); central moments over the pixel count.
+      const double row = m.m01 / m.m00, col = m.m10 / m.m00;
+      const double var_r = m.mu02 / m.m00, var_c = m.mu20 / m.m00, cov = m.mu11 / m.m00;
+      const double sd_r = std::sqrt(std::max(var_r, 1e-6)), sd_c = std::sqrt(std::max(var_c, 1e-6));
+      const double skew_c = m.mu30 / m.m00 / (sd_c * sd_c * sd_c);
+      const float features[kSilhouetteFeatures] = {float(2 * (row + 0.5) / H - 1),
+                                                   float(2 * (col + 0.5) / W - 1),
+                                                   float(8 * sd_r / H),
+                                                   float(8 * sd_c / W),
+                                                   float(cov / (sd_r * sd_c)),
+                                                   float(std::clamp(skew_c / 3, -1.0, 1.0)),
+                                                   float(2 * std::sqrt(m.m00 / (H * W))),
+                                                   1.0f};
+      for (int64_t k = 0; k < kSilhouetteFeatures; ++k) o[b][l][k] = features[k];
+    }
+  return out.to(video.device());
 }
 
 }  // namespace skelmo::model

@@ -1,8 +1,8 @@
 #pragma once
-// Point tracks through a driving video (model.tracks): where the spot under each joint's framed
-// rest place goes, frame to frame, by pyramidal Lucas-Kanade optical flow (OpenCV). A cue that
-// does not depend on what the character is: the joint reads how the video moves where it starts,
-// which a family never seen in training shows as plainly as any other.
+// Cues read from a driving video by classical vision (OpenCV), the same for any character, so a
+// family never seen in training shows them as plainly as any other: point tracks (where the
+// spot under each joint's framed rest place goes, by pyramidal Lucas-Kanade optical flow), the
+// heading fitted to them, and the silhouette's moments.
 #include <torch/torch.h>
 
 namespace skelmo::model {
@@ -29,5 +29,20 @@ torch::Tensor track_heading(const torch::Tensor& tracks, const torch::Tensor& st
 // [B, L], minus the rest -> [B, L, J, 3], zero on padded joints.
 torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor& heading,
                                   const torch::Tensor& joint_mask);
+
+// Silhouette moments of every frame (model.silhouette), a cue that holds for any character and
+// shows what point tracks cannot: a body seen end-on that turns side-on grows wide, one that
+// travels in depth grows or shrinks, one that travels sideways moves its centroid (a track's
+// spot on the surface turns out of view or slides along the body instead). video [B, L, 3, H, W]
+// in [0, 1], frame_mask [B, L] -> [B, L, kSilhouetteFeatures]: of render::foreground_mask of the
+// frame, the centroid (row, col) and the standard deviations (row, col), in [-1, 1] across the
+// frame and x4 so that a character's are about 1; the row-col correlation; the columns'
+// skewness / 3, clamped to [-1, 1] (which side a turned body's bulk is on); 2 sqrt(the share
+// of the frame covered); and 1 where the frame has a foreground. Zero on padded frames, where
+// fewer than 4 pixels are foreground, and where the backdrop is not plain (its left and right
+// borders differ: texture or clutter, against which the mask would be half backdrop). Runs on
+// the CPU, no autograd.
+inline constexpr int64_t kSilhouetteFeatures = 8;
+torch::Tensor silhouette_moments(const torch::Tensor& video, const torch::Tensor& frame_mask);
 
 }  // namespace skelmo::model

@@ -1,0 +1,15 @@
+#pragma once
+// What of a frame is the character: the pixels whose colour differs from the backdrop's, the
+// backdrop read row by row from the frame's left and right borders. Right for the flat and
+// vertically graded backdrops of rendered videos (and a plain studio wall), not for cluttered
+// footage or textured backdrops (give masks there). torch-free.
+#include <opencv2/core.hpp>
+
+namespace skelmo::render {
+
+// rgb CV_8UC3 -> CV_8U, 255 = foreground: a pixel whose colour differs by more than `threshold`
+// (0-255) in some channel from its row's backdrop colour, less specks of 1-2 pixels. Throws
+// InputError for anything but an 8-bit RGB image of at least 2x2 pixels.
+cv::Mat foreground_mask(const cv::Mat& rgb, int threshold);
+
+}  // namespace skelmo::render
