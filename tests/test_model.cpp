@@ -844,7 +844,7 @@ TEST_CASE("model.heading joins the frame tokens and goes with the video, not wit
   CHECK(torch::equal(model->without_video(turned, code(kDropPatches)).heading, turned.heading));
 }
 
-TEST_CASE("silhouette moments: where a body is, how wide and tall, and which side its bulk is on",
+TEST_CASE("silhouette moments: how a body has moved and widened since the window's first frame",
           "[model]") {
   // A dark body on a vertical gradient: a 16x8 block (rows x cols) with a 4x4 knob on its
   // right, moving 3 px right per frame and widening 2 px per frame; frame 3 is empty backdrop,
@@ -861,27 +861,39 @@ TEST_CASE("silhouette moments: where a body is, how wide and tall, and which sid
   frames[0][L - 1] = false;
   const auto m = silhouette_moments(video, frames);
   REQUIRE(m.sizes() == torch::IntArrayRef({1, L, kSilhouetteFeatures}));
-  // Frame 0: block columns 20..27 and knob 28..31, rows 24..39.
-  const double area = 16 * 8 + 16, col = (16 * 8 * 23.5 + 16 * 29.5) / area;
-  CHECK(m[0][0][0].item<double>() == Approx(2 * 32.0 / S - 1).margin(1e-4));  // rows centred
-  CHECK(m[0][0][1].item<double>() == Approx(2 * (col + 0.5) / S - 1).margin(1e-4));
-  const double var_row = (16 * 8 * (16 * 16 - 1) / 12.0 + 16 * (4 * 4 - 1) / 12.0) / area;
-  CHECK(m[0][0][2].item<double>() == Approx(8 * std::sqrt(var_row) / S).margin(1e-4));
-  CHECK(m[0][0][6].item<double>() == Approx(2 * std::sqrt(area / (S * S))).margin(1e-4));
+  // Changes since frame 0, whose block spans columns 20..27 with the knob on 28..31: frame 0
+  // itself has none.
+  CHECK(m[0][0].slice(0, 0, 7).abs().max().item<float>() == 0.0f);
   CHECK(m[0][0][7].item<float>() == 1.0f);
-  CHECK(m[0][0][5].item<float>() > 0.05f);  // the knob: bulk on the left, a tail on the right
+  const auto centroid = [](int64_t l) {  // frame l's column centroid, pixels
+    const double block = 16.0 * (8 + 2 * l), knob = 16.0;
+    const double left = 20 + 3 * l, width = 8 + 2 * l;
+    return (block * (left + (width - 1) / 2) + knob * (left + width + 1.5)) / (block + knob);
+  };
   for (int64_t l = 1; l < 3; ++l) {
-    CHECK(m[0][l][1].item<float>() > m[0][l - 1][1].item<float>() + 0.05f);  // moves right
+    const double area = 16.0 * (8 + 2 * l) + 16, area0 = 16.0 * 8 + 16;
+    CHECK(m[0][l][1].item<double>() ==
+          Approx(4 * 2 * (centroid(l) - centroid(0)) / S).margin(1e-4));
+    CHECK(m[0][l][0].item<float>() == Approx(0.0f).margin(1e-4));            // rows stay put
     CHECK(m[0][l][3].item<float>() > m[0][l - 1][3].item<float>() + 0.05f);  // widens
-    CHECK(m[0][l][0].item<float>() == Approx(0.0f).margin(1e-4));            // rows stay centred
+    CHECK(m[0][l][6].item<double>() == Approx(0.5 * std::log(area / area0)).margin(1e-4));
+    CHECK(m[0][l][7].item<float>() == 1.0f);
   }
   CHECK(m[0][3].abs().max().item<float>() == 0.0f);  // nothing but backdrop
   CHECK(m[0][4].abs().max().item<float>() == 0.0f);  // padded
-  // A backdrop whose left and right borders differ is not read at all.
+  // The skewness of frame 0 says which side the bulk is on: the mirrored body changes it the
+  // other way.
+  const auto mirrored = silhouette_moments(video.flip({4}), frames);
+  CHECK(m[0][1][5].item<float>() * mirrored[0][1][5].item<float>() < 0.0f);
+  // A backdrop whose left and right borders differ is not read, and what changed since a
+  // first frame that was not read is not either.
   auto textured = video.clone();
+  textured[0][1].slice(2, S / 2, S).mul_(0.5);
+  const auto t = silhouette_moments(textured, frames);
+  CHECK(t[0][1].abs().max().item<float>() == 0.0f);
+  CHECK(t[0][2][7].item<float>() == 1.0f);
   textured[0][0].slice(2, S / 2, S).mul_(0.5);
-  CHECK(silhouette_moments(textured, frames)[0][0].abs().max().item<float>() == 0.0f);
-  CHECK(silhouette_moments(textured, frames)[0][1].abs().max().item<float>() > 0.0f);
+  CHECK(silhouette_moments(textured, frames)[0].abs().max().item<float>() == 0.0f);
 }
 
 TEST_CASE("model.silhouette joins every joint's frame tokens and goes with the video", "[model]") {

@@ -204,9 +204,9 @@ struct ModelConfig {
       "its point tracks (least squares over the held tracks, whatever the character is), which "
       "joins its frame tokens; needs model.tracks");
     v("silhouette", silhouette, false,
-      "each frame also gets its foreground's moments (centroid, spread, lean, skew, size against "
-      "the backdrop read from the frame's borders), which join all its joint tokens: shows a "
-      "turn or travel in depth that point tracks miss");
+      "each frame also gets how its foreground (against the backdrop read from the frame's "
+      "borders) has changed since the window's first frame: centroid, spread, lean, skew, size; "
+      "it joins all its joint tokens and shows a turn or travel in depth that point tracks miss");
     v.section("video", video, "video encoder (paper Sec. 4.3)");
     v.section("fusion", fusion, "bidirectional video-skeleton fusion (paper Sec. 4.3)");
     v.section("injection", injection, "skinning-aware texture-semantic injection (paper Sec. 4.2)");

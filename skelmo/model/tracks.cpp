@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
+#include <optional>
 #include <vector>
 
 #include "skelmo/render/foreground.h"
@@ -154,29 +155,46 @@ torch::Tensor silhouette_moments(const torch::Tensor& video, const torch::Tensor
   const auto real = real_frames.accessor<bool, 2>();
   auto out = torch::zeros({B, L, kSilhouetteFeatures});
   auto o = out.accessor<float, 3>();
-  for (int64_t b = 0; b < B; ++b)
+  // What one frame's mask shows: centroid (row, col) in [-1, 1] across the frame, standard
+  // deviations (row, col), row-col correlation, column skewness / 3, pixel count.
+  struct Shape {
+    double row, col, sd_row, sd_col, correlation, skew, area;
+  };
+  const auto shape_of = [&](const torch::Tensor& frame) -> std::optional<Shape> {
+    const cv::Mat rgb = rgb8(frame);
+    if (!plain_backdrop(rgb, kThreshold / 2)) return std::nullopt;
+    const cv::Moments m =
+        cv::moments(render::foreground_mask(rgb, kThreshold), /*binaryImage=*/true);
+    if (m.m00 < kMinForeground) return std::nullopt;
+    // cv::Moments are (x, y) = (col, row); central moments over the pixel count.
+    const double sd_r = std::sqrt(std::max(m.mu02 / m.m00, 1e-6)),
+                 sd_c = std::sqrt(std::max(m.mu20 / m.m00, 1e-6));
+    return Shape{2 * (m.m01 / m.m00 + 0.5) / H - 1,
+                 2 * (m.m10 / m.m00 + 0.5) / W - 1,
+                 sd_r,
+                 sd_c,
+                 m.mu11 / m.m00 / (sd_r * sd_c),
+                 std::clamp(m.mu30 / m.m00 / (sd_c * sd_c * sd_c) / 3, -1.0, 1.0),
+                 m.m00};
+  };
+  for (int64_t b = 0; b < B; ++b) {
+    std::optional<Shape> first;  // the window's first frame: what every change is from
     for (int64_t l = 0; l < L; ++l) {
       if (!real[b][l]) continue;
-      const cv::Mat rgb = rgb8(frames[b][l]);
-      if (!plain_backdrop(rgb, kThreshold / 2)) continue;
-      const cv::Moments m =
-          cv::moments(render::foreground_mask(rgb, kThreshold), /*binaryImage=*/true);
-      if (m.m00 < kMinForeground) continue;
-      // cv::Moments are (x, y) = (col, row); central moments over the pixel count.
-      const double row = m.m01 / m.m00, col = m.m10 / m.m00;
-      const double var_r = m.mu02 / m.m00, var_c = m.mu20 / m.m00, cov = m.mu11 / m.m00;
-      const double sd_r = std::sqrt(std::max(var_r, 1e-6)), sd_c = std::sqrt(std::max(var_c, 1e-6));
-      const double skew_c = m.mu30 / m.m00 / (sd_c * sd_c * sd_c);
-      const float features[kSilhouetteFeatures] = {float(2 * (row + 0.5) / H - 1),
-                                                   float(2 * (col + 0.5) / W - 1),
-                                                   float(8 * sd_r / H),
-                                                   float(8 * sd_c / W),
-                                                   float(cov / (sd_r * sd_c)),
-                                                   float(std::clamp(skew_c / 3, -1.0, 1.0)),
-                                                   float(2 * std::sqrt(m.m00 / (H * W))),
+      const auto now = shape_of(frames[b][l]);
+      if (l == 0) first = now;
+      if (!first || !now) continue;
+      const float features[kSilhouetteFeatures] = {float(4 * (now->row - first->row)),
+                                                   float(4 * (now->col - first->col)),
+                                                   float(std::log(now->sd_row / first->sd_row)),
+                                                   float(std::log(now->sd_col / first->sd_col)),
+                                                   float(now->correlation - first->correlation),
+                                                   float(now->skew - first->skew),
+                                                   float(0.5 * std::log(now->area / first->area)),
                                                    1.0f};
       for (int64_t k = 0; k < kSilhouetteFeatures; ++k) o[b][l][k] = features[k];
     }
+  }
   return out.to(video.device());
 }
 

@@ -34,12 +34,14 @@ torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor
 // shows what point tracks cannot: a body seen end-on that turns side-on grows wide, one that
 // travels in depth grows or shrinks, one that travels sideways moves its centroid (a track's
 // spot on the surface turns out of view or slides along the body instead). video [B, L, 3, H, W]
-// in [0, 1], frame_mask [B, L] -> [B, L, kSilhouetteFeatures]: of render::foreground_mask of the
-// frame, the centroid (row, col) and the standard deviations (row, col), in [-1, 1] across the
-// frame and x4 so that a character's are about 1; the row-col correlation; the columns'
-// skewness / 3, clamped to [-1, 1] (which side a turned body's bulk is on); 2 sqrt(the share
-// of the frame covered); and 1 where the frame has a foreground. Zero on padded frames, where
-// fewer than 4 pixels are foreground, and where the backdrop is not plain (its left and right
+// in [0, 1], frame_mask [B, L] -> [B, L, kSilhouetteFeatures]: how render::foreground_mask of
+// frame l has changed since the window's first frame, so that the cue says what changed, not
+// what shape the character has (a fish's outline is not a quadruped's): the centroid's move
+// (row, col; x4 the frame's half side), the log ratios of the standard deviations (row, col),
+// the change of the row-col correlation and of the columns' skewness / 3 (clamped to [-1, 1]:
+// which side a turned body's bulk is on), half the log ratio of the pixel counts, and 1 where
+// the frame is read. Zero on padded frames and where a frame, or the window's first, is not
+// read: fewer than 4 pixels of foreground, or a backdrop that is not plain (its left and right
 // borders differ: texture or clutter, against which the mask would be half backdrop). Runs on
 // the CPU, no autograd.
 inline constexpr int64_t kSilhouetteFeatures = 8;
