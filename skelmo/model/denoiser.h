@@ -125,8 +125,8 @@ class DenoiserBlockImpl : public torch::nn::Module {
 TORCH_MODULE(DenoiserBlock);
 
 // What a sample's video loses in a forward pass (drop_video codes; a bool true is kDropVideo):
-// nothing; all of it, video tokens, tracks and heading, for classifier-free guidance
-// (diffusion.cond_dropout); or its patch tokens alone, its point tracks and heading kept
+// nothing; all of it, video tokens, tracks, heading and silhouette, for classifier-free guidance
+// (diffusion.cond_dropout); or its patch tokens alone, the cues read by classical vision kept
 // (diffusion.patch_dropout).
 constexpr int64_t kKeepVideo = 0, kDropVideo = 1, kDropPatches = 2;
 
@@ -171,8 +171,8 @@ class SkelMoModelImpl : public torch::nn::Module {
                       const Condition& condition);
   BlockContext context(const ModelInputs& in, const Condition& condition, int64_t frames);
   // `condition` with what drop_video [B] (optional, codes as in forward) takes away: the video
-  // tokens replaced by the learned null token, and the tracks and heading by none unless only
-  // the patches go.
+  // tokens replaced by the learned null token, and the tracks, heading and silhouette by none
+  // unless only the patches go.
   Condition without_video(const Condition& condition, const torch::Tensor& drop_video);
 
   const ModelConfig& config() const { return config_; }
