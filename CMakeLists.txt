@@ -104,6 +104,7 @@ set(SKELMO_EVAL_SOURCES
 set(SKELMO_EVAL_TORCH_SOURCES
   skelmo/eval/evaluate.cpp
   skelmo/eval/optimize.cpp
+  skelmo/eval/truth_tracks.cpp
 )
 # The trainer: optimization, checkpoints, distributed data parallel.
 set(SKELMO_TRAIN_SOURCES

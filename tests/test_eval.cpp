@@ -1,3 +1,5 @@
+#include <torch/torch.h>  // before Catch: glog, which torch includes, defines CHECK too
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -14,6 +16,8 @@
 #include "skelmo/eval/metrics.h"
 #include "skelmo/eval/optimize.h"
 #include "skelmo/eval/rerig.h"
+#include "skelmo/eval/truth_tracks.h"
+#include "skelmo/model/video.h"
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/video.h"
@@ -369,7 +373,82 @@ TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, re
   CHECK_THROWS_WITH(evaluate(config, options, dir.path("x")), Contains("'bogus' is not a method"));
   options.methods = {"model"};
   CHECK_THROWS_WITH(evaluate(config, options, dir.path("x")), Contains("needs --run"));
+  options.methods = {"static"};
+  options.truth_tracks = TruthTracks::joints;  // replaces the model's tracks: needs the model
+  CHECK_THROWS_WITH(evaluate(config, options, dir.path("x")),
+                    Contains("needs the model method and data.clip_tracks=true"));
   CHECK_FALSE(fs::exists(dir.path("x")));
+}
+
+TEST_CASE("truth tracks start at the framed rest places and move with the chosen positions",
+          "[eval]") {
+  // Three joints seen from 2 m (z up to the camera: +Z) in a 64 px frame, tracks at 32 px.
+  const std::vector<float> rest = {0, 0, 0, 0.2f, 0, 0, 0, 0.3f, 0.1f};
+  const std::vector<Eigen::Vector3f> joints = {{0, 0, 0}, {0.2f, 0, 0}, {0, 0.3f, 0.1f}};
+  const Eigen::Vector3f centre = (joints[0] + joints[1] + joints[2]) / 3;
+  const float h = 0.5f;  // radians, the yaw of frame 2
+  const auto turned = [&](const Eigen::Vector3f& p) -> Eigen::Vector3f {
+    const Eigen::Vector3f d = p - centre;
+    return centre + Eigen::Vector3f(std::cos(h) * d.x() + std::sin(h) * d.z(), d.y(),
+                                    -std::sin(h) * d.x() + std::cos(h) * d.z());
+  };
+  render::Video video;
+  const auto camera = render::Camera::look_at({0, 0, 2}, {0, 0, 0}, {0, 1, 0}, 50, 64, 64);
+  video.cameras.assign(4, camera);
+  video.joints.frames = 4;
+  video.joints.joints = 3;
+  const Eigen::Vector3f step(0.1f, 0.05f, 0);
+  for (int l = 0; l < 4; ++l)
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector3f p = joints[size_t(j)];
+      if (l == 1) p += step;                      // moved
+      if (l == 2) p = turned(p) + step;           // turned and moved
+      if (l == 3) p += Eigen::Vector3f(5, 0, 0);  // out of the frame
+      for (int k = 0; k < 3; ++k) video.joints.xyz.push_back(p[k]);
+    }
+  constexpr int S = 32;
+  const auto start = model::joint_grid_place(torch::tensor(rest).view({1, 3, 3}),
+                                             torch::ones({1, 3}, torch::kBool), S)[0];
+  // The expected track of joint j at frame l for positions p(l, j): start + projected move.
+  const auto expected = [&](const auto& p, int l, int j) {
+    const Eigen::Vector2f moved = (camera.project(p(l, j)) - camera.project(p(0, j))) * (S / 64.0f);
+    return Eigen::Vector2f(start[j][0].item<float>() + moved.y(),
+                           start[j][1].item<float>() + moved.x());
+  };
+  const auto check = [&](TruthTracks mode, const auto& p, int frames) {
+    const auto t = truth_tracks(video, rest, S, mode);
+    REQUIRE(t.size() == size_t(4 * 3 * 3));
+    for (int l = 0; l < frames; ++l)
+      for (int j = 0; j < 3; ++j) {
+        const Eigen::Vector2f e = expected(p, l, j);
+        const float* v = &t[size_t((l * 3 + j) * 3)];
+        CHECK(v[0] == Approx(e.x()).margin(1e-4));
+        CHECK(v[1] == Approx(e.y()).margin(1e-4));
+        CHECK(v[2] == 1.0f);
+      }
+    return t;
+  };
+  const auto truth = [&](int l, int j) -> Eigen::Vector3f { return video.joints.at(l, j); };
+  const auto t = check(TruthTracks::joints, truth, 3);
+  for (int j = 0; j < 3; ++j) CHECK(t[size_t((9 + j) * 3 + 2)] == 0.0f);  // frame 3: not held
+  CHECK(t[size_t(1 * 9 + 1)] > t[1] + 1);  // frame 1 moved right, columns grew
+  // The truth is rigid in frames 0-2, so the rigid fit follows it exactly.
+  check(TruthTracks::rigid, truth, 3);
+  // Moved only: frame 2 is the rest moved with the truth's centroid, not turned.
+  check(
+      TruthTracks::travel,
+      [&](int l, int j) -> Eigen::Vector3f {
+        return l == 0 ? joints[size_t(j)] : Eigen::Vector3f(joints[size_t(j)] + step);
+      },
+      3);
+  // Turned only: frame 1 (no turn) stays at the start, frame 2 turned about frame 0's centroid.
+  check(
+      TruthTracks::turn,
+      [&](int l, int j) -> Eigen::Vector3f {
+        return l == 2 ? turned(joints[size_t(j)]) : joints[size_t(j)];
+      },
+      3);
+  CHECK(std::string(to_string(TruthTracks::rigid)) == "rigid");
 }
 
 TEST_CASE("a sparser rig of a mesh skins its rest pose to the same vertices", "[eval]") {

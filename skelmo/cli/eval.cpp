@@ -1,6 +1,6 @@
 // skelmo eval (--run DIR | --checkpoint FILE) [--methods model,static,optimize] [--split test]
 //   [--limit 100] [--samples K] [--steps N] [--frames 40] [--video-size 192] [-c F] [--set k=v]
-//   --out DIR
+//   [--truth-tracks joints|rigid|turn|travel] --out DIR
 // skelmo eval --methods static,optimize -c CONFIG --out DIR        (the baselines alone)
 // The benchmark protocol of skelmo/eval/evaluate.h: DIR/results.json, results.md, config.yaml.
 #include <cstdio>
@@ -21,7 +21,7 @@ namespace {
 
 struct EvalArgs {
   ConfigOptions config;
-  std::string run, checkpoint, out, split;
+  std::string run, checkpoint, out, split, truth_tracks;
   int64_t limit = 0, samples = 0, steps = 0;
   eval::EvalOptions options;
 };
@@ -37,6 +37,9 @@ void run_eval(EvalArgs& args) {
   if (args.samples > 0) overrides.push_back("eval.samples=" + std::to_string(args.samples));
   if (args.steps > 0) overrides.push_back("eval.steps=" + std::to_string(args.steps));
   args.options.checkpoint = args.run.empty() ? args.checkpoint : args.run;
+  for (auto mode : {eval::TruthTracks::joints, eval::TruthTracks::rigid, eval::TruthTracks::turn,
+                    eval::TruthTracks::travel})
+    if (args.truth_tracks == eval::to_string(mode)) args.options.truth_tracks = mode;
   ResolvedConfig resolved;
   if (args.options.checkpoint.empty()) {
     ConfigOptions layers = args.config;
@@ -88,6 +91,12 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::Range(1, 100000));
   command->add_flag("--rerig", args->options.rerig,
                     "also animate each mesh re-rigged with sparser chains (Table 3)");
+  command
+      ->add_option("--truth-tracks", args->truth_tracks,
+                   "diagnostic, not a method: the model's clip tracks made from the true motion "
+                   "(joints: each joint's projection; rigid: the rest turned and moved as the "
+                   "truth; turn: turned only; travel: moved only)")
+      ->check(CLI::IsMember({"joints", "rigid", "turn", "travel"}));
   command->callback([args] { run_eval(*args); });
 }
 

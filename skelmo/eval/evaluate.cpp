@@ -70,8 +70,11 @@ struct Prediction {
 // The model: generate() then IK, as `skelmo sample` does.
 class ModelMethod {
  public:
-  ModelMethod(const Config& config, const std::string& checkpoint)
-      : config_(config), loaded_(train::load_model(checkpoint)), diffusion_(config.diffusion) {
+  ModelMethod(const Config& config, const std::string& checkpoint, TruthTracks truth_tracks)
+      : config_(config),
+        loaded_(train::load_model(checkpoint)),
+        diffusion_(config.diffusion),
+        truth_tracks_(truth_tracks) {
     const std::string mismatch = train::model_config_mismatch(loaded_.config, config);
     if (!mismatch.empty())
       throw InputError("eval: checkpoint " + loaded_.path +
@@ -92,8 +95,13 @@ class ModelMethod {
     asset.skeleton = c.draw.character.skeleton;
     asset.mesh = c.draw.character.mesh;
     const data::Sample rest = sample::rest_sample(asset, config_);
+    sample::GenerateOptions options = options_;
+    if (truth_tracks_ != TruthTracks::off)
+      options.given_tracks =
+          torch::tensor(truth_tracks(c.video, rest.rest, options.image_size, truth_tracks_))
+              .view({c.video.joints.frames, c.video.joints.joints, 3});
     const auto generated =
-        sample::generate(*loaded_.model, diffusion_, rest, c.model_frames, options_, torch::kCPU);
+        sample::generate(*loaded_.model, diffusion_, rest, c.model_frames, options, torch::kCPU);
     Prediction p;
     for (const JointPositions& positions : generated.positions) {
       p.raw.push_back(positions);
@@ -117,6 +125,7 @@ class ModelMethod {
   diffusion::GaussianDiffusion diffusion_;
   sample::GenerateOptions options_;
   ik::IkOptions ik_;
+  TruthTracks truth_tracks_ = TruthTracks::off;
 };
 
 Prediction predict_static(const Case& c) {
@@ -228,7 +237,11 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
   if (use_model && options.checkpoint.empty())
     throw InputError("eval: the model method needs --run DIR or --checkpoint FILE");
   std::optional<ModelMethod> model;
-  if (use_model) model.emplace(config, options.checkpoint);
+  if (options.truth_tracks != TruthTracks::off && !(use_model && config.data.clip_tracks))
+    throw InputError(
+        "eval: --truth-tracks replaces the model's clip tracks: it needs the model "
+        "method and data.clip_tracks=true");
+  if (use_model) model.emplace(config, options.checkpoint, options.truth_tracks);
 
   const auto infos = eval_cases(config, config.eval.split, config.eval.limit);
   if (infos.empty())
@@ -299,6 +312,8 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                          {"average", config.sample.average},
                          {"ddim_steps", config.eval.steps},
                          {"optimize_iterations", options.optimize_iterations}};
+  if (options.truth_tracks != TruthTracks::off)
+    results["protocol"]["truth_tracks"] = to_string(options.truth_tracks);
   if (model) {
     results["protocol"]["checkpoint"] = model->loaded().path;
     results["protocol"]["checkpoint_step"] = model->loaded().step;

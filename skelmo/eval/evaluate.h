@@ -18,6 +18,7 @@
 
 #include "skelmo/core/config.h"
 #include "skelmo/data/sample.h"
+#include "skelmo/eval/truth_tracks.h"
 
 namespace skelmo::eval {
 
@@ -30,6 +31,10 @@ struct EvalOptions {
   // Table 3: the model also animates each mesh re-rigged with sparser chains (rerig.h) from the
   // same video ("model_rerigged"), scored in vertex space against the true rig's animation.
   bool rerig = false;
+  // A diagnostic, not a method (truth_tracks.h): the model's clip tracks made from the true
+  // motion instead of the video (needs data.clip_tracks; the swapped check still tracks the
+  // partner's video).
+  TruthTracks truth_tracks = TruthTracks::off;
 };
 
 // The protocol's cases: the `split` samples of the zoo plan of data.zoo_count samples, shuffled

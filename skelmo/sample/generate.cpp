@@ -89,8 +89,13 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   // once for the whole video and each window takes its rows, as collate would give them.
   data::Sample video = rest;
   data::add_video(video, frames, options.jpeg_quality);
-  const torch::Tensor tracks = options.clip_tracks ? data::video_tracks(video, options.image_size)
-                                                   : torch::Tensor();  // [F, J, 3]
+  const torch::Tensor tracks = !options.clip_tracks ? torch::Tensor()
+                               : options.given_tracks.defined()
+                                   ? options.given_tracks
+                                   : data::video_tracks(video, options.image_size);  // [F, J, 3]
+  TORCH_CHECK(
+      !tracks.defined() || tracks.sizes() == torch::IntArrayRef({int64_t(F), int64_t(J), 3}),
+      "generate: clip tracks ", tracks.sizes(), " must be [", F, ", ", J, ", 3]");
   std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
   model::Condition condition;
   Progress progress("sample", int64_t(out.windows.size()));

@@ -32,6 +32,9 @@ struct GenerateOptions {
   int jpeg_quality = 90;                  // data.jpeg_quality: frames pass JPEG as in the dataset
   bool tracks_alone = false;              // sample.tracks_alone: the video's patches dropped
   bool clip_tracks = false;               // data.clip_tracks: tracks from the video's first frame
+  // [F, J, 3] clip tracks to use instead of tracking the video (eval --truth-tracks, with
+  // clip_tracks); undefined: tracked.
+  torch::Tensor given_tracks;
   static GenerateOptions from(const Config& config);
 };
 
