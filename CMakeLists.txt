@@ -131,6 +131,7 @@ set(SKELMO_SAMPLE_SOURCES
 )
 set(SKELMO_SAMPLE_TORCH_SOURCES
   skelmo/sample/benchmark.cpp
+  skelmo/sample/fitted_tracks.cpp
   skelmo/sample/generate.cpp
   skelmo/sample/pipeline.cpp
   skelmo/sample/settings.cpp

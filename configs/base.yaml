@@ -88,7 +88,7 @@ model:
   tracks: false
   # each frame also gets the rest pose turned about the vertical axis by the heading fitted to its point tracks (least squares over the held tracks, whatever the character is), which joins its frame tokens; needs model.tracks
   heading: false
-  # each frame also gets its foreground's moments (centroid, spread, lean, skew, size against the backdrop read from the frame's borders), which join all its joint tokens: shows a turn or travel in depth that point tracks miss
+  # each frame also gets how its foreground (against the backdrop read from the frame's borders) has changed since the window's first frame: centroid, spread, lean, skew, size; it joins all its joint tokens and shows a turn or travel in depth that point tracks miss
   silhouette: false
   # video encoder (paper Sec. 4.3)
   video:
@@ -204,6 +204,10 @@ sample:
   window_overlap: 0.5
   # read only the point tracks of the driving video, its patches dropped as diffusion.patch_dropout does in training
   tracks_alone: false
+  # read the clip tracks (data.clip_tracks) off the asset's root fitted per frame to the video's silhouette and flow, not off spots followed in the video (those miss a body seen end-on that turns); videos whose backdrop is not plain are tracked as before
+  fit_tracks: false
+  # steps of that fit; must be in [1, 100000]
+  fit_iterations: 150
   # fit rotations to the generated joints (paper Sec. 5.1)
   ik: true
   # IK iterations (paper: 150); must be in [1, 100000]

@@ -22,6 +22,7 @@
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/video.h"
 #include "skelmo/render/views.h"
+#include "skelmo/sample/fitted_tracks.h"
 #include "skelmo/zoo/character.h"
 
 using namespace skelmo;
@@ -416,8 +417,10 @@ TEST_CASE("truth tracks start at the framed rest places and move with the chosen
                            start[j][1].item<float>() + moved.x());
   };
   const auto check = [&](TruthTracks mode, const auto& p, int frames) {
-    const auto t = truth_tracks(video, rest, S, mode);
-    REQUIRE(t.size() == size_t(4 * 3 * 3));
+    const auto tracks =
+        sample::projected_tracks(video.cameras, truth_positions(video.joints, rest, mode), rest, S);
+    REQUIRE(tracks.sizes() == torch::IntArrayRef({4, 3, 3}));
+    const std::vector<float> t(tracks.data_ptr<float>(), tracks.data_ptr<float>() + 36);
     for (int l = 0; l < frames; ++l)
       for (int j = 0; j < 3; ++j) {
         const Eigen::Vector2f e = expected(p, l, j);

@@ -22,14 +22,18 @@
 #include "skelmo/core/config_io.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
+#include "skelmo/data/batch.h"
 #include "skelmo/diffusion/gaussian.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
+#include "skelmo/sample/fitted_tracks.h"
 #include "skelmo/sample/generate.h"
 #include "skelmo/sample/pipeline.h"
 #include "skelmo/sample/settings.h"
 #include "skelmo/sample/video_input.h"
 #include "skelmo/sample/windows.h"
 #include "skelmo/train/checkpoint.h"
+#include "skelmo/zoo/character.h"
 #include "skelmo/zoo/motion.h"
 
 using Catch::Matchers::Contains;
@@ -315,6 +319,60 @@ TEST_CASE("sample.tracks_alone drops the driving video's patches, with guidance 
   const auto guided = run();
   options.tracks_alone = false;
   CHECK(max_abs_diff(guided, run()) > 1e-5f);
+}
+
+TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not", "[sample]") {
+  // A zoo fish's turn (character and motion seed 3), the protocol's front video at 64 px.
+  const skelmo::zoo::Character fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 3);
+  constexpr int F = 40, S = 64;
+  const skelmo::Motion motion =
+      skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24);
+  skelmo::render::VideoOptions vo;
+  vo.frames = F;
+  vo.size = S;
+  vo.fov_y_degrees =
+      skelmo::render::framed_fov_degrees(fish.skeleton.rest_positions(), vo.distance);
+  const skelmo::render::Video video =
+      skelmo::render::render_video(fish.mesh, fish.skeleton, motion, vo);
+  skelmo::Config config =
+      skelmo::load_config({"configs/ci.yaml"}, {"data.image_size=64", "model.tracks=true",
+                                                "data.clip_tracks=true", "sample.fit_tracks=true"})
+          .config;
+  skelmo::Asset asset;
+  asset.path = "fish";
+  asset.skeleton = fish.skeleton;
+  asset.mesh = fish.mesh;
+  const skelmo::data::Sample rest = sample::rest_sample(asset, config);
+  const auto truth = sample::projected_tracks(video.cameras, video.joints, rest.rest, S);
+  const auto fitted = sample::fitted_tracks(asset, rest.rest, video.frames, config);
+  skelmo::data::Sample clip = rest;
+  skelmo::data::add_video(clip, video.frames, 95);
+  const auto spots = skelmo::data::video_tracks(clip, S);  // model::point_tracks
+  REQUIRE(fitted.sizes() == truth.sizes());
+  // Mean miss in px of each joint's move since frame 0, over every frame.
+  const auto miss = [&](const torch::Tensor& t) {
+    const auto moved = t.slice(-1, 0, 2) - t.slice(-1, 0, 2)[0];
+    const auto true_moved = truth.slice(-1, 0, 2) - truth.slice(-1, 0, 2)[0];
+    return (moved - true_moved).norm(2, -1).mean().item<double>();
+  };
+  const double moved =
+      (truth.slice(-1, 0, 2) - truth.slice(-1, 0, 2)[0]).norm(2, -1).mean().item<double>();
+  INFO("joints moved " << moved << " px; fitted tracks miss " << miss(fitted) << ", spots "
+                       << miss(spots));
+  // Measured: joints moved 6.8 px, the spots miss by 8.1 (more than standing still would), the
+  // fit by 4.0.
+  CHECK(moved > 4);
+  CHECK(miss(spots) > moved);
+  CHECK(miss(fitted) < 0.6 * miss(spots));
+  CHECK(miss(fitted) < moved);
+  // Without a plain backdrop there is no silhouette to fit to.
+  std::vector<cv::Mat> noise;
+  for (const cv::Mat& frame : video.frames) {
+    cv::Mat n(frame.size(), frame.type());
+    cv::randu(n, 0, 255);
+    noise.push_back(n);
+  }
+  CHECK_FALSE(sample::fitted_tracks(asset, rest.rest, noise, config).defined());
 }
 
 TEST_CASE("generation is deterministic, one motion per sample, the same whatever K; averaged draws",

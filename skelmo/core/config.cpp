@@ -66,6 +66,8 @@ std::vector<ConfigProblem> validate(const Config& c) {
           "needs model.tracks: the samples it drops the patches of keep only their tracks");
   require(!c.sample.tracks_alone || d.patch_dropout > 0.0, "sample.tracks_alone",
           "needs a model trained with diffusion.patch_dropout > 0");
+  require(!c.sample.fit_tracks || c.data.clip_tracks, "sample.fit_tracks",
+          "needs data.clip_tracks: it replaces the tracks of the whole clip");
   require(!c.data.clip_tracks || c.model.tracks, "data.clip_tracks",
           "needs model.tracks: it says where the point tracks start");
   require(!c.model.heading || c.model.tracks, "model.heading",

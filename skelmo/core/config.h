@@ -294,9 +294,9 @@ struct EvalConfig {
 
 struct SampleConfig {
   Sampler sampler;
-  int64_t steps, samples, average, ik_iterations;
+  int64_t steps, samples, average, fit_iterations, ik_iterations;
   double eta, guidance, window_overlap, ik_tolerance;
-  bool tracks_alone, ik;
+  bool tracks_alone, fit_tracks, ik;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
   template <class V>
   void visit(V& v) {
@@ -318,6 +318,11 @@ struct SampleConfig {
     v("tracks_alone", tracks_alone, false,
       "read only the point tracks of the driving video, its patches dropped as "
       "diffusion.patch_dropout does in training");
+    v("fit_tracks", fit_tracks, false,
+      "read the clip tracks (data.clip_tracks) off the asset's root fitted per frame to the "
+      "video's silhouette and flow, not off spots followed in the video (those miss a body "
+      "seen end-on that turns); videos whose backdrop is not plain are tracked as before");
+    v("fit_iterations", fit_iterations, 150, "steps of that fit", in_range(1, 100000));
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("ik_tolerance", ik_tolerance, 1e-5, "IK stops when the mean joint error falls below this",

@@ -23,6 +23,7 @@
 #include "skelmo/ik/ik.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
+#include "skelmo/sample/fitted_tracks.h"
 #include "skelmo/sample/generate.h"
 #include "skelmo/train/checkpoint.h"
 #include "skelmo/train/draws.h"
@@ -97,9 +98,11 @@ class ModelMethod {
     const data::Sample rest = sample::rest_sample(asset, config_);
     sample::GenerateOptions options = options_;
     if (truth_tracks_ != TruthTracks::off)
-      options.given_tracks =
-          torch::tensor(truth_tracks(c.video, rest.rest, options.image_size, truth_tracks_))
-              .view({c.video.joints.frames, c.video.joints.joints, 3});
+      options.given_tracks = sample::projected_tracks(
+          c.video.cameras, truth_positions(c.video.joints, rest.rest, truth_tracks_), rest.rest,
+          options.image_size);
+    else if (config_.sample.fit_tracks)
+      options.given_tracks = sample::fitted_tracks(asset, rest.rest, c.model_frames, config_);
     const auto generated =
         sample::generate(*loaded_.model, diffusion_, rest, c.model_frames, options, torch::kCPU);
     Prediction p;
@@ -111,8 +114,11 @@ class ModelMethod {
     if (partner) {
       std::vector<cv::Mat> frames = partner->model_frames;
       frames.resize(c.model_frames.size(), frames.back());  // the partner's may be shorter
+      sample::GenerateOptions swapped_options = options_;   // the same reading of another video
+      if (config_.sample.fit_tracks)
+        swapped_options.given_tracks = sample::fitted_tracks(asset, rest.rest, frames, config_);
       const auto swapped =
-          sample::generate(*loaded_.model, diffusion_, rest, frames, options_, torch::kCPU);
+          sample::generate(*loaded_.model, diffusion_, rest, frames, swapped_options, torch::kCPU);
       for (const JointPositions& positions : swapped.positions)
         p.swapped_mpjpe.push_back(mpjpe(positions, c.video.joints));
     }

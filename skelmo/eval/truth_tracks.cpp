@@ -1,10 +1,9 @@
 #include "skelmo/eval/truth_tracks.h"
 
-#include <torch/torch.h>
-
 #include <cmath>
+#include <string>
 
-#include "skelmo/model/video.h"
+#include "skelmo/core/error.h"
 
 namespace skelmo::eval {
 namespace {
@@ -70,39 +69,23 @@ const char* to_string(TruthTracks mode) {
   return "?";
 }
 
-std::vector<float> truth_tracks(const render::Video& video, const std::vector<float>& rest,
-                                int image_size, TruthTracks mode) {
-  const JointPositions& truth = video.joints;
-  const int64_t F = truth.frames, J = truth.joints;
-  TORCH_CHECK(int64_t(rest.size()) == J * 3 && int64_t(video.cameras.size()) >= F && F > 0,
-              "truth_tracks: ", rest.size(), " rest values, ", video.cameras.size(),
-              " cameras for ", F, " frames of ", J, " joints");
+JointPositions truth_positions(const JointPositions& truth, const std::vector<float>& rest,
+                               TruthTracks mode) {
+  const int F = truth.frames, J = truth.joints;
+  if (int(rest.size()) != J * 3 || mode == TruthTracks::off)
+    throw Error("truth_positions: " + std::to_string(rest.size()) + " rest values for " +
+                std::to_string(J) + " joints, mode " + to_string(mode));
   std::vector<Eigen::Vector3f> rest_joints(static_cast<size_t>(J));
-  for (int64_t j = 0; j < J; ++j)
+  for (int j = 0; j < J; ++j)
     rest_joints[size_t(j)] = {rest[size_t(3 * j)], rest[size_t(3 * j + 1)],
                               rest[size_t(3 * j + 2)]};
   const auto positions = followed(truth, rest_joints, mode);
-  const auto start = model::joint_grid_place(torch::tensor(rest).view({1, J, 3}),
-                                             torch::ones({1, J}, torch::kBool), image_size)[0];
-  const auto s = start.accessor<float, 2>();
-  auto tracks = torch::zeros({F, J, 3});
-  auto t = tracks.accessor<float, 3>();
-  const auto pixels = [&](int64_t l, int64_t j) {  // (col, row) in the image_size px video
-    const render::Camera& camera = video.cameras[size_t(l)];
-    return Eigen::Vector2f(camera.project(positions[size_t(l)][size_t(j)]) *
-                           (float(image_size) / float(camera.width)));
-  };
-  for (int64_t l = 0; l < F; ++l) {
-    for (int64_t j = 0; j < J; ++j) {
-      const Eigen::Vector2f moved = pixels(l, j) - pixels(0, j);
-      t[l][j][0] = s[j][0] + moved.y();
-      t[l][j][1] = s[j][1] + moved.x();
-      const bool inside = t[l][j][0] >= 0 && t[l][j][0] <= float(image_size - 1) &&
-                          t[l][j][1] >= 0 && t[l][j][1] <= float(image_size - 1);
-      t[l][j][2] = inside ? 1.0f : 0.0f;
-    }
-  }
-  return {tracks.data_ptr<float>(), tracks.data_ptr<float>() + tracks.numel()};
+  JointPositions out;
+  out.frames = F;
+  out.joints = J;
+  for (const auto& frame : positions)
+    for (const Eigen::Vector3f& p : frame) out.xyz.insert(out.xyz.end(), {p.x(), p.y(), p.z()});
+  return out;
 }
 
 }  // namespace skelmo::eval

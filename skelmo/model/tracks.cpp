@@ -25,22 +25,6 @@ cv::Mat grey(const torch::Tensor& frame) {
   return out;
 }
 
-// Whether the frame's backdrop is plain enough for render::foreground_mask: flat or graded
-// down the frame, so that each row's two borders agree. A textured backdrop (the zoo's noise,
-// clutter) differs between them and makes the mask half backdrop.
-bool plain_backdrop(const cv::Mat& rgb, int threshold) {
-  std::vector<int> differences;
-  for (int r = 0; r < rgb.rows; ++r) {
-    const cv::Vec3b &left = rgb.at<cv::Vec3b>(r, 0), &right = rgb.at<cv::Vec3b>(r, rgb.cols - 1);
-    int d = 0;
-    for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(left[c]) - int(right[c])));
-    differences.push_back(d);
-  }
-  std::nth_element(differences.begin(), differences.begin() + differences.size() / 2,
-                   differences.end());
-  return differences[differences.size() / 2] <= threshold;
-}
-
 }  // namespace
 
 torch::Tensor point_tracks(const torch::Tensor& video, const torch::Tensor& frame_mask,
@@ -162,7 +146,7 @@ torch::Tensor silhouette_moments(const torch::Tensor& video, const torch::Tensor
   };
   const auto shape_of = [&](const torch::Tensor& frame) -> std::optional<Shape> {
     const cv::Mat rgb = rgb8(frame);
-    if (!plain_backdrop(rgb, kThreshold / 2)) return std::nullopt;
+    if (!render::plain_backdrop(rgb, kThreshold / 2)) return std::nullopt;
     const cv::Moments m =
         cv::moments(render::foreground_mask(rgb, kThreshold), /*binaryImage=*/true);
     if (m.m00 < kMinForeground) return std::nullopt;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -45,6 +46,20 @@ cv::Mat foreground_mask(const cv::Mat& rgb, int threshold) {
   for (int i = 1; i < n; ++i)
     if (stats.at<int>(i, cv::CC_STAT_AREA) < kSpeck) mask.setTo(0, labels == i);
   return mask;
+}
+
+bool plain_backdrop(const cv::Mat& rgb, int threshold) {
+  std::vector<int> differences;
+  for (int r = 0; r < rgb.rows; ++r) {
+    const cv::Vec3b &left = rgb.at<cv::Vec3b>(r, 0), &right = rgb.at<cv::Vec3b>(r, rgb.cols - 1);
+    int d = 0;
+    for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(left[c]) - int(right[c])));
+    differences.push_back(d);
+  }
+  if (differences.empty()) return false;
+  std::nth_element(differences.begin(), differences.begin() + differences.size() / 2,
+                   differences.end());
+  return differences[differences.size() / 2] <= threshold;
 }
 
 }  // namespace skelmo::render

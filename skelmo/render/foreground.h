@@ -12,4 +12,9 @@ namespace skelmo::render {
 // InputError for anything but an 8-bit RGB image of at least 2x2 pixels.
 cv::Mat foreground_mask(const cv::Mat& rgb, int threshold);
 
+// Whether foreground_mask can read the frame (8-bit RGB): its backdrop is flat or graded down the
+// frame, so that each row's two borders agree to `threshold` (0-255) on most rows. A textured
+// backdrop (noise, clutter) differs between them and makes the mask half backdrop.
+bool plain_backdrop(const cv::Mat& rgb, int threshold);
+
 }  // namespace skelmo::render

@@ -14,6 +14,7 @@
 #include "skelmo/core/stopwatch.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/render/video.h"
+#include "skelmo/sample/fitted_tracks.h"
 #include "skelmo/sample/outputs.h"
 #include "skelmo/train/checkpoint.h"
 
@@ -96,7 +97,19 @@ SampleResult run_job(SampleJob& job) {
   const data::Sample rest = rest_sample(job.asset, config);
   job.seconds.views_features += seconds_since(start);
 
-  const GenerateOptions options = GenerateOptions::from(config);
+  GenerateOptions options = GenerateOptions::from(config);
+  if (config.sample.fit_tracks) {
+    start = Clock::now();
+    options.given_tracks = fitted_tracks(job.asset, rest.rest, job.video.frames, config);
+    job.seconds.views_features += seconds_since(start);
+    if (options.given_tracks.defined())
+      logger->info("clip tracks of the root fitted to the video ({} steps, {:.1f} s)",
+                   config.sample.fit_iterations, seconds_since(start));
+    else
+      logger->warn(
+          "sample.fit_tracks: the video's backdrop is not plain (no silhouette to fit "
+          "to); its clip tracks follow spots instead");
+  }
   const diffusion::GaussianDiffusion diffusion(config.diffusion);
   logger->info(
       "{} {} steps (eta {}, guidance {}), {} sample(s) of {} draw(s) each, seed {}, window {} "

@@ -1,0 +1,103 @@
+#include "skelmo/sample/fitted_tracks.h"
+
+#include "skelmo/eval/optimize.h"
+#include "skelmo/model/tracks.h"
+#include "skelmo/model/video.h"
+#include "skelmo/render/foreground.h"
+#include "skelmo/render/framing.h"
+#include "skelmo/render/views.h"
+
+namespace skelmo::sample {
+
+torch::Tensor projected_tracks(const std::vector<render::Camera>& cameras,
+                               const JointPositions& positions, const std::vector<float>& rest,
+                               int image_size) {
+  const int64_t F = positions.frames, J = positions.joints;
+  TORCH_CHECK(int64_t(rest.size()) == J * 3 && int64_t(cameras.size()) >= F && F > 0,
+              "projected_tracks: ", rest.size(), " rest values, ", cameras.size(), " cameras for ",
+              F, " frames of ", J, " joints");
+  const auto start = model::joint_grid_place(torch::tensor(rest).view({1, J, 3}),
+                                             torch::ones({1, J}, torch::kBool), image_size)[0];
+  const auto s = start.accessor<float, 2>();
+  auto tracks = torch::zeros({F, J, 3});
+  auto t = tracks.accessor<float, 3>();
+  const auto pixels = [&](int64_t l, int64_t j) {  // (col, row) in the image_size px video
+    const render::Camera& camera = cameras[size_t(l)];
+    return Eigen::Vector2f(camera.project(positions.at(int(l), int(j))) *
+                           (float(image_size) / float(camera.width)));
+  };
+  for (int64_t l = 0; l < F; ++l) {
+    for (int64_t j = 0; j < J; ++j) {
+      const Eigen::Vector2f moved = pixels(l, j) - pixels(0, j);
+      t[l][j][0] = s[j][0] + moved.y();
+      t[l][j][1] = s[j][1] + moved.x();
+      const bool inside = t[l][j][0] >= 0 && t[l][j][0] <= float(image_size - 1) &&
+                          t[l][j][1] >= 0 && t[l][j][1] <= float(image_size - 1);
+      t[l][j][2] = inside ? 1.0f : 0.0f;
+    }
+  }
+  return tracks;
+}
+
+namespace {
+
+// Where the fit starts: the rest pose turned, per frame, by the heading model.heading fits to
+// the spots' tracks (model::track_heading), about the vertical through the rest joints' centroid.
+// Where the spots read a turn (an insect's) the fit keeps it; where they miss one (a fish seen
+// end-on) the silhouette corrects it.
+Motion tracked_start(const Asset& asset, const std::vector<float>& rest,
+                     const std::vector<cv::Mat>& frames, float fps) {
+  const int64_t F = int64_t(frames.size()), J = int64_t(asset.skeleton.num_joints());
+  const int64_t S = frames[0].rows;
+  auto video = torch::empty({1, F, 3, S, S});
+  for (int64_t l = 0; l < F; ++l) {
+    const cv::Mat frame =
+        frames[size_t(l)].isContinuous() ? frames[size_t(l)] : frames[size_t(l)].clone();
+    video[0][l].copy_(torch::from_blob(frame.data, {S, S, 3}, torch::kUInt8)
+                          .permute({2, 0, 1})
+                          .to(torch::kFloat)
+                          .div(255));
+  }
+  const auto rest_joints = torch::tensor(rest).view({1, J, 3});
+  const auto joints = torch::ones({1, J}, torch::kBool);
+  const auto start = model::joint_grid_place(rest_joints, joints, S);
+  const auto spots = model::point_tracks(video, torch::ones({1, F}, torch::kBool), start, joints);
+  const auto heading = model::track_heading(spots, start, rest_joints, joints)[0];  // [F]
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const auto& p : asset.skeleton.rest_positions()) centre += p;
+  centre /= float(J);
+  Motion motion = Motion::rest(asset.skeleton, int(F), fps);
+  for (int l = 0; l < int(F); ++l) {
+    const Eigen::Quaternionf turn(
+        Eigen::AngleAxisf(heading[l].item<float>(), Eigen::Vector3f::UnitY()));
+    motion.rotation(l, 0) = turn * motion.rotation(l, 0);
+    Eigen::Vector3f& root = motion.root_translations[size_t(l)];
+    root = turn * (root - centre) + centre;
+  }
+  return motion;
+}
+
+}  // namespace
+
+torch::Tensor fitted_tracks(const Asset& asset, const std::vector<float>& rest,
+                            const std::vector<cv::Mat>& frames, const Config& config) {
+  const int background = 24;  // eval::OptimizeOptions::background_threshold
+  size_t plain = 0;
+  for (const cv::Mat& frame : frames) plain += render::plain_backdrop(frame, background / 2);
+  if (frames.empty() || 2 * plain < frames.size()) return {};
+  const int size = frames[0].cols;
+  const float fov = render::framed_fov_degrees(asset.skeleton.rest_positions(), 2.0f);
+  const std::vector<render::Camera> cameras(frames.size(),
+                                            render::front_camera(size, 2.0f, 0.0f, fov));
+  eval::OptimizeOptions fit;
+  fit.iterations = int(config.sample.fit_iterations);
+  fit.root_only_fraction = 1.0f;  // the root alone: turn and travel, no pose
+  fit.background_threshold = background;
+  fit.seed = uint64_t(config.run.seed);
+  const Motion start = tracked_start(asset, rest, frames, float(config.data.fps));
+  const auto result = eval::optimize_motion(asset.skeleton, asset.mesh, cameras, frames,
+                                            float(config.data.fps), fit, {}, &start);
+  return projected_tracks(cameras, result.positions, rest, int(config.data.image_size));
+}
+
+}  // namespace skelmo::sample
