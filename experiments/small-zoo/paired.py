@@ -5,22 +5,27 @@ cases (the same --split, --limit and data.root). Prints, per group of cases (eac
 e.g. unseen family and held-out characters, then all), the rest pose held (static, from the
 first directory), each run's model MPJPE after IK, and each run's difference from the first run
 and from the rest pose, with a 95% bootstrap interval over cases (10,000 resamples, seed 0).
+--by-motion groups by family and motion instead (session 19). --cases A:B keeps the cases A to
+B-1 in the eval's order (`skelmo eval --limit N` takes the first N of a fixed shuffle, so
+`--cases 48:` of a --limit 100 run are the cases a --limit 48 run never saw).
 
-  /usr/bin/python3 experiments/small-zoo/paired.py EVAL_DIR [EVAL_DIR ...]
+  /usr/bin/python3 experiments/small-zoo/paired.py [--by-motion] [--cases A:B] EVAL_DIR ...
 """
 import json
 import random
 import sys
 
 
-def load(directory):
-    """{case id: (split reason, {method: mpjpe})} of one eval directory."""
+def load(directory, by_motion, cases_slice):
+    """{case id: (group, {method: mpjpe})} of one eval directory."""
     try:
         with open(f"{directory}/results.json") as f:
-            cases = json.load(f)["cases"]
+            cases = json.load(f)["cases"][cases_slice]
     except (OSError, ValueError, KeyError) as e:
         sys.exit(f"{directory}/results.json: not a skelmo eval result ({e})")
-    return {c["id"]: (c["split_reason"], {m: v["mpjpe"][0] for m, v in c["metrics"].items()})
+    group = (lambda c: f"{c['family']} {c['motion']}") if by_motion else (
+        lambda c: c["split_reason"])
+    return {c["id"]: (group(c), {m: v["mpjpe"][0] for m, v in c["metrics"].items()})
             for c in cases}
 
 
@@ -41,14 +46,26 @@ def cell(differences, rng):
     return f"{mean(differences):+.4f} [{low:+.4f}, {high:+.4f}]"
 
 
-def main(directories):
-    runs = [load(d) for d in directories]
+def main(arguments):
+    by_motion = "--by-motion" in arguments
+    arguments = [a for a in arguments if a != "--by-motion"]
+    cases_slice = slice(None)
+    if "--cases" in arguments:
+        at = arguments.index("--cases")
+        try:
+            start, end = arguments[at + 1].split(":")
+            cases_slice = slice(int(start) if start else None, int(end) if end else None)
+        except (IndexError, ValueError):
+            sys.exit("--cases: expected A:B, e.g. 48:")
+        del arguments[at:at + 2]
+    directories = arguments
+    runs = [load(d, by_motion, cases_slice) for d in directories]
     ids = sorted(runs[0])
     for run, directory in zip(runs, directories):
         if sorted(run) != ids:
             sys.exit(f"{directory}/results.json: its cases differ from {directories[0]}'s")
     groups = {}  # split reason (in order of first appearance) -> case ids, then all of them
-    for i in ids:
+    for i in ids if not by_motion else sorted(ids, key=lambda i: runs[0][i][0]):
         groups.setdefault(runs[0][i][0], []).append(i)
     groups["all"] = ids
     rng = random.Random(0)
