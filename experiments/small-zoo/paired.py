@@ -11,6 +11,7 @@ B-1 in the eval's order (`skelmo eval --limit N` takes the first N of a fixed sh
 
   /usr/bin/python3 experiments/small-zoo/paired.py [--by-motion] [--cases A:B] EVAL_DIR ...
 """
+import argparse
 import json
 import random
 import sys
@@ -46,20 +47,24 @@ def cell(differences, rng):
     return f"{mean(differences):+.4f} [{low:+.4f}, {high:+.4f}]"
 
 
-def main(arguments):
-    by_motion = "--by-motion" in arguments
-    arguments = [a for a in arguments if a != "--by-motion"]
-    cases_slice = slice(None)
-    if "--cases" in arguments:
-        at = arguments.index("--cases")
-        try:
-            start, end = arguments[at + 1].split(":")
-            cases_slice = slice(int(start) if start else None, int(end) if end else None)
-        except (IndexError, ValueError):
-            sys.exit("--cases: expected A:B, e.g. 48:")
-        del arguments[at:at + 2]
-    directories = arguments
-    runs = [load(d, by_motion, cases_slice) for d in directories]
+def case_slice(text):
+    """'A:B' (either side may be empty) -> slice(A, B)."""
+    try:
+        start, end = text.split(":")
+        return slice(int(start) if start else None, int(end) if end else None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not A:B, e.g. 48:")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--by-motion", action="store_true", help="group by family and motion")
+    parser.add_argument("--cases", type=case_slice, default=slice(None), metavar="A:B",
+                        help="keep the cases A to B-1 in the eval's order")
+    parser.add_argument("directories", nargs="+", metavar="EVAL_DIR")
+    args = parser.parse_args()
+    by_motion, directories = args.by_motion, args.directories
+    runs = [load(d, by_motion, args.cases) for d in directories]
     ids = sorted(runs[0])
     for run, directory in zip(runs, directories):
         if sorted(run) != ids:
@@ -83,6 +88,4 @@ def main(arguments):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
-    main(sys.argv[1:])
+    main()
