@@ -17,15 +17,13 @@ import random
 import sys
 
 
-def load(directory, by_motion, cases_slice):
+def load(directory, group, cases_slice):
     """{case id: (group, {method: mpjpe})} of one eval directory."""
     try:
         with open(f"{directory}/results.json") as f:
             cases = json.load(f)["cases"][cases_slice]
     except (OSError, ValueError, KeyError) as e:
         sys.exit(f"{directory}/results.json: not a skelmo eval result ({e})")
-    group = (lambda c: f"{c['family']} {c['motion']}") if by_motion else (
-        lambda c: c["split_reason"])
     return {c["id"]: (group(c), {m: v["mpjpe"][0] for m, v in c["metrics"].items()})
             for c in cases}
 
@@ -63,14 +61,17 @@ def main():
                         help="keep the cases A to B-1 in the eval's order")
     parser.add_argument("directories", nargs="+", metavar="EVAL_DIR")
     args = parser.parse_args()
-    by_motion, directories = args.by_motion, args.directories
-    runs = [load(d, by_motion, args.cases) for d in directories]
+    directories = args.directories
+    group = (lambda c: f"{c['family']} {c['motion']}") if args.by_motion else (
+        lambda c: c["split_reason"])
+    runs = [load(d, group, args.cases) for d in directories]
     ids = sorted(runs[0])
     for run, directory in zip(runs, directories):
         if sorted(run) != ids:
             sys.exit(f"{directory}/results.json: its cases differ from {directories[0]}'s")
-    groups = {}  # split reason (in order of first appearance) -> case ids, then all of them
-    for i in ids if not by_motion else sorted(ids, key=lambda i: runs[0][i][0]):
+    # group -> case ids (split reasons in order of first appearance, motions sorted), then all
+    groups = {}
+    for i in sorted(ids, key=lambda i: runs[0][i][0]) if args.by_motion else ids:
         groups.setdefault(runs[0][i][0], []).append(i)
     groups["all"] = ids
     rng = random.Random(0)
