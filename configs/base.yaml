@@ -204,10 +204,10 @@ sample:
   window_overlap: 0.5
   # read only the point tracks of the driving video, its patches dropped as diffusion.patch_dropout does in training
   tracks_alone: false
-  # read the clip tracks (data.clip_tracks) off the asset's root fitted per frame to the video's silhouette and flow, not off spots followed in the video (those miss a body seen end-on that turns); videos whose backdrop is not plain are tracked as before
+  # read the clip tracks (data.clip_tracks) off the asset's root found per frame by a search over headings and depths against the video's silhouette, not off spots followed in the video (those miss a body seen end-on that turns); videos whose backdrop is not plain are tracked as before
   fit_tracks: false
-  # steps of that fit; must be in [1, 100000]
-  fit_iterations: 150
+  # steps of the gradient fit (silhouette and flow) that refines that search; 0: the search alone; must be in [0, 100000]
+  fit_iterations: 0
   # fit rotations to the generated joints (paper Sec. 5.1)
   ik: true
   # IK iterations (paper: 150); must be in [1, 100000]

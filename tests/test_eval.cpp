@@ -18,6 +18,7 @@
 #include "skelmo/eval/rerig.h"
 #include "skelmo/eval/truth_tracks.h"
 #include "skelmo/model/video.h"
+#include "skelmo/render/framing.h"
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/video.h"
@@ -301,6 +302,45 @@ TEST_CASE("the optimization baseline recovers a bending chain from its video", "
   CHECK(r.seconds > 0);
 }
 
+TEST_CASE("the root search finds a fish turning side-on and travelling, whatever the seed",
+          "[eval]") {
+  // The rest fish (end-on to the front camera) turned about the vertical by 0 -> 80 degrees and
+  // moved sideways by 0.2 over 12 frames: the turn a gradient fit from the rest pose may take to
+  // either side.
+  const zoo::Character fish = zoo::make_character(zoo::Family::fish, 3);
+  constexpr int L = 12;
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const Eigen::Vector3f& p : fish.skeleton.rest_positions()) centre += p;
+  centre /= float(fish.skeleton.num_joints());
+  Motion truth = Motion::rest(fish.skeleton, L, 24);
+  for (int l = 0; l < L; ++l) {
+    const float s = float(l) / float(L - 1);
+    const Eigen::Quaternionf turn(Eigen::AngleAxisf(1.4f * s, Eigen::Vector3f::UnitY()));
+    truth.rotation(l, 0) = turn * truth.rotation(l, 0);
+    Eigen::Vector3f& root = truth.root_translations[size_t(l)];
+    root = turn * (root - centre) + centre + Eigen::Vector3f(0.2f * s, 0, 0);
+  }
+  render::VideoOptions vo;
+  vo.frames = L;
+  vo.size = 64;
+  vo.fov_y_degrees = render::framed_fov_degrees(fish.skeleton.rest_positions(), vo.distance);
+  const render::Video video = render::render_video(fish.mesh, fish.skeleton, truth, vo);
+  const double still =
+      mpjpe(joint_positions(fish.skeleton, Motion::rest(fish.skeleton, L, 24)), video.joints);
+  for (const uint64_t seed : {0, 1, 2}) {
+    OptimizeOptions terms;
+    terms.seed = seed;
+    const Motion found = search_root(fish.skeleton, fish.mesh, video.cameras, video.frames,
+                                     video.fps, {}, terms, std::vector<float>(L, 0.0f));
+    const double error = mpjpe(joint_positions(fish.skeleton, found), video.joints);
+    INFO("seed " << seed << ": MPJPE searched " << error << ", rest " << still);
+    CHECK(error < 0.25 * still);
+  }
+  CHECK_THROWS_WITH(
+      search_root(fish.skeleton, fish.mesh, video.cameras, video.frames, video.fps, {}, {}, {0.0f}),
+      Contains("1 prior headings for 12 frames"));
+}
+
 TEST_CASE("the optimization baseline refuses inputs that do not fit together", "[eval]") {
   const zoo::Character worm = zoo::worm(3, 200);
   const render::Camera camera = render::front_camera(32);
@@ -335,7 +375,7 @@ TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, re
   CHECK(int64_t(eval_cases(config, Split::test, 1000000).size()) == tests);
 
   EvalOptions options;
-  options.methods = {"static", "optimize"};
+  options.methods = {"static", "optimize", "search"};
   options.frames = 8;
   options.video_size = 64;
   options.optimize_iterations = 5;
@@ -353,6 +393,7 @@ TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, re
         Approx(by_hand).epsilon(1e-5));
   CHECK(r["cases"][0]["metrics"]["static"]["jitter"][0].get<double>() == Approx(0.0).margin(1e-6));
   CHECK(r["methods"]["optimize"]["by_split"]["overall"]["mpjpe"]["mean_of_k"]["count"] == 2);
+  CHECK(r["methods"]["search"]["by_split"]["overall"]["mpjpe"]["mean_of_k"]["count"] == 2);
   CHECK(fs::exists(dir.path("out/results.json")));
   CHECK_THAT(test::read_file(dir.path("out/results.md")), Contains("| static |"));
 

@@ -360,10 +360,11 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
   INFO("joints moved " << moved << " px; fitted tracks miss " << miss(fitted) << ", spots "
                        << miss(spots));
   // Measured: joints moved 6.8 px, the spots miss by 8.1 (more than standing still would), the
-  // fit by 3.2 (4.0 on session 18's machine: the root fit is sensitive to the numerics).
+  // root search by 0.76 (session 18's gradient fit alone: 3.2 or 4.0 px depending on the
+  // machine's rounding).
   CHECK(moved > 4);
   CHECK(miss(spots) > moved);
-  CHECK(miss(fitted) < 0.6 * miss(spots));
+  CHECK(miss(fitted) < 0.25 * miss(spots));
   CHECK(miss(fitted) < moved);
   // Without a plain backdrop there is no silhouette to fit to.
   std::vector<cv::Mat> noise;

@@ -7,9 +7,10 @@ first directory), each run's model MPJPE after IK, and each run's difference fro
 and from the rest pose, with a 95% bootstrap interval over cases (10,000 resamples, seed 0).
 --by-motion groups by family and motion instead (session 19). --cases A:B keeps the cases A to
 B-1 in the eval's order (`skelmo eval --limit N` takes the first N of a fixed shuffle, so
-`--cases 48:` of a --limit 100 run are the cases a --limit 48 run never saw).
+`--cases 48:` of a --limit 100 run are the cases a --limit 48 run never saw). EVAL_DIR:METHOD
+compares that method of the run instead of its model (session 20: `search`).
 
-  /usr/bin/python3 experiments/small-zoo/paired.py [--by-motion] [--cases A:B] EVAL_DIR ...
+  /usr/bin/python3 experiments/small-zoo/paired.py [--by-motion] [--cases A:B] EVAL_DIR[:METHOD] ...
 """
 import argparse
 import json
@@ -59,9 +60,10 @@ def main():
     parser.add_argument("--by-motion", action="store_true", help="group by family and motion")
     parser.add_argument("--cases", type=case_slice, default=slice(None), metavar="A:B",
                         help="keep the cases A to B-1 in the eval's order")
-    parser.add_argument("directories", nargs="+", metavar="EVAL_DIR")
+    parser.add_argument("directories", nargs="+", metavar="EVAL_DIR[:METHOD]")
     args = parser.parse_args()
-    directories = args.directories
+    directories = [d.split(":")[0] for d in args.directories]
+    methods = [(d.split(":") + ["model"])[1] for d in args.directories]
     group = (lambda c: f"{c['family']} {c['motion']}") if args.by_motion else (
         lambda c: c["split_reason"])
     runs = [load(d, group, args.cases) for d in directories]
@@ -79,9 +81,9 @@ def main():
     print("|---|---:|---:|---|---:|---|---|")
     for group, members in groups.items():
         rest = [runs[0][i][1]["static"] for i in members]
-        first = [runs[0][i][1]["model"] for i in members]
-        for run, directory in zip(runs, directories):
-            model = [run[i][1]["model"] for i in members]
+        first = [runs[0][i][1][methods[0]] for i in members]
+        for run, directory, method in zip(runs, args.directories, methods):
+            model = [run[i][1][method] for i in members]
             to_rest = cell([m - r for m, r in zip(model, rest)], rng)
             to_first = cell([m - f for m, f in zip(model, first)], rng) if run is not runs[0] else ""
             print(f"| {group} | {len(members)} | {mean(rest):.4f} | {directory} | "

@@ -1,4 +1,5 @@
-// skelmo eval (--run DIR | --checkpoint FILE) [--methods model,static,optimize] [--split test]
+// skelmo eval (--run DIR | --checkpoint FILE) [--methods model,static,optimize,search] [--split
+// test]
 //   [--limit 100] [--samples K] [--steps N] [--frames 40] [--video-size 192] [-c F] [--set k=v]
 //   [--truth-tracks joints|rigid|turn|travel] --out DIR
 // skelmo eval --methods static,optimize -c CONFIG --out DIR        (the baselines alone)
@@ -73,7 +74,7 @@ void add_eval_command(CLI::App& app) {
       ->type_name("DIR");
   command->add_option("--checkpoint", args->checkpoint, "checkpoint file")->type_name("FILE");
   command->add_option("--out", args->out, "output folder (results.json, results.md)")->required();
-  command->add_option("--methods", args->options.methods, "model, static, optimize")
+  command->add_option("--methods", args->options.methods, "model, static, optimize, search")
       ->delimiter(',');
   command->add_option("--split", args->split, "test or val (eval.split)");
   command->add_option("--limit", args->limit, "cases (eval.limit)")->check(CLI::Range(1, 1000000));

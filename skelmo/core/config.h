@@ -319,10 +319,14 @@ struct SampleConfig {
       "read only the point tracks of the driving video, its patches dropped as "
       "diffusion.patch_dropout does in training");
     v("fit_tracks", fit_tracks, false,
-      "read the clip tracks (data.clip_tracks) off the asset's root fitted per frame to the "
-      "video's silhouette and flow, not off spots followed in the video (those miss a body "
-      "seen end-on that turns); videos whose backdrop is not plain are tracked as before");
-    v("fit_iterations", fit_iterations, 150, "steps of that fit", in_range(1, 100000));
+      "read the clip tracks (data.clip_tracks) off the asset's root found per frame by a search "
+      "over headings and depths against the video's silhouette, not off spots followed in the "
+      "video (those miss a body seen end-on that turns); videos whose backdrop is not plain are "
+      "tracked as before");
+    v("fit_iterations", fit_iterations, 0,
+      "steps of the gradient fit (silhouette and flow) that refines that search; 0: the search "
+      "alone",
+      in_range(0, 100000));
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("ik_tolerance", ik_tolerance, 1e-5, "IK stops when the mean joint error falls below this",

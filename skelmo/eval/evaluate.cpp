@@ -154,6 +154,20 @@ Prediction predict_optimize(const Case& c, const EvalOptions& o, uint64_t seed) 
   return p;
 }
 
+// The root search alone (optimize.h search_root): the rest pose turned and moved per frame to
+// match the video's silhouette, its prior the rest's heading (the protocol's video starts there).
+// A classical baseline of how far the whole body's turn and travel go, with no pose.
+Prediction predict_search(const Case& c) {
+  const auto start = Clock::now();
+  const Skeleton& skeleton = c.draw.character.skeleton;
+  Prediction p;
+  p.motions.push_back(search_root(skeleton, c.draw.character.mesh, c.video.cameras, c.video.frames,
+                                  c.video.fps, {}, {},
+                                  std::vector<float>(c.video.frames.size(), 0.0f)));
+  p.seconds = seconds_since(start);
+  return p;
+}
+
 // The first `frames` frames (all when there are fewer).
 JointPositions first_frames(const JointPositions& p, int frames) {
   JointPositions out = p;
@@ -236,8 +250,9 @@ std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int6
 nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                         const std::string& out_dir) {
   for (const std::string& method : options.methods)
-    if (method != "model" && method != "static" && method != "optimize")
-      throw InputError("--methods: '" + method + "' is not a method (model, static, optimize)");
+    if (method != "model" && method != "static" && method != "optimize" && method != "search")
+      throw InputError("--methods: '" + method +
+                       "' is not a method (model, static, optimize, search)");
   const bool use_model =
       std::find(options.methods.begin(), options.methods.end(), "model") != options.methods.end();
   if (use_model && options.checkpoint.empty())
@@ -279,6 +294,7 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
       Prediction p;
       if (method == "model") p = model->predict(current, next ? &*next : nullptr);
       if (method == "static") p = predict_static(current);
+      if (method == "search") p = predict_search(current);
       if (method == "optimize")
         p = predict_optimize(current, options, train::hash_text(current.info.id));
       const auto metrics = case_metrics(config, current, p);

@@ -8,6 +8,8 @@
 //             MPJPE before IK with the next case's video (does it follow its video?)
 //   static    the rest pose held for every frame
 //   optimize  the per-case optimization baseline (optimize.h) on the full-size video
+//   search    the root search alone (optimize.h search_root) on the full-size video: the rest
+//             pose turned and moved, no pose
 //   model_rerigged (with EvalOptions::rerig) the model on another rig of the same mesh: vertex
 //             MSE and vertex CD only (paper Table 3)
 // Every method is timed per case. torch-free header.

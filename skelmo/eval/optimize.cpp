@@ -234,6 +234,7 @@ struct Targets {
   torch::Tensor outside;     // [L, 1, H, W] distance to the foreground, image units
   torch::Tensor pixels;      // [L, P, 2] foreground pixel centres, pixels
   torch::Tensor has_pixels;  // [L] 1 where the frame has foreground
+  torch::Tensor centroid;    // [L, 2] the foreground's centroid (x, y), pixels; 0 without any
   torch::Tensor flow;        // [L-1, 2, H, W] Farneback flow t -> t+1, pixels
   // [L-1, 1, H, W] 1 where the flow is used: foreground at least flow_margin inside the outline
   // and passing the forward-backward check.
@@ -280,7 +281,7 @@ Targets make_targets(const std::vector<cv::Mat>& frames, const std::vector<cv::M
                      const Rig& rig, const OptimizeOptions& o) {
   const int L = static_cast<int>(frames.size());
   std::vector<torch::Tensor> outside, pixels, flow, trusted;
-  std::vector<float> has_pixels;
+  std::vector<float> has_pixels, centroid;
   std::mt19937_64 rng(o.seed + 1);
   std::vector<cv::Mat> gray(L), interior(L);
   for (int l = 0; l < L; ++l) {
@@ -314,13 +315,17 @@ Targets make_targets(const std::vector<cv::Mat>& frames, const std::vector<cv::M
     }
     pixels.push_back(p);
     has_pixels.push_back(fg.empty() ? 0.0f : 1.0f);
+    const cv::Moments moments = cv::moments(m, /*binaryImage=*/true);
+    const bool any = moments.m00 > 0;
+    centroid.push_back(any ? float(moments.m10 / moments.m00) + 0.5f : 0.0f);
+    centroid.push_back(any ? float(moments.m01 / moments.m00) + 0.5f : 0.0f);
     cv::cvtColor(frames[l], gray[l], cv::COLOR_RGB2GRAY);
   }
   const cv::Size size = gray[0].size();
   cv::Mat grid(size, CV_32FC2);  // each pixel's own coordinates, for remap
   for (int y = 0; y < size.height; ++y)
     for (int x = 0; x < size.width; ++x) grid.at<cv::Vec2f>(y, x) = cv::Vec2f(float(x), float(y));
-  for (int l = 0; l + 1 < L; ++l) {
+  for (int l = 0; o.flow > 0 && l + 1 < L; ++l) {
     cv::Mat forward, backward, back_at, m32;
     // A 9-pixel window: OpenCV's usual 15 smooths over whole limbs of these small figures.
     cv::calcOpticalFlowFarneback(gray[l], gray[l + 1], forward, 0.5, 3, 9, 3, 5, 1.1, 0);
@@ -340,6 +345,7 @@ Targets make_targets(const std::vector<cv::Mat>& frames, const std::vector<cv::M
 
   t.pixels = torch::stack(pixels);
   t.has_pixels = torch::tensor(has_pixels);
+  t.centroid = torch::tensor(centroid).view({L, 2});
   if (!flow.empty()) {
     t.flow = torch::stack(flow);
     t.trusted = torch::stack(trusted);
@@ -509,6 +515,128 @@ OptimizeResult optimize_motion(const Skeleton& skeleton, const SkinnedMesh& mesh
   result.positions = joint_positions(skeleton, result.motion);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   return result;
+}
+
+Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh,
+                   const std::vector<render::Camera>& cameras, const std::vector<cv::Mat>& frames,
+                   float fps, const RootSearchOptions& search, const OptimizeOptions& terms,
+                   const std::vector<float>& prior, const std::vector<cv::Mat>& masks) {
+  check_inputs(skeleton, mesh, cameras, frames, fps, masks);
+  const int L = int(frames.size()), J = skeleton.num_joints();
+  if (!prior.empty() && int(prior.size()) != L)
+    throw InputError("root search: " + std::to_string(prior.size()) + " prior headings for " +
+                     std::to_string(L) + " frames");
+  if (search.headings < 1 || search.depths.empty())
+    throw InputError("root search: no headings or no depths to search");
+  torch::NoGradGuard no_grad;
+  OptimizeOptions o = terms;
+  o.points = search.points;
+  o.flow = 0;  // the targets' flow is not used
+  const Rig rig = make_rig(skeleton, mesh, cameras, L, o);
+  const Targets targets = make_targets(frames, masks, rig, o);
+
+  // The hypotheses: H headings x D depths, N = H * D, heading-major.
+  const int H = search.headings, D = int(search.depths.size()), N = H * D;
+  std::vector<float> heading(N), depth(N);
+  for (int h = 0; h < H; ++h)
+    for (int d = 0; d < D; ++d) {
+      heading[h * D + d] = float(std::remainder(2 * M_PI * h / H, 2 * M_PI));
+      depth[h * D + d] = search.depths[d];
+    }
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const Eigen::Vector3f& p : skeleton.rest_positions()) centre += p;
+  centre /= float(J);
+  const torch::Tensor c = to_tensor(centre);
+
+  // The rest surface points [S, 3], turned [N, S, 3] (x' = x cos + z sin, z' = -x sin + z cos).
+  const torch::Tensor rest_root = to_tensor(skeleton.rest_local[0].translation).view({1, 3});
+  const auto [linear, position] =
+      forward_kinematics(skeleton, rig, torch::zeros({1, J, 3}), rest_root);
+  const torch::Tensor d = skin(rig, linear, position)[0] - c;  // [S, 3]
+  const torch::Tensor cs = torch::tensor(heading).cos().view({N, 1}),
+                      sn = torch::tensor(heading).sin().view({N, 1});
+  const torch::Tensor x = d.select(1, 0).unsqueeze(0), y = d.select(1, 1).unsqueeze(0),
+                      z = d.select(1, 2).unsqueeze(0);  // [1, S]
+  const torch::Tensor turned =
+      torch::stack({cs * x + sn * z, y.expand({N, -1}), -sn * x + cs * z}, -1) + c;  // [N, S, 3]
+  // Per frame, camera coordinates [L, N, S, 3], moved along the view by the hypothesis' depth.
+  const int64_t S = turned.size(1);
+  torch::Tensor camera =
+      torch::matmul(turned.view({1, N * S, 3}), rig.camera_rotation.transpose(1, 2)) +
+      rig.camera_translation.unsqueeze(1);  // [L, N * S, 3]
+  camera = camera.view({L, N, S, 3});
+  camera.select(3, 2).add_(torch::tensor(depth).view({1, N, 1}));
+  const torch::Tensor zc = camera.select(3, 2).clamp_min(1e-3);  // [L, N, S]
+  const torch::Tensor k = rig.intrinsics.view({L, 1, 1, 4});
+  torch::Tensor px = torch::stack({k.select(3, 0) * camera.select(3, 0) / zc + k.select(3, 2),
+                                   k.select(3, 1) * camera.select(3, 1) / zc + k.select(3, 3)},
+                                  -1);  // [L, N, S, 2]
+  // Slid so that the points' centroid meets the foreground's (none: not slid).
+  const torch::Tensor shift = (targets.centroid.view({L, 1, 2}) - px.mean(2)) *
+                              targets.has_pixels.view({L, 1, 1});  // [L, N, 2]
+  px = px + shift.unsqueeze(2);
+  // The fit's data terms per frame and hypothesis [L, N].
+  const torch::Tensor silhouette =
+      sample(rig, targets.outside, px.view({L, N * S, 2})).view({L, N, S}).mean(-1);
+  const int64_t P = targets.pixels.size(1);
+  const torch::Tensor queries =
+      targets.pixels.unsqueeze(1).expand({L, N, P, 2}).reshape({L * N, P, 2});
+  const torch::Tensor flat = px.reshape({L * N, S, 2});
+  const torch::Tensor near = flat.gather(
+      1, nearest_indices(queries, flat).unsqueeze(-1).expand({-1, -1, 2}));  // [L * N, P, 2]
+  const torch::Tensor gap = ((near - queries) / rig.size).norm(2, -1);
+  const torch::Tensor coverage = (gap - o.coverage_radius / rig.size).relu().mean(-1).view({L, N});
+  const torch::Tensor score =
+      ((o.silhouette * silhouette + o.coverage * coverage) * targets.has_pixels.view({L, 1}))
+          .contiguous();
+  const auto sc = score.accessor<float, 2>();
+
+  // Viterbi over the frames: cost[l][n] the least total cost of a sequence ending in n at l.
+  const auto wrapped = [](float a) { return float(std::remainder(a, 2 * M_PI)); };
+  const auto unary = [&](int l, int n) {
+    const float off = prior.empty() ? 0.0f : wrapped(heading[n] - prior[l]);
+    return sc[l][n] + search.prior * off * off;
+  };
+  std::vector<float> step(size_t(N) * N);
+  for (int a = 0; a < N; ++a)
+    for (int b = 0; b < N; ++b) {
+      const float dh = wrapped(heading[a] - heading[b]), dz = depth[a] - depth[b];
+      step[size_t(a) * N + b] = search.turn * dh * dh + search.depth * dz * dz;
+    }
+  std::vector<float> cost(N), next(N);
+  std::vector<int> from(size_t(L) * N, 0);
+  for (int n = 0; n < N; ++n) cost[n] = unary(0, n) + search.first_depth * depth[n] * depth[n];
+  for (int l = 1; l < L; ++l) {
+    for (int b = 0; b < N; ++b) {
+      float best = std::numeric_limits<float>::infinity();
+      for (int a = 0; a < N; ++a) {
+        const float total = cost[a] + step[size_t(a) * N + b];
+        if (total < best) best = total, from[size_t(l) * N + b] = a;
+      }
+      next[b] = best + unary(l, b);
+    }
+    std::swap(cost, next);
+  }
+  std::vector<int> chosen(L);
+  chosen[L - 1] = int(std::min_element(cost.begin(), cost.end()) - cost.begin());
+  for (int l = L - 1; l > 0; --l) chosen[l - 1] = from[size_t(l) * N + chosen[l]];
+
+  // The rest pose turned and moved per frame: the slide and depth in camera coordinates, at the
+  // points' mean depth, back to the world.
+  Motion motion = Motion::rest(skeleton, L, fps);
+  const torch::Tensor mean_depth = zc.mean(-1);  // [L, N]
+  for (int l = 0; l < L; ++l) {
+    const int n = chosen[l];
+    const render::Camera& cam = cameras[cameras.size() == 1 ? 0 : l];
+    const float zm = mean_depth[l][n].item<float>();
+    const Eigen::Vector3f moved(shift[l][n][0].item<float>() * zm / cam.fx,
+                                shift[l][n][1].item<float>() * zm / cam.fy, depth[n]);
+    const Eigen::Quaternionf turn(Eigen::AngleAxisf(heading[n], Eigen::Vector3f::UnitY()));
+    motion.rotation(l, 0) = turn * motion.rotation(l, 0);
+    Eigen::Vector3f& root = motion.root_translations[size_t(l)];
+    root = turn * (root - centre) + centre + cam.rotation.transpose() * moved;
+  }
+  return motion;
 }
 
 }  // namespace skelmo::eval

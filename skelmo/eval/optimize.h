@@ -78,4 +78,34 @@ OptimizeResult optimize_motion(const Skeleton& skeleton, const SkinnedMesh& mesh
                                const std::vector<cv::Mat>& masks = {},
                                const Motion* start = nullptr);
 
+// A global search for the root alone, where a gradient fit from the rest pose falls to either
+// side of a turn (a body seen end-on looks alike turned left or right until the flow or the
+// outline's taper decides, and which wins depends on rounding). Per frame, the rest pose is
+// turned about the vertical through its joints' centroid by each of `headings` headings and moved
+// along the camera's axis by each of `depths`, slid in the image until its points' centroid meets
+// the foreground's, and scored with the fit's silhouette and coverage terms (OptimizeOptions'
+// weights, radius, band and threshold; flow unused); then the sequence of (heading, depth) of the
+// least total cost, the scores plus a squared change between consecutive frames and a squared
+// pull toward `prior` headings [L] (radians about +Y, x' = x cos + z sin; empty: none), is found
+// by dynamic programming (Viterbi). The pull keeps what the silhouette leaves open (a spider
+// looks alike from many headings) where the prior puts it, and frame 0 at a heading near it;
+// frame 0 is also pulled to depth 0, where the protocol's camera frames the rest pose (a
+// silhouette's size alone does not tell a nearer body from a wider one).
+// The result: the rest pose's rotations but the root's, turned and moved per frame; a start for
+// optimize_motion, or a root motion in itself. Throws what optimize_motion throws.
+struct RootSearchOptions {
+  int headings = 36;  // evenly over the full turn
+  std::vector<float> depths = {-0.3f, -0.2f, -0.1f, 0, 0.1f, 0.2f, 0.3f};  // along the view
+  int points = 512;       // surface points per hypothesis
+  float turn = 0.1f;      // cost per squared radian of heading change between frames
+  float depth = 0.5f;     // cost per squared unit of depth change between frames
+  float prior = 2e-4f;    // cost per squared radian from the prior heading, per frame
+  float first_depth = 1;  // cost per squared unit of frame 0's depth (framed like the rest)
+};
+Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh,
+                   const std::vector<render::Camera>& cameras, const std::vector<cv::Mat>& frames,
+                   float fps, const RootSearchOptions& search = {},
+                   const OptimizeOptions& terms = {}, const std::vector<float>& prior = {},
+                   const std::vector<cv::Mat>& masks = {});
+
 }  // namespace skelmo::eval

@@ -41,13 +41,12 @@ torch::Tensor projected_tracks(const std::vector<render::Camera>& cameras,
 
 namespace {
 
-// Where the fit starts: the rest pose turned, per frame, by the heading model.heading fits to
-// the spots' tracks (model::track_heading), about the vertical through the rest joints' centroid.
-// Where the spots read a turn (an insect's) the fit keeps it; where they miss one (a fish seen
-// end-on) the silhouette corrects it.
-Motion tracked_start(const Asset& asset, const std::vector<float>& rest,
-                     const std::vector<cv::Mat>& frames, float fps) {
-  const int64_t F = int64_t(frames.size()), J = int64_t(asset.skeleton.num_joints());
+// The heading model.heading fits to the spots' tracks (model::track_heading) [F], radians: right
+// where the spots follow a broadside turn (an insect's), near 0 where they miss one (a fish seen
+// end-on). The root search's prior.
+std::vector<float> spots_heading(const std::vector<float>& rest,
+                                 const std::vector<cv::Mat>& frames) {
+  const int64_t F = int64_t(frames.size()), J = int64_t(rest.size()) / 3;
   const int64_t S = frames[0].rows;
   auto video = torch::empty({1, F, 3, S, S});
   for (int64_t l = 0; l < F; ++l) {
@@ -62,19 +61,8 @@ Motion tracked_start(const Asset& asset, const std::vector<float>& rest,
   const auto joints = torch::ones({1, J}, torch::kBool);
   const auto start = model::joint_grid_place(rest_joints, joints, S);
   const auto spots = model::point_tracks(video, torch::ones({1, F}, torch::kBool), start, joints);
-  const auto heading = model::track_heading(spots, start, rest_joints, joints)[0];  // [F]
-  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
-  for (const auto& p : asset.skeleton.rest_positions()) centre += p;
-  centre /= float(J);
-  Motion motion = Motion::rest(asset.skeleton, int(F), fps);
-  for (int l = 0; l < int(F); ++l) {
-    const Eigen::Quaternionf turn(
-        Eigen::AngleAxisf(heading[l].item<float>(), Eigen::Vector3f::UnitY()));
-    motion.rotation(l, 0) = turn * motion.rotation(l, 0);
-    Eigen::Vector3f& root = motion.root_translations[size_t(l)];
-    root = turn * (root - centre) + centre;
-  }
-  return motion;
+  const auto heading = model::track_heading(spots, start, rest_joints, joints)[0].contiguous();
+  return {heading.data_ptr<float>(), heading.data_ptr<float>() + F};
 }
 
 }  // namespace
@@ -94,10 +82,15 @@ torch::Tensor fitted_tracks(const Asset& asset, const std::vector<float>& rest,
   fit.root_only_fraction = 1.0f;  // the root alone: turn and travel, no pose
   fit.background_threshold = background;
   fit.seed = uint64_t(config.run.seed);
-  const Motion start = tracked_start(asset, rest, frames, float(config.data.fps));
-  const auto result = eval::optimize_motion(asset.skeleton, asset.mesh, cameras, frames,
-                                            float(config.data.fps), fit, {}, &start);
-  return projected_tracks(cameras, result.positions, rest, int(config.data.image_size));
+  const float fps = float(config.data.fps);
+  const Motion found = eval::search_root(asset.skeleton, asset.mesh, cameras, frames, fps, {}, fit,
+                                         spots_heading(rest, frames));
+  const JointPositions positions =
+      fit.iterations > 0
+          ? eval::optimize_motion(asset.skeleton, asset.mesh, cameras, frames, fps, fit, {}, &found)
+                .positions
+          : joint_positions(asset.skeleton, found);
+  return projected_tracks(cameras, positions, rest, int(config.data.image_size));
 }
 
 }  // namespace skelmo::sample

@@ -3,10 +3,11 @@
 // (sample.fit_tracks). model::point_tracks follows the spot under each joint's framed rest place;
 // on a body seen end-on most joints lie behind its nearest end, so their spots follow that end's
 // surface or the backdrop, and a turn that swings the body side-on is lost (a fish's turn: the
-// tracks miss its joints by more than the joints move). Fitting the rest mesh's root, per frame,
-// to the video's silhouette and optical flow (eval/optimize.h with the root alone, through the
-// protocol's front camera) turns and moves the whole skeleton, hidden joints too; the tracks of
-// that fitted motion are what the model reads instead.
+// tracks miss its joints by more than the joints move). Turning and moving the rest mesh's root,
+// per frame, to match the video's silhouette (eval::search_root through the protocol's front
+// camera, the spots' heading as its prior; then sample.fit_iterations steps of eval/optimize.h's
+// gradient fit, if any) moves the whole skeleton, hidden joints too; the tracks of that root
+// motion are what the model reads instead.
 #include <torch/torch.h>
 
 #include <opencv2/core.hpp>
@@ -28,9 +29,9 @@ torch::Tensor projected_tracks(const std::vector<render::Camera>& cameras,
                                int image_size);
 
 // The clip tracks of `frames` (RGB, data.image_size) for the asset (normalized space) whose rest
-// joints are `rest`: its root fitted for sample.fit_iterations steps to the frames through the
-// protocol's front camera framed on it (render/framing.h), then projected_tracks of the fitted
-// motion. Undefined (read the video with model::point_tracks instead) when fewer than half of
+// joints are `rest`: its root searched (and fitted, sample.fit_iterations) against the frames
+// through the protocol's front camera framed on it (render/framing.h), then projected_tracks of
+// that motion. Undefined (read the video with model::point_tracks instead) when fewer than half of
 // the frames have a plain backdrop (render::plain_backdrop): no mask to fit to.
 torch::Tensor fitted_tracks(const Asset& asset, const std::vector<float>& rest,
                             const std::vector<cv::Mat>& frames, const Config& config);

@@ -103,7 +103,7 @@ SampleResult run_job(SampleJob& job) {
     options.given_tracks = fitted_tracks(job.asset, rest.rest, job.video.frames, config);
     job.seconds.views_features += seconds_since(start);
     if (options.given_tracks.defined())
-      logger->info("clip tracks of the root fitted to the video ({} steps, {:.1f} s)",
+      logger->info("clip tracks of the root searched against the video ({} fit steps, {:.1f} s)",
                    config.sample.fit_iterations, seconds_since(start));
     else
       logger->warn(
