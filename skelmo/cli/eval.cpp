@@ -1,7 +1,6 @@
-// skelmo eval (--run DIR | --checkpoint FILE) [--methods model,static,optimize,search] [--split
-// test]
-//   [--limit 100] [--samples K] [--steps N] [--frames 40] [--video-size 192] [-c F] [--set k=v]
-//   [--truth-tracks joints|rigid|turn|travel] --out DIR
+// skelmo eval (--run DIR | --checkpoint FILE) [--methods model,static,optimize,search]
+//   [--split test] [--limit 100] [--samples K] [--steps N] [--frames 40] [--video-size 192]
+//   [-c F] [--set k=v] [--truth-tracks joints|rigid|turn|travel] --out DIR
 // skelmo eval --methods static,optimize -c CONFIG --out DIR        (the baselines alone)
 // The benchmark protocol of skelmo/eval/evaluate.h: DIR/results.json, results.md, config.yaml.
 #include <cstdio>
