@@ -130,10 +130,11 @@ set(SKELMO_SAMPLE_SOURCES
   skelmo/sample/windows.cpp
 )
 set(SKELMO_SAMPLE_TORCH_SOURCES
+  skelmo/sample/animate.cpp
   skelmo/sample/benchmark.cpp
-  skelmo/sample/fitted_tracks.cpp
   skelmo/sample/generate.cpp
   skelmo/sample/pipeline.cpp
+  skelmo/sample/root_search.cpp
   skelmo/sample/settings.cpp
 )
 set(SKELMO_MODEL_SOURCES

@@ -208,6 +208,8 @@ sample:
   fit_tracks: false
   # steps of the gradient fit (silhouette and flow) that refines that search; 0: the search alone; must be in [0, 100000]
   fit_iterations: 0
+  # output, for each sampled motion, whichever explains the video's silhouette best: it, it slid onto the silhouette, or that search's motion (the rest pose turned and moved per frame to the silhouette); on characters unlike the training data the model's own pose is worse than the rest pose. Videos whose backdrop is not plain keep the model's
+  search_candidate: true
   # fit rotations to the generated joints (paper Sec. 5.1)
   ik: true
   # IK iterations (paper: 150); must be in [1, 100000]

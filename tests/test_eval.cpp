@@ -23,7 +23,7 @@
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/video.h"
 #include "skelmo/render/views.h"
-#include "skelmo/sample/fitted_tracks.h"
+#include "skelmo/sample/root_search.h"
 #include "skelmo/zoo/character.h"
 
 using namespace skelmo;
@@ -339,6 +339,54 @@ TEST_CASE("the root search finds a fish turning side-on and travelling, whatever
   CHECK_THROWS_WITH(
       search_root(fish.skeleton, fish.mesh, video.cameras, video.frames, video.fps, {}, {}, {0.0f}),
       Contains("1 prior headings for 12 frames"));
+
+  // The video's own motion explains it best; the rest pose held still, end-on, worst.
+  const Motion rest = Motion::rest(fish.skeleton, L, 24);
+  const Motion found = search_root(fish.skeleton, fish.mesh, video.cameras, video.frames, video.fps,
+                                   {}, {}, std::vector<float>(L, 0.0f));
+  const std::vector<double> costs =
+      video_costs(fish.skeleton, fish.mesh, video.cameras, video.frames, {truth, found, rest});
+  INFO("video costs: truth " << costs[0] << ", searched " << costs[1] << ", rest " << costs[2]);
+  REQUIRE(costs.size() == 3);
+  CHECK(costs[0] < costs[1]);
+  CHECK(costs[1] < 0.5 * costs[2]);
+  CHECK_THROWS_WITH(video_costs(fish.skeleton, fish.mesh, video.cameras, video.frames,
+                                {Motion::rest(fish.skeleton, L - 1, 24)}),
+                    Contains("a motion of 11 frames"));
+}
+
+TEST_CASE("a motion slid onto the silhouette follows a body moved parallel to the image",
+          "[eval]") {
+  // The rest fish moved sideways and up by up to (0.2, 0.1) over 8 frames, the rest pose held
+  // still slid per frame onto that video's silhouette; sliding is a shape-free cost.
+  const zoo::Character fish = zoo::make_character(zoo::Family::fish, 3);
+  constexpr int L = 8;
+  const Motion rest = Motion::rest(fish.skeleton, L, 24);
+  Motion truth = rest;
+  for (int l = 0; l < L; ++l)
+    truth.root_translations[size_t(l)] += Eigen::Vector3f(0.2f, 0.1f, 0) * float(l) / (L - 1);
+  render::VideoOptions vo;
+  vo.frames = L;
+  vo.size = 64;
+  vo.fov_y_degrees = render::framed_fov_degrees(fish.skeleton.rest_positions(), vo.distance);
+  const render::Video video = render::render_video(fish.mesh, fish.skeleton, truth, vo);
+  const Motion slid =
+      slide_to_silhouette(fish.skeleton, fish.mesh, video.cameras, video.frames, rest);
+  const double before = mpjpe(joint_positions(fish.skeleton, rest), video.joints);
+  const double after = mpjpe(joint_positions(fish.skeleton, slid), video.joints);
+  INFO("MPJPE of the rest pose " << before << ", slid " << after);
+  CHECK(after < 0.1 * before);
+  for (int l = 0; l < L; ++l)
+    for (int j = 1; j < fish.skeleton.num_joints(); ++j)
+      REQUIRE(slid.rotation(l, j).isApprox(rest.rotation(l, j)));  // the root alone moves
+  const std::vector<double> raw =
+      video_costs(fish.skeleton, fish.mesh, video.cameras, video.frames, {rest, slid});
+  const std::vector<double> shape = video_costs(fish.skeleton, fish.mesh, video.cameras,
+                                                video.frames, {rest, slid}, {}, {}, true);
+  INFO("video costs: rest " << raw[0] << ", slid " << raw[1] << "; slid first: " << shape[0] << ", "
+                            << shape[1]);
+  CHECK(raw[1] < 0.2 * raw[0]);
+  CHECK(std::abs(shape[0] - shape[1]) < 0.1 * raw[0]);
 }
 
 TEST_CASE("the optimization baseline refuses inputs that do not fit together", "[eval]") {

@@ -12,6 +12,7 @@
 #include <opencv2/videoio.hpp>
 
 #include <filesystem>
+#include <map>
 
 #include "gltf_builder.h"
 #include "helpers.h"
@@ -24,11 +25,13 @@
 #include "skelmo/core/files.h"
 #include "skelmo/data/batch.h"
 #include "skelmo/diffusion/gaussian.h"
+#include "skelmo/eval/metrics.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
-#include "skelmo/sample/fitted_tracks.h"
+#include "skelmo/sample/animate.h"
 #include "skelmo/sample/generate.h"
 #include "skelmo/sample/pipeline.h"
+#include "skelmo/sample/root_search.h"
 #include "skelmo/sample/settings.h"
 #include "skelmo/sample/video_input.h"
 #include "skelmo/sample/windows.h"
@@ -50,8 +53,9 @@ namespace {
 // What every test here shares, made once per process: a random ci model saved as a checkpoint
 // (with video dropout, so that guidance is allowed; x0 prediction, so that a random model's
 // joints stay near the character; data.max_joints = 20; one thread, which is fastest for tiny
-// models on a busy machine), a zoo fish of at most 20 joints and a humanoid of more as GLB, and a
-// 12-frame driving video of it (longer than the window L = 8).
+// models on a busy machine; the model's motions alone, sample.search_candidate off, unless a test
+// turns it on), a zoo fish of at most 20 joints and a humanoid of more as GLB, and a 12-frame
+// driving video of it (longer than the window L = 8).
 struct Fixture {
   TempDir dir;
   skelmo::Config config;
@@ -59,10 +63,11 @@ struct Fixture {
   skelmo::Skeleton skeleton;
   skelmo::render::Video driving;
   Fixture() {
-    config = skelmo::load_config({"configs/ci.yaml"},
-                                 {"diffusion.cond_dropout=0.1", "diffusion.prediction=x0",
-                                  "data.max_joints=20", "run.threads=1"})
-                 .config;
+    config =
+        skelmo::load_config({"configs/ci.yaml"}, {"diffusion.cond_dropout=0.1",
+                                                  "diffusion.prediction=x0", "data.max_joints=20",
+                                                  "run.threads=1", "sample.search_candidate=false"})
+            .config;
     torch::manual_seed(0);
     skelmo::model::SkelMoModel model(config.model);
     const skelmo::train::TrainState state;
@@ -344,7 +349,9 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
   asset.mesh = fish.mesh;
   const skelmo::data::Sample rest = sample::rest_sample(asset, config);
   const auto truth = sample::projected_tracks(video.cameras, video.joints, rest.rest, S);
-  const auto fitted = sample::fitted_tracks(asset, rest.rest, video.frames, config);
+  const auto search = sample::search_video(asset, rest.rest, video.frames, config);
+  REQUIRE(search.has_value());
+  const auto fitted = sample::searched_tracks(*search, asset, rest.rest, config);
   skelmo::data::Sample clip = rest;
   skelmo::data::add_video(clip, video.frames, 95);
   const auto spots = skelmo::data::video_tracks(clip, S);  // model::point_tracks
@@ -373,7 +380,70 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
     cv::randu(n, 0, 255);
     noise.push_back(n);
   }
-  CHECK_FALSE(sample::fitted_tracks(asset, rest.rest, noise, config).defined());
+  CHECK_FALSE(sample::search_video(asset, rest.rest, noise, config).has_value());
+}
+
+TEST_CASE("sample.search_candidate keeps the candidate that explains the video best", "[sample]") {
+  const auto& f = fixture();
+  auto loaded = skelmo::train::load_model(f.checkpoint);
+  // The fixture's fish turning side-on (a zoo turn), the protocol's framed front video at the
+  // model's 32 px: the random model cannot follow it, the search can.
+  const auto fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 1);
+  constexpr int F = 12;
+  skelmo::render::VideoOptions vo;
+  vo.frames = F;
+  vo.size = 32;
+  vo.fov_y_degrees =
+      skelmo::render::framed_fov_degrees(fish.skeleton.rest_positions(), vo.distance);
+  const skelmo::render::Video video = skelmo::render::render_video(
+      fish.mesh, fish.skeleton,
+      skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24), vo);
+  skelmo::Asset asset;
+  asset.path = "fish";
+  asset.skeleton = fish.skeleton;
+  asset.mesh = fish.mesh;
+  skelmo::Config config = f.config;
+  const auto rest = sample::rest_sample(asset, config);
+  const skelmo::diffusion::GaussianDiffusion diffusion(config.diffusion);
+  auto options = sample::GenerateOptions::from(config);
+  options.diffusion.steps = 2;
+  const auto animate = [&](const std::vector<cv::Mat>& frames, bool candidate) {
+    config.sample.search_candidate = candidate;
+    return sample::animate(*loaded.model, diffusion, asset, rest, frames, options, config,
+                           torch::kCPU);
+  };
+  const sample::Animation model_only = animate(video.frames, false);
+  const sample::Animation chosen = animate(video.frames, true);
+  CHECK_FALSE(model_only.searched);
+  CHECK(model_only.sources == std::vector<std::string>{"model"});
+  CHECK(model_only.costs.empty());
+  REQUIRE(chosen.searched);
+  REQUIRE(chosen.costs.size() == 1);
+  CHECK(chosen.search_seconds > 0);
+  const double model_error = skelmo::eval::mpjpe(model_only.solved[0].positions, video.joints);
+  const double chosen_error = skelmo::eval::mpjpe(chosen.solved[0].positions, video.joints);
+  const sample::CandidateCosts& c = chosen.costs[0];
+  INFO("video costs: model " << c.model << ", slid " << c.slid << ", search " << c.search
+                             << "; MPJPE model " << model_error << ", output " << chosen_error);
+  CHECK(c.search < c.slid);
+  CHECK(c.slid < c.model);  // on the silhouette at least
+  CHECK(chosen.sources[0] == "root search");
+  CHECK(chosen_error < 0.5 * model_error);
+  // The output's joints are its motion's, before IK too (the search has exact bones).
+  CHECK(chosen.generated.positions[0].xyz == chosen.solved[0].positions.xyz);
+  CHECK(chosen.generated.windows.size() == model_only.generated.windows.size());
+
+  // Without a plain backdrop nothing is searched: the model's motion, as without the option.
+  std::vector<cv::Mat> noise;
+  for (const cv::Mat& frame : video.frames) {
+    cv::Mat n(frame.size(), frame.type());
+    cv::randu(n, 0, 255);
+    noise.push_back(n);
+  }
+  const sample::Animation unsearched = animate(noise, true);
+  CHECK_FALSE(unsearched.searched);
+  CHECK(unsearched.sources == std::vector<std::string>{"model"});
+  CHECK(unsearched.costs.empty());
 }
 
 TEST_CASE("generation is deterministic, one motion per sample, the same whatever K; averaged draws",
@@ -427,7 +497,8 @@ TEST_CASE("skelmo sample writes an animated GLB, BVH, joints JSON and preview", 
   const auto& f = fixture();
   TempDir dir;
   const std::string out = dir.path("out");
-  const Run r = run_skelmo(f.args(out) + " --set sample.steps=3");
+  const Run r =
+      run_skelmo(f.args(out) + " --set sample.steps=3 --set sample.search_candidate=true");
   INFO(r.err);
   REQUIRE(r.code == 0);
   for (const char* file :
@@ -439,8 +510,20 @@ TEST_CASE("skelmo sample writes an animated GLB, BVH, joints JSON and preview", 
   CHECK(record["steps"] == 3);
   CHECK(record["video"]["crop"]["side"] == 48);
   CHECK(record["video"]["size"] == 32);
-  for (const char* stage : {"load", "views_features", "sampling", "ik", "export"})
+  for (const char* stage : {"load", "views_features", "search", "sampling", "ik", "export"})
     CHECK(record["seconds"][stage].get<double>() > 0.0);
+  // The candidate that explains the video best (sample/animate.h), its costs recorded.
+  const json& outputs = record["outputs"];
+  CHECK(outputs["searched"] == true);
+  REQUIRE(outputs["sources"].size() == 1);
+  REQUIRE(outputs["video_costs"].size() == 1);
+  const json& costs = outputs["video_costs"][0];
+  const std::map<std::string, std::string> source = {
+      {"model", "model"}, {"model_slid", "model slid"}, {"root_search", "root search"}};
+  std::string lowest = "model";
+  for (const char* c : {"model_slid", "root_search"})
+    if (costs[c].get<double>() < costs[lowest].get<double>()) lowest = c;
+  CHECK(outputs["sources"][0] == source.at(lowest));
 
   // The GLB re-imports with one clip "skelmo" of the video's 12 frames, with the rest bone
   // lengths (IK), and passes the Khronos validator.

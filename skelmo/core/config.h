@@ -296,7 +296,7 @@ struct SampleConfig {
   Sampler sampler;
   int64_t steps, samples, average, fit_iterations, ik_iterations;
   double eta, guidance, window_overlap, ik_tolerance;
-  bool tracks_alone, fit_tracks, ik;
+  bool tracks_alone, fit_tracks, search_candidate, ik;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
   template <class V>
   void visit(V& v) {
@@ -327,6 +327,11 @@ struct SampleConfig {
       "steps of the gradient fit (silhouette and flow) that refines that search; 0: the search "
       "alone",
       in_range(0, 100000));
+    v("search_candidate", search_candidate, true,
+      "output, for each sampled motion, whichever explains the video's silhouette best: it, it "
+      "slid onto the silhouette, or that search's motion (the rest pose turned and moved per "
+      "frame to the silhouette); on characters unlike the training data the model's own pose "
+      "is worse than the rest pose. Videos whose backdrop is not plain keep the model's");
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("ik_tolerance", ik_tolerance, 1e-5, "IK stops when the mean joint error falls below this",

@@ -20,11 +20,10 @@
 #include "skelmo/eval/metrics.h"
 #include "skelmo/eval/optimize.h"
 #include "skelmo/eval/rerig.h"
-#include "skelmo/ik/ik.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
-#include "skelmo/sample/fitted_tracks.h"
-#include "skelmo/sample/generate.h"
+#include "skelmo/sample/animate.h"
+#include "skelmo/sample/root_search.h"
 #include "skelmo/train/checkpoint.h"
 #include "skelmo/train/draws.h"
 #include "skelmo/zoo/motion.h"
@@ -65,10 +64,12 @@ struct Prediction {
   std::vector<Motion> motions;        // [K]
   std::vector<JointPositions> raw;    // [K] or empty
   std::vector<double> swapped_mpjpe;  // [K] the model with the next case's video, or empty
+  std::vector<std::string> sources;   // [K] the model's: which candidate (sample/animate.h)
   double seconds = 0;
 };
 
-// The model: generate() then IK, as `skelmo sample` does.
+// The model: sample::animate (generate, IK, the root search's candidate), as `skelmo sample`
+// does.
 class ModelMethod {
  public:
   ModelMethod(const Config& config, const std::string& checkpoint, TruthTracks truth_tracks)
@@ -84,8 +85,6 @@ class ModelMethod {
     options_.samples = int(config.eval.samples);
     options_.diffusion.sampler = Sampler::ddim;
     options_.diffusion.steps = config.eval.steps;
-    ik_.iterations = int(config.sample.ik_iterations);
-    ik_.tolerance = float(config.sample.ik_tolerance);
   }
   const train::LoadedModel& loaded() const { return loaded_; }
 
@@ -101,25 +100,21 @@ class ModelMethod {
       options.given_tracks = sample::projected_tracks(
           c.video.cameras, truth_positions(c.video.joints, rest.rest, truth_tracks_), rest.rest,
           options.image_size);
-    else if (config_.sample.fit_tracks)
-      options.given_tracks = sample::fitted_tracks(asset, rest.rest, c.model_frames, config_);
-    const auto generated =
-        sample::generate(*loaded_.model, diffusion_, rest, c.model_frames, options, torch::kCPU);
+    const sample::Animation a = sample::animate(*loaded_.model, diffusion_, asset, rest,
+                                                c.model_frames, options, config_, torch::kCPU);
     Prediction p;
-    for (const JointPositions& positions : generated.positions) {
-      p.raw.push_back(positions);
-      p.motions.push_back(ik::solve(asset.skeleton, positions, c.video.fps, ik_).motion);
+    p.raw = a.generated.positions;
+    for (size_t k = 0; k < a.solved.size(); ++k) {
+      p.motions.push_back(a.solved[k].motion);
+      p.sources.push_back(a.sources[k]);
     }
     p.seconds = seconds_since(start);  // the swapped run below is a check, not part of the method
     if (partner) {
       std::vector<cv::Mat> frames = partner->model_frames;
       frames.resize(c.model_frames.size(), frames.back());  // the partner's may be shorter
-      sample::GenerateOptions swapped_options = options_;   // the same reading of another video
-      if (config_.sample.fit_tracks)
-        swapped_options.given_tracks = sample::fitted_tracks(asset, rest.rest, frames, config_);
-      const auto swapped =
-          sample::generate(*loaded_.model, diffusion_, rest, frames, swapped_options, torch::kCPU);
-      for (const JointPositions& positions : swapped.positions)
+      const sample::Animation swapped = sample::animate(*loaded_.model, diffusion_, asset, rest,
+                                                        frames, options_, config_, torch::kCPU);
+      for (const JointPositions& positions : swapped.generated.positions)
         p.swapped_mpjpe.push_back(mpjpe(positions, c.video.joints));
     }
     return p;
@@ -130,7 +125,6 @@ class ModelMethod {
   train::LoadedModel loaded_;
   diffusion::GaussianDiffusion diffusion_;
   sample::GenerateOptions options_;
-  ik::IkOptions ik_;
   TruthTracks truth_tracks_ = TruthTracks::off;
 };
 
@@ -211,6 +205,11 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
     m["reprojection_px"].push_back(reprojection_error(positions, truth, c.video.cameras));
   }
   if (!p.swapped_mpjpe.empty()) m["mpjpe_swapped"] = p.swapped_mpjpe;
+  // The share of outputs that are the root search's, and the model's slid (animate.h).
+  for (const std::string& s : p.sources) {
+    m["search_chosen"].push_back(s == "root search" ? 1.0 : 0.0);
+    m["slid_chosen"].push_back(s == "model slid" ? 1.0 : 0.0);
+  }
   return m;
 }
 

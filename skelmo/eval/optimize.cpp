@@ -353,6 +353,54 @@ Targets make_targets(const std::vector<cv::Mat>& frames, const std::vector<cv::M
   return t;
 }
 
+// The fit's silhouette and coverage terms per frame and hypothesis [L, N] of N point sets per
+// frame, projected [L, N, S, 2] pixels; 0 on frames without foreground.
+torch::Tensor data_terms(const Rig& rig, const Targets& targets, const OptimizeOptions& o,
+                         const torch::Tensor& px) {
+  const int64_t L = px.size(0), N = px.size(1), S = px.size(2);
+  const torch::Tensor silhouette =
+      sample(rig, targets.outside, px.reshape({L, N * S, 2})).view({L, N, S}).mean(-1);
+  const int64_t P = targets.pixels.size(1);
+  const torch::Tensor queries =
+      targets.pixels.unsqueeze(1).expand({L, N, P, 2}).reshape({L * N, P, 2});
+  const torch::Tensor flat = px.reshape({L * N, S, 2});
+  const torch::Tensor near = flat.gather(
+      1, nearest_indices(queries, flat).unsqueeze(-1).expand({-1, -1, 2}));  // [L * N, P, 2]
+  const torch::Tensor gap = ((near - queries) / rig.size).norm(2, -1);
+  const torch::Tensor coverage = (gap - o.coverage_radius / rig.size).relu().mean(-1).view({L, N});
+  return (o.silhouette * silhouette + o.coverage * coverage) * targets.has_pixels.view({L, 1});
+}
+
+// Per frame and point set of projected points [L, N, S, 2], the image shift [L, N, 2] that moves
+// the points' centroid onto the foreground's (0 on frames without foreground).
+torch::Tensor centroid_shift(const Targets& targets, const torch::Tensor& px) {
+  const int64_t L = px.size(0);
+  return (targets.centroid.view({L, 1, 2}) - px.mean(2)) * targets.has_pixels.view({L, 1, 1});
+}
+
+// The world move of a point at camera depth z whose projection moves by (du, dv) pixels, plus
+// `along` the camera's axis.
+Eigen::Vector3f image_move_to_world(const render::Camera& camera, float du, float dv, float z,
+                                    float along = 0) {
+  return camera.rotation.transpose() *
+         Eigen::Vector3f(du * z / camera.fx, dv * z / camera.fy, along);
+}
+
+// The surface points of the mesh posed by `motion`, per frame: [L, S, 3] world.
+torch::Tensor posed_points(const Skeleton& skeleton, const SkinnedMesh& mesh, const Rig& rig,
+                           const Motion& motion) {
+  const int64_t S = rig.weights.size(0);
+  torch::Tensor world = torch::empty({motion.frames, S, 3});
+  auto w = world.accessor<float, 3>();
+  for (int l = 0; l < motion.frames; ++l) {
+    const Points points =
+        rig.samples.place(skin_vertices(mesh, global_transforms(skeleton, motion, l)), mesh.faces);
+    for (int64_t i = 0; i < S; ++i)
+      for (int c = 0; c < 3; ++c) w[l][i][c] = points[size_t(i)][c];
+  }
+  return world;
+}
+
 // The motion of the current parameters.
 Motion to_motion(const Skeleton& skeleton, const torch::Tensor& delta, const torch::Tensor& root,
                  float fps) {
@@ -570,25 +618,10 @@ Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh,
   const torch::Tensor k = rig.intrinsics.view({L, 1, 1, 4});
   torch::Tensor px = torch::stack({k.select(3, 0) * camera.select(3, 0) / zc + k.select(3, 2),
                                    k.select(3, 1) * camera.select(3, 1) / zc + k.select(3, 3)},
-                                  -1);  // [L, N, S, 2]
-  // Slid so that the points' centroid meets the foreground's (none: not slid).
-  const torch::Tensor shift = (targets.centroid.view({L, 1, 2}) - px.mean(2)) *
-                              targets.has_pixels.view({L, 1, 1});  // [L, N, 2]
+                                  -1);                      // [L, N, S, 2]
+  const torch::Tensor shift = centroid_shift(targets, px);  // [L, N, 2]
   px = px + shift.unsqueeze(2);
-  // The fit's data terms per frame and hypothesis [L, N].
-  const torch::Tensor silhouette =
-      sample(rig, targets.outside, px.view({L, N * S, 2})).view({L, N, S}).mean(-1);
-  const int64_t P = targets.pixels.size(1);
-  const torch::Tensor queries =
-      targets.pixels.unsqueeze(1).expand({L, N, P, 2}).reshape({L * N, P, 2});
-  const torch::Tensor flat = px.reshape({L * N, S, 2});
-  const torch::Tensor near = flat.gather(
-      1, nearest_indices(queries, flat).unsqueeze(-1).expand({-1, -1, 2}));  // [L * N, P, 2]
-  const torch::Tensor gap = ((near - queries) / rig.size).norm(2, -1);
-  const torch::Tensor coverage = (gap - o.coverage_radius / rig.size).relu().mean(-1).view({L, N});
-  const torch::Tensor score =
-      ((o.silhouette * silhouette + o.coverage * coverage) * targets.has_pixels.view({L, 1}))
-          .contiguous();
+  const torch::Tensor score = data_terms(rig, targets, o, px).contiguous();  // [L, N]
   const auto sc = score.accessor<float, 2>();
 
   // Viterbi over the frames: cost[l][n] the least total cost of a sequence ending in n at l.
@@ -605,7 +638,9 @@ Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh,
     }
   std::vector<float> cost(N), next(N);
   std::vector<int> from(size_t(L) * N, 0);
-  for (int n = 0; n < N; ++n) cost[n] = unary(0, n) + search.first_depth * depth[n] * depth[n];
+  for (int n = 0; n < N; ++n)
+    cost[n] = unary(0, n) + search.first_heading * heading[n] * heading[n] +
+              search.first_depth * depth[n] * depth[n];
   for (int l = 1; l < L; ++l) {
     for (int b = 0; b < N; ++b) {
       float best = std::numeric_limits<float>::infinity();
@@ -629,14 +664,83 @@ Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh,
     const int n = chosen[l];
     const render::Camera& cam = cameras[cameras.size() == 1 ? 0 : l];
     const float zm = mean_depth[l][n].item<float>();
-    const Eigen::Vector3f moved(shift[l][n][0].item<float>() * zm / cam.fx,
-                                shift[l][n][1].item<float>() * zm / cam.fy, depth[n]);
     const Eigen::Quaternionf turn(Eigen::AngleAxisf(heading[n], Eigen::Vector3f::UnitY()));
     motion.rotation(l, 0) = turn * motion.rotation(l, 0);
     Eigen::Vector3f& root = motion.root_translations[size_t(l)];
-    root = turn * (root - centre) + centre + cam.rotation.transpose() * moved;
+    root = turn * (root - centre) + centre +
+           image_move_to_world(cam, shift[l][n][0].item<float>(), shift[l][n][1].item<float>(), zm,
+                               depth[n]);
   }
   return motion;
+}
+
+namespace {
+
+// What video_costs and slide_to_silhouette share: inputs checked, rig and targets built.
+struct Scoring {
+  OptimizeOptions options;
+  Rig rig;
+  Targets targets;
+};
+Scoring scoring(const Skeleton& skeleton, const SkinnedMesh& mesh,
+                const std::vector<render::Camera>& cameras, const std::vector<cv::Mat>& frames,
+                const std::vector<Motion>& motions, const OptimizeOptions& terms,
+                const std::vector<cv::Mat>& masks) {
+  const int L = int(frames.size());
+  check_inputs(skeleton, mesh, cameras, frames, motions.empty() ? 1.0f : motions[0].fps, masks);
+  for (const Motion& motion : motions)
+    if (motion.frames != L || motion.joints != skeleton.num_joints())
+      throw InputError("video costs: a motion of " + std::to_string(motion.frames) + " frames of " +
+                       std::to_string(motion.joints) + " joints for " + std::to_string(L) +
+                       " frames of " + std::to_string(skeleton.num_joints()) + " joints");
+  Scoring s;
+  s.options = terms;
+  s.options.flow = 0;
+  s.rig = make_rig(skeleton, mesh, cameras, L, s.options);
+  s.targets = make_targets(frames, masks, s.rig, s.options);
+  return s;
+}
+
+}  // namespace
+
+std::vector<double> video_costs(const Skeleton& skeleton, const SkinnedMesh& mesh,
+                                const std::vector<render::Camera>& cameras,
+                                const std::vector<cv::Mat>& frames,
+                                const std::vector<Motion>& motions, const OptimizeOptions& terms,
+                                const std::vector<cv::Mat>& masks, bool slid) {
+  torch::NoGradGuard no_grad;
+  const Scoring s = scoring(skeleton, mesh, cameras, frames, motions, terms, masks);
+  const double seen = std::max(1.0, s.targets.has_pixels.sum().item<double>());
+  std::vector<double> costs;
+  for (const Motion& motion : motions) {
+    torch::Tensor px = project(s.rig, posed_points(skeleton, mesh, s.rig, motion)).unsqueeze(1);
+    if (slid) px = px + centroid_shift(s.targets, px).unsqueeze(2);  // [L, 1, S, 2]
+    costs.push_back(data_terms(s.rig, s.targets, s.options, px).sum().item<double>() / seen);
+  }
+  return costs;
+}
+
+Motion slide_to_silhouette(const Skeleton& skeleton, const SkinnedMesh& mesh,
+                           const std::vector<render::Camera>& cameras,
+                           const std::vector<cv::Mat>& frames, const Motion& motion,
+                           const OptimizeOptions& terms, const std::vector<cv::Mat>& masks) {
+  torch::NoGradGuard no_grad;
+  const Scoring s = scoring(skeleton, mesh, cameras, frames, {motion}, terms, masks);
+  const torch::Tensor world = posed_points(skeleton, mesh, s.rig, motion);  // [L, S, 3]
+  const torch::Tensor shift =
+      centroid_shift(s.targets, project(s.rig, world).unsqueeze(1)).squeeze(1);  // [L, 2]
+  // The shift in camera coordinates at the points' mean depth, back to the world.
+  const torch::Tensor depth = (torch::matmul(world, s.rig.camera_rotation.transpose(1, 2)) +
+                               s.rig.camera_translation.unsqueeze(1))
+                                  .select(2, 2)
+                                  .mean(1);  // [L]
+  Motion slid = motion;
+  for (int l = 0; l < motion.frames; ++l) {
+    const render::Camera& cam = cameras[cameras.size() == 1 ? 0 : l];
+    slid.root_translations[size_t(l)] += image_move_to_world(
+        cam, shift[l][0].item<float>(), shift[l][1].item<float>(), depth[l].item<float>());
+  }
+  return slid;
 }
 
 }  // namespace skelmo::eval

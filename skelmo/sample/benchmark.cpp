@@ -66,6 +66,7 @@ std::string SamplerBenchmark::table() const {
   };
   line("load (checkpoint, asset, video)", &StageSeconds::load);
   line("views + features", &StageSeconds::views_features);
+  line("root search + video costs", &StageSeconds::search);
   line("sampling", &StageSeconds::sampling);
   line("IK", &StageSeconds::ik);
   t << "| IK on plausible targets (true joints + 1 cm noise, " << ik_plausible_iterations
@@ -129,7 +130,7 @@ SamplerBenchmark benchmark_sampler(const Config& config, const SamplerBenchmarkO
     request.out = dir + (i == 0 ? "/warmup" : "/out-" + std::to_string(steps[i]));
     request.flags.steps = steps[i];
     SampleJob job = load_job(request);
-    const SampleResult sampled = run_job(job);
+    const Animation sampled = run_job(job);
     write_job(job, sampled);
     result.windows = int(sampled.generated.windows.size());
     if (i > 0) result.rows.push_back({steps[i], job.seconds});

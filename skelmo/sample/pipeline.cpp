@@ -14,7 +14,6 @@
 #include "skelmo/core/stopwatch.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/render/video.h"
-#include "skelmo/sample/fitted_tracks.h"
 #include "skelmo/sample/outputs.h"
 #include "skelmo/train/checkpoint.h"
 
@@ -40,9 +39,10 @@ void check_out(const std::string& out) {
 }  // namespace
 
 nlohmann::json StageSeconds::to_json() const {
-  return {{"load", load},         {"views_features", views_features},
-          {"sampling", sampling}, {"ik", ik},
-          {"export", export_},    {"total", total()}};
+  return {{"load", load},     {"views_features", views_features},
+          {"search", search}, {"sampling", sampling},
+          {"ik", ik},         {"export", export_},
+          {"total", total()}};
 }
 
 SampleJob load_job(const SampleRequest& request) {
@@ -90,26 +90,13 @@ SampleJob load_job(const SampleRequest& request) {
   return job;
 }
 
-SampleResult run_job(SampleJob& job) {
+Animation run_job(SampleJob& job) {
   const Config& config = job.resolved.config;
   auto logger = log::get("sample");
-  auto start = Clock::now();
+  const auto start = Clock::now();
   const data::Sample rest = rest_sample(job.asset, config);
   job.seconds.views_features += seconds_since(start);
-
-  GenerateOptions options = GenerateOptions::from(config);
-  if (config.sample.fit_tracks) {
-    start = Clock::now();
-    options.given_tracks = fitted_tracks(job.asset, rest.rest, job.video.frames, config);
-    job.seconds.views_features += seconds_since(start);
-    if (options.given_tracks.defined())
-      logger->info("clip tracks of the root searched against the video ({} fit steps, {:.1f} s)",
-                   config.sample.fit_iterations, seconds_since(start));
-    else
-      logger->warn(
-          "sample.fit_tracks: the video's backdrop is not plain (no silhouette to fit "
-          "to); its clip tracks follow spots instead");
-  }
+  const GenerateOptions options = GenerateOptions::from(config);
   const diffusion::GaussianDiffusion diffusion(config.diffusion);
   logger->info(
       "{} {} steps (eta {}, guidance {}), {} sample(s) of {} draw(s) each, seed {}, window {} "
@@ -117,22 +104,31 @@ SampleResult run_job(SampleJob& job) {
       to_string(options.diffusion.sampler), options.diffusion.steps, options.diffusion.eta,
       options.diffusion.guidance, options.samples, options.average, options.seed, options.window,
       options.overlap, job.device.str());
-  SampleResult result;
-  result.generated = generate(*job.model, diffusion, rest, job.video.frames, options, job.device);
-  job.seconds.views_features += result.generated.condition_seconds;
-  job.seconds.sampling += result.generated.sampling_seconds;
-
-  start = Clock::now();
-  ik::IkOptions ik;
-  ik.iterations = int(config.sample.ik_iterations);
-  ik.tolerance = float(config.sample.ik_tolerance);
-  for (const JointPositions& p : result.generated.positions)
-    result.solved.push_back(ik::solve(job.asset.skeleton, p, job.video.fps, ik));
-  job.seconds.ik = seconds_since(start);
-  return result;
+  Animation a = animate(*job.model, diffusion, job.asset, rest, job.video.frames, options, config,
+                        job.device);
+  job.seconds.views_features += a.generated.condition_seconds;
+  job.seconds.search += a.search_seconds;
+  job.seconds.sampling += a.generated.sampling_seconds;
+  job.seconds.ik += a.ik_seconds;
+  const bool search = config.sample.fit_tracks || config.sample.search_candidate;
+  if (search && !a.searched)
+    logger->warn(
+        "the video's backdrop is not plain (no silhouette to search against): its clip tracks "
+        "follow spots and the outputs are the model's (sample.fit_tracks, "
+        "sample.search_candidate)");
+  if (a.searched && config.sample.fit_tracks)
+    logger->info("clip tracks of the root searched against the video ({} fit steps)",
+                 config.sample.fit_iterations);
+  for (size_t k = 0; k < a.costs.size(); ++k)
+    logger->info(
+        "sample {}: {} (video costs: the model's {:.4f}, slid onto the silhouette {:.4f}, the "
+        "root search's {:.4f})",
+        k, a.sources[k], a.costs[k].model, a.costs[k].slid, a.costs[k].search);
+  if (a.searched) logger->info("root search {:.1f} s", a.search_seconds);
+  return a;
 }
 
-nlohmann::json write_job(SampleJob& job, const SampleResult& result) {
+nlohmann::json write_job(SampleJob& job, const Animation& result) {
   const Config& config = job.resolved.config;
   const std::string& out = job.request.out;
   const auto start = Clock::now();
@@ -165,6 +161,9 @@ nlohmann::json write_job(SampleJob& job, const SampleResult& result) {
     ik_errors.push_back(s.mean_error);
     ik_iterations.push_back(s.max_iterations);
   }
+  nlohmann::json costs = nlohmann::json::array();
+  for (const CandidateCosts& c : result.costs)
+    costs.push_back({{"model", c.model}, {"model_slid", c.slid}, {"root_search", c.search}});
   const GenerateOptions options = GenerateOptions::from(config);
   files.push_back("sample.json");
   const nlohmann::json record = {
@@ -197,9 +196,15 @@ nlohmann::json write_job(SampleJob& job, const SampleResult& result) {
         {"tolerance", config.sample.ik_tolerance},
         {"mean_error", ik_errors},
         {"max_iterations", ik_iterations}}},
+      {"outputs",
+       {{"sources", result.sources},
+        {"search_candidate", config.sample.search_candidate},
+        {"searched", result.searched},
+        {"video_costs", costs}}},
       {"joints_json", ik ? "ik: the exported motion's joints (exact bone lengths)"
-                         : "generated: the model's joints before IK (sample.ik = false); the "
-                           "GLB and BVH still hold the IK motion"},
+                         : "generated: the joints before IK (sample.ik = false), the model's or "
+                           "the root search's (outputs.sources); the GLB and BVH still hold the "
+                           "IK motion"},
       {"device", job.device.str()},
       {"threads", at::get_num_threads()},
       {"seconds", job.seconds.to_json()},
@@ -212,15 +217,15 @@ nlohmann::json run_sample(const SampleRequest& request,
                           const std::function<void(const Config&)>& start) {
   SampleJob job = load_job(request);
   if (start) start(job.resolved.config);
-  const SampleResult result = run_job(job);
+  const Animation result = run_job(job);
   const nlohmann::json record = write_job(job, result);
   const auto& s = job.seconds;
   log::get("sample")->info(
       "{} frames in {} window(s) -> {}/animated.glb, motion.bvh, joints.json, preview.mp4, "
-      "sample.json; {:.2f} s (load {:.2f}, views+features {:.2f}, sampling {:.2f}, IK {:.2f}, "
-      "export {:.2f})",
+      "sample.json; {:.2f} s (load {:.2f}, views+features {:.2f}, search {:.2f}, sampling "
+      "{:.2f}, IK {:.2f}, export {:.2f})",
       job.video.frames.size(), result.generated.windows.size(), request.out, s.total(), s.load,
-      s.views_features, s.sampling, s.ik, s.export_);
+      s.views_features, s.search, s.sampling, s.ik, s.export_);
   return record;
 }
 

@@ -4,7 +4,8 @@
 //   load_job   every input read and checked (checkpoint, config, asset, video, --out); nothing
 //              is written, so a bad input leaves the output folder untouched
 //   run_job    the asset's views and texture features, the windows' video tokens, DDIM/DDPM,
-//              the windows' blend, IK (paper Sec. 5.1) on the whole motion of each sample
+//              the windows' blend, IK (paper Sec. 5.1) on the whole motion of each sample, the
+//              root search's candidate (sample/animate.h)
 //   write_job  DIR/animated.glb, motion.bvh, joints.json, preview.mp4, sample.json (last), and
 //              DIR/samples/<k>/ (glb, bvh, joints) for samples after the first
 // Each stage's wall time is recorded (StageSeconds) and written into sample.json.
@@ -16,9 +17,8 @@
 
 #include "skelmo/asset/asset.h"
 #include "skelmo/core/config_io.h"
-#include "skelmo/ik/ik.h"
 #include "skelmo/model/denoiser.h"
-#include "skelmo/sample/generate.h"
+#include "skelmo/sample/animate.h"
 #include "skelmo/sample/request.h"
 #include "skelmo/sample/video_input.h"
 
@@ -42,13 +42,10 @@ struct SampleJob {
 // data.max_joints joints, an unreadable or empty video, an --out that cannot be a folder.
 SampleJob load_job(const SampleRequest& request);
 
-struct SampleResult {
-  Generated generated;               // windows and the model's positions [K][F, J, 3]
-  std::vector<ik::IkResult> solved;  // [K] motions with exact bone lengths
-};
-SampleResult run_job(SampleJob& job);
+// The motions (animate.h), each stage's seconds added to job.seconds.
+Animation run_job(SampleJob& job);
 
 // Writes the outputs into request.out (created now) and returns the sample.json record.
-nlohmann::json write_job(SampleJob& job, const SampleResult& result);
+nlohmann::json write_job(SampleJob& job, const Animation& result);
 
 }  // namespace skelmo::sample

@@ -28,12 +28,13 @@ struct SampleRequest {
 struct StageSeconds {
   double load = 0;            // checkpoint, config, asset import, video read and normalization
   double views_features = 0;  // N static views, collate, texture features, video tokens
+  double search = 0;          // the root search and the candidates' video costs (animate.h)
   double sampling = 0;        // the denoising loops of every window
   double ik = 0;
   double export_ = 0;  // GLB, BVH, joints JSON, preview render + MP4
-  double total() const { return load + views_features + sampling + ik + export_; }
+  double total() const { return load + views_features + search + sampling + ik + export_; }
   nlohmann::json to_json()
-      const;  // {"load", "views_features", "sampling", "ik", "export", "total"}
+      const;  // {"load", "views_features", "search", "sampling", "ik", "export", "total"}
 };
 
 // The whole command; returns what it wrote to <out>/sample.json. `start` is called with the

@@ -1,5 +1,6 @@
-#include "skelmo/sample/fitted_tracks.h"
+#include "skelmo/sample/root_search.h"
 
+#include "skelmo/core/stopwatch.h"
 #include "skelmo/eval/optimize.h"
 #include "skelmo/model/tracks.h"
 #include "skelmo/model/video.h"
@@ -65,32 +66,58 @@ std::vector<float> spots_heading(const std::vector<float>& rest,
   return {heading.data_ptr<float>(), heading.data_ptr<float>() + F};
 }
 
+// The search's terms: eval's defaults (masks by render::foreground_mask, right for the flat or
+// graded backdrops the zoo renders), the config's fit steps and seed.
+eval::OptimizeOptions search_terms(const Config& config) {
+  eval::OptimizeOptions terms;
+  terms.iterations = int(config.sample.fit_iterations);
+  terms.root_only_fraction = 1.0f;  // the root alone: turn and travel, no pose
+  terms.seed = uint64_t(config.run.seed);
+  return terms;
+}
+
 }  // namespace
 
-torch::Tensor fitted_tracks(const Asset& asset, const std::vector<float>& rest,
-                            const std::vector<cv::Mat>& frames, const Config& config) {
-  const int background = 24;  // eval::OptimizeOptions::background_threshold
+std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
+                                       const std::vector<cv::Mat>& frames, const Config& config) {
+  const auto start = Clock::now();
+  const eval::OptimizeOptions terms = search_terms(config);
   size_t plain = 0;
-  for (const cv::Mat& frame : frames) plain += render::plain_backdrop(frame, background / 2);
-  if (frames.empty() || 2 * plain < frames.size()) return {};
-  const int size = frames[0].cols;
+  for (const cv::Mat& frame : frames)
+    plain += render::plain_backdrop(frame, terms.background_threshold / 2);
+  if (frames.empty() || 2 * plain < frames.size()) return std::nullopt;
+  RootSearch search;
   const float fov = render::framed_fov_degrees(asset.skeleton.rest_positions(), 2.0f);
-  const std::vector<render::Camera> cameras(frames.size(),
-                                            render::front_camera(size, 2.0f, 0.0f, fov));
-  eval::OptimizeOptions fit;
-  fit.iterations = int(config.sample.fit_iterations);
-  fit.root_only_fraction = 1.0f;  // the root alone: turn and travel, no pose
-  fit.background_threshold = background;
-  fit.seed = uint64_t(config.run.seed);
+  search.cameras.assign(frames.size(), render::front_camera(frames[0].cols, 2.0f, 0.0f, fov));
   const float fps = float(config.data.fps);
-  const Motion found = eval::search_root(asset.skeleton, asset.mesh, cameras, frames, fps, {}, fit,
-                                         spots_heading(rest, frames));
-  const JointPositions positions =
-      fit.iterations > 0
-          ? eval::optimize_motion(asset.skeleton, asset.mesh, cameras, frames, fps, fit, {}, &found)
-                .positions
-          : joint_positions(asset.skeleton, found);
-  return projected_tracks(cameras, positions, rest, int(config.data.image_size));
+  search.motion = eval::search_root(asset.skeleton, asset.mesh, search.cameras, frames, fps, {},
+                                    terms, spots_heading(rest, frames));
+  if (terms.iterations > 0)
+    search.motion = eval::optimize_motion(asset.skeleton, asset.mesh, search.cameras, frames, fps,
+                                          terms, {}, &search.motion)
+                        .motion;
+  search.seconds = seconds_since(start);
+  return search;
+}
+
+torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
+                              const std::vector<float>& rest, const Config& config) {
+  return projected_tracks(search.cameras, joint_positions(asset.skeleton, search.motion), rest,
+                          int(config.data.image_size));
+}
+
+std::vector<double> video_costs(const RootSearch& search, const Asset& asset,
+                                const std::vector<cv::Mat>& frames,
+                                const std::vector<Motion>& motions, const Config& config) {
+  return eval::video_costs(asset.skeleton, asset.mesh, search.cameras, frames, motions,
+                           search_terms(config));
+}
+
+Motion slide_to_silhouette(const RootSearch& search, const Asset& asset,
+                           const std::vector<cv::Mat>& frames, const Motion& motion,
+                           const Config& config) {
+  return eval::slide_to_silhouette(asset.skeleton, asset.mesh, search.cameras, frames, motion,
+                                   search_terms(config));
 }
 
 }  // namespace skelmo::sample

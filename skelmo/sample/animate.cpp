@@ -1,0 +1,67 @@
+#include "skelmo/sample/animate.h"
+
+#include <optional>
+
+#include "skelmo/core/stopwatch.h"
+#include "skelmo/sample/root_search.h"
+
+namespace skelmo::sample {
+
+Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
+                  const Asset& asset, const data::Sample& rest, const std::vector<cv::Mat>& frames,
+                  GenerateOptions options, const Config& config, c10::Device device) {
+  const bool fit_tracks = config.sample.fit_tracks && !options.given_tracks.defined();
+  const bool candidate = config.sample.search_candidate;
+  Animation a;
+  std::optional<RootSearch> search;
+  if (fit_tracks || candidate) search = search_video(asset, rest.rest, frames, config);
+  a.searched = search.has_value();
+  if (search) {
+    a.search_seconds = search->seconds;
+    if (fit_tracks) options.given_tracks = searched_tracks(*search, asset, rest.rest, config);
+  }
+
+  a.generated = generate(model, diffusion, rest, frames, options, device);
+  auto start = Clock::now();
+  ik::IkOptions ik;
+  ik.iterations = int(config.sample.ik_iterations);
+  ik.tolerance = float(config.sample.ik_tolerance);
+  for (const JointPositions& p : a.generated.positions) {
+    a.solved.push_back(ik::solve(asset.skeleton, p, float(config.data.fps), ik));
+    a.sources.push_back("model");
+  }
+  a.ik_seconds = seconds_since(start);
+  if (!candidate || !search) return a;
+
+  start = Clock::now();
+  ik::IkResult searched;
+  searched.motion = search->motion;
+  searched.positions = joint_positions(asset.skeleton, search->motion);
+  for (size_t k = 0; k < a.solved.size(); ++k) {
+    ik::IkResult slid = a.solved[k];
+    slid.motion = slide_to_silhouette(*search, asset, frames, a.solved[k].motion, config);
+    slid.positions = joint_positions(asset.skeleton, slid.motion);
+    const std::vector<double> c = video_costs(
+        *search, asset, frames, {a.solved[k].motion, slid.motion, search->motion}, config);
+    a.costs.push_back({c[0], c[1], c[2]});
+    if (c[2] < c[0] && c[2] < c[1]) {  // ties go to the model
+      a.solved[k] = searched;
+      a.generated.positions[k] = searched.positions;
+      a.sources[k] = "root search";
+    } else if (c[1] < c[0]) {
+      // The positions before IK moved with the root: the slide is one offset per frame.
+      JointPositions& p = a.generated.positions[k];
+      for (int l = 0; l < p.frames; ++l) {
+        const Eigen::Vector3f offset = slid.motion.root_translations[size_t(l)] -
+                                       a.solved[k].motion.root_translations[size_t(l)];
+        for (int j = 0; j < p.joints; ++j) p.at(l, j) += offset;
+      }
+      a.solved[k] = slid;
+      a.sources[k] = "model slid";
+    }
+  }
+  a.search_seconds += seconds_since(start);
+  return a;
+}
+
+}  // namespace skelmo::sample
