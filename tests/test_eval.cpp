@@ -84,6 +84,15 @@ Motion bend(const Skeleton& skeleton, int L) {
   return m;
 }
 
+// The protocol's front video of `motion`, framed on the character's rest pose (render/framing.h).
+render::Video framed_video(const zoo::Character& character, const Motion& motion, int size) {
+  render::VideoOptions vo;
+  vo.frames = motion.frames;
+  vo.size = size;
+  vo.fov_y_degrees = render::framed_fov_degrees(character.skeleton.rest_positions(), vo.distance);
+  return render::render_video(character.mesh, character.skeleton, motion, vo);
+}
+
 }  // namespace
 
 TEST_CASE("MPJPE of positions shifted by a vector is its length", "[eval]") {
@@ -320,11 +329,7 @@ TEST_CASE("the root search finds a fish turning side-on and travelling, whatever
     Eigen::Vector3f& root = truth.root_translations[size_t(l)];
     root = turn * (root - centre) + centre + Eigen::Vector3f(0.2f * s, 0, 0);
   }
-  render::VideoOptions vo;
-  vo.frames = L;
-  vo.size = 64;
-  vo.fov_y_degrees = render::framed_fov_degrees(fish.skeleton.rest_positions(), vo.distance);
-  const render::Video video = render::render_video(fish.mesh, fish.skeleton, truth, vo);
+  const render::Video video = framed_video(fish, truth, 64);
   const double still =
       mpjpe(joint_positions(fish.skeleton, Motion::rest(fish.skeleton, L, 24)), video.joints);
   for (const uint64_t seed : {0, 1, 2}) {
@@ -365,11 +370,7 @@ TEST_CASE("a motion slid onto the silhouette follows a body moved parallel to th
   Motion truth = rest;
   for (int l = 0; l < L; ++l)
     truth.root_translations[size_t(l)] += Eigen::Vector3f(0.2f, 0.1f, 0) * float(l) / (L - 1);
-  render::VideoOptions vo;
-  vo.frames = L;
-  vo.size = 64;
-  vo.fov_y_degrees = render::framed_fov_degrees(fish.skeleton.rest_positions(), vo.distance);
-  const render::Video video = render::render_video(fish.mesh, fish.skeleton, truth, vo);
+  const render::Video video = framed_video(fish, truth, 64);
   const Motion slid =
       slide_to_silhouette(fish.skeleton, fish.mesh, video.cameras, video.frames, rest);
   const double before = mpjpe(joint_positions(fish.skeleton, rest), video.joints);
