@@ -145,6 +145,17 @@ json validate_gltf(const std::string& file) {
   return json::parse(read_file(dir.path("report")));
 }
 
+// The protocol's front video of `motion`, framed on the character's rest pose (render/framing.h).
+skelmo::render::Video framed_video(const skelmo::zoo::Character& character,
+                                   const skelmo::Motion& motion, int size) {
+  skelmo::render::VideoOptions vo;
+  vo.frames = motion.frames;
+  vo.size = size;
+  vo.fov_y_degrees =
+      skelmo::render::framed_fov_degrees(character.skeleton.rest_positions(), vo.distance);
+  return skelmo::render::render_video(character.mesh, character.skeleton, motion, vo);
+}
+
 int count_lines(const std::string& text) {
   return int(std::count(text.begin(), text.end(), '\n'));
 }
@@ -332,13 +343,7 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
   constexpr int F = 40, S = 64;
   const skelmo::Motion motion =
       skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24);
-  skelmo::render::VideoOptions vo;
-  vo.frames = F;
-  vo.size = S;
-  vo.fov_y_degrees =
-      skelmo::render::framed_fov_degrees(fish.skeleton.rest_positions(), vo.distance);
-  const skelmo::render::Video video =
-      skelmo::render::render_video(fish.mesh, fish.skeleton, motion, vo);
+  const skelmo::render::Video video = framed_video(fish, motion, S);
   skelmo::Config config =
       skelmo::load_config({"configs/ci.yaml"}, {"data.image_size=64", "model.tracks=true",
                                                 "data.clip_tracks=true", "sample.fit_tracks=true"})
@@ -390,14 +395,8 @@ TEST_CASE("sample.search_candidate keeps the candidate that explains the video b
   // model's 32 px: the random model cannot follow it, the search can.
   const auto fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 1);
   constexpr int F = 12;
-  skelmo::render::VideoOptions vo;
-  vo.frames = F;
-  vo.size = 32;
-  vo.fov_y_degrees =
-      skelmo::render::framed_fov_degrees(fish.skeleton.rest_positions(), vo.distance);
-  const skelmo::render::Video video = skelmo::render::render_video(
-      fish.mesh, fish.skeleton,
-      skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24), vo);
+  const skelmo::render::Video video = framed_video(
+      fish, skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24), 32);
   skelmo::Asset asset;
   asset.path = "fish";
   asset.skeleton = fish.skeleton;
