@@ -135,6 +135,7 @@ set(SKELMO_SAMPLE_TORCH_SOURCES
   skelmo/sample/generate.cpp
   skelmo/sample/pipeline.cpp
   skelmo/sample/root_search.cpp
+  skelmo/sample/dataset_tracks.cpp
   skelmo/sample/settings.cpp
 )
 set(SKELMO_MODEL_SOURCES

@@ -294,6 +294,79 @@ TEST_CASE("clip tracks: a window's point tracks are its rows of the tracks over 
   CHECK(torch::equal(whole.slice(0, 4, 10), tracked.inputs.tracks[0]));
 }
 
+TEST_CASE("stored clip tracks: a window takes its rows, scaled, mirrored, in step with the joints",
+          "[data]") {
+  test::TempDir dir;
+  Config config = small_data_config();
+  config.data.frames = 12;
+  config.data.image_size = 64;
+  build_dataset(config, zoo_build(dir.path("ds"), 4));
+  const auto dataset = Dataset::open(dir.path("ds"));
+  Sample s = dataset->read(2);
+  const int64_t J = s.num_joints();
+  // Stored tracks that are the video's own: collate gives what it tracks itself.
+  const auto spots = video_tracks(s, 64).contiguous();  // [12, J, 3]
+  s.tracks.assign(spots.data_ptr<float>(), spots.data_ptr<float>() + spots.numel());
+  BatchOptions options = BatchOptions::from(config.data);
+  options.frames = 6;
+  options.window_start = 4;
+  options.clip_tracks = true;
+  Sample untracked = s;
+  untracked.tracks.clear();
+  const Batch tracked_here = collate({untracked}, options, {5});
+  const Batch stored = collate({s}, options, {5});
+  CHECK(torch::equal(stored.inputs.tracks, tracked_here.inputs.tracks));
+  CHECK(torch::equal(stored.inputs.video, tracked_here.inputs.video));
+  // Other stored tracks are what the window gets: they are not tracked again.
+  Sample moved = s;
+  for (size_t i = 1; i < moved.tracks.size(); i += 3) moved.tracks[i] += 2.0f;
+  const auto shifted = collate({moved}, options, {5}).inputs.tracks;
+  CHECK(torch::allclose(shifted.select(-1, 1), stored.inputs.tracks.select(-1, 1) + 2.0f));
+  CHECK(torch::equal(shifted.select(-1, 0), stored.inputs.tracks.select(-1, 0)));
+
+  // In pixels of the window's frames: 32 px frames halve them (centre to centre).
+  BatchOptions small = options;
+  small.image_size = 32;
+  const auto halved = collate({s}, small, {5}).inputs.tracks;
+  const auto expected = stored.inputs.tracks.clone();
+  expected.slice(-1, 0, 2).add_(0.5).mul_(0.5).sub_(0.5);
+  CHECK(torch::allclose(halved, expected, 0.0, 1e-5));
+  // Mirrored: each track starts at the mirrored rest joint's place and moves the other way.
+  BatchOptions mirror = options;
+  mirror.window_start = 0;
+  mirror.mirror_augment = 1.0;
+  const auto m = collate({s}, mirror, {5}).inputs;
+  const auto places = model::joint_grid_place(m.rest, m.joint_mask, 64)[0];  // [J, 2] px
+  CHECK(torch::allclose(m.tracks[0][0].slice(-1, 0, 2), places, 0.0, 1e-4));
+  const auto plain = spots.slice(0, 0, 6);
+  CHECK(torch::allclose(m.tracks[0].select(-1, 1), 63.0f - plain.select(-1, 1), 0.0, 1e-4));
+  CHECK(torch::equal(m.tracks[0].select(-1, 0), plain.select(-1, 0)));
+
+  // Topology augmentation keeps each track with its joint.
+  Sample dropped = s;
+  drop_end_joints(dropped, 1, 3);
+  REQUIRE(dropped.num_joints() == J - 1);
+  REQUIRE(dropped.tracks.size() == size_t(12 * (J - 1) * 3));
+  for (int64_t j = 0, k = 0; j < J; ++j) {
+    if (k < J - 1 && dropped.names[size_t(k)] == s.names[size_t(j)]) {
+      for (int64_t l = 0; l < 12; ++l)
+        for (int c = 0; c < 3; ++c)
+          CHECK(dropped.tracks[size_t((l * (J - 1) + k) * 3 + c)] ==
+                s.tracks[size_t((l * J + j) * 3 + c)]);
+      ++k;
+    }
+  }
+  Sample inserted = s;
+  const int child = s.parents[size_t(J - 1)] >= 0 ? int(J - 1) : 1;
+  const int parent = s.parents[size_t(child)];
+  insert_joint(inserted, child);
+  REQUIRE(inserted.tracks.size() == size_t(12 * (J + 1) * 3));
+  for (int64_t l = 0; l < 12; ++l)
+    CHECK(inserted.tracks[size_t((l * (J + 1) + child) * 3 + 1)] ==
+          Approx(0.5f * (s.tracks[size_t((l * J + parent) * 3 + 1)] +
+                         s.tracks[size_t((l * J + child) * 3 + 1)])));
+}
+
 namespace {
 
 // The character as a mirror at x = 0 shows it: the root's rest transform mirrored (every global

@@ -24,11 +24,13 @@
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/data/batch.h"
+#include "skelmo/data/build.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/eval/metrics.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/animate.h"
+#include "skelmo/sample/dataset_tracks.h"
 #include "skelmo/sample/generate.h"
 #include "skelmo/sample/pipeline.h"
 #include "skelmo/sample/root_search.h"
@@ -443,6 +445,78 @@ TEST_CASE("sample.search_candidate keeps the candidate that explains the video b
   CHECK_FALSE(unsearched.searched);
   CHECK(unsearched.sources == std::vector<std::string>{"model"});
   CHECK(unsearched.costs.empty());
+}
+
+TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads, resumable",
+          "[sample]") {
+  TempDir dir;
+  skelmo::Config config = fixture().config;
+  config.data.shard_size = 4;
+  config.data.val_fraction = 0.2;
+  skelmo::data::BuildOptions build;
+  build.out = dir.path("zoo");
+  build.count = 24;
+  skelmo::data::build_dataset(config, build);
+  const auto source = skelmo::data::Dataset::open(dir.path("zoo"));
+  sample::TrackedDatasetOptions options;
+  options.out = dir.path("tracked");
+  options.train = -1;
+  options.val = 2;
+  const sample::TrackedDatasetReport report =
+      sample::write_tracked_dataset(*source, config, options);
+  const auto train = source->indices(skelmo::Split::train);
+  const auto val = source->indices(skelmo::Split::val);
+  REQUIRE(val.size() >= 2);
+  CHECK(report.complete);
+  CHECK(report.samples == int64_t(train.size()) + 2);
+  CHECK(report.searched + report.untracked == report.samples);
+  CHECK(report.searched > 0);
+  CHECK(report.untracked > 0);  // the zoo renders a noise backdrop to about 1 in 4
+
+  const auto tracked = skelmo::data::Dataset::open(dir.path("tracked"));
+  REQUIRE(int64_t(tracked->samples().size()) == report.samples);
+  CHECK(tracked->indices(skelmo::Split::val).size() == 2);
+  std::vector<int64_t> chosen = train;
+  chosen.insert(chosen.end(), val.begin(), val.begin() + 2);
+  for (size_t n = 0; n < chosen.size(); ++n) {
+    const skelmo::data::Sample was = source->read(chosen[n]);
+    const skelmo::data::Sample s = tracked->read(int64_t(n));
+    INFO(s.info.id);
+    CHECK(s.info.id == was.info.id);
+    CHECK(s.video == was.video);
+    CHECK(s.positions == was.positions);
+    // The tracks are the sampler's: its root search on the stored frames, where it has a
+    // silhouette to search.
+    const auto draw = skelmo::data::draw_zoo(was.info, was.num_frames(), was.fps);
+    skelmo::Asset asset;
+    asset.skeleton = draw.character.skeleton;
+    asset.mesh = draw.character.mesh;
+    std::vector<cv::Mat> frames;
+    for (const auto& jpeg : was.video) frames.push_back(skelmo::data::decode_image(jpeg, "frame"));
+    const auto search = sample::search_video(asset, was.rest, frames, config);
+    REQUIRE(s.tracks.empty() == !search.has_value());
+    if (!search) continue;
+    const auto expected = sample::searched_tracks(*search, asset, was.rest, config);
+    const auto stored = torch::tensor(s.tracks).view({s.num_frames(), s.num_joints(), 3});
+    CHECK(torch::allclose(stored, expected));
+  }
+
+  // A second run finds every shard finished; other counts are another dataset.
+  const auto again = sample::write_tracked_dataset(*source, config, options);
+  CHECK(again.shards_built == 0);
+  CHECK(again.shards_skipped == (report.samples + 3) / 4);
+  options.val = 1;
+  CHECK_THROWS_WITH(sample::write_tracked_dataset(*source, config, options),
+                    Contains("another dataset"));
+  options.out = dir.path("more");
+  options.val = int64_t(val.size()) + 1;
+  CHECK_THROWS_WITH(sample::write_tracked_dataset(*source, config, options),
+                    Contains("--val") && Contains("samples"));
+  const Run same = run_skelmo("dataset tracks " + dir.path("zoo") + " -c configs/ci.yaml --out " +
+                              dir.path("zoo") + " --train 1");
+  CHECK(same.code == 2);
+  CHECK_THAT(same.err, Contains("--out is the source dataset"));
+  CHECK(count_lines(same.err) == 1);
 }
 
 TEST_CASE("generation is deterministic, one motion per sample, the same whatever K; averaged draws",

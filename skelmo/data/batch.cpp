@@ -60,6 +60,7 @@ void remove_leaf(Sample& s, int j) {
     if (p > j) --p;
   erase_column(s.rest, J, 3, j);
   erase_column(s.positions, J, 3, j);
+  erase_column(s.tracks, J, 3, j);
   for (int32_t& k : s.skin_joints) k = k == j ? parent - (parent > j) : k - (k > j);
 }
 
@@ -108,6 +109,20 @@ torch::Tensor track_clip(const torch::Tensor& clip, const torch::Tensor& rest) {
   const auto places = model::joint_grid_place(rest.unsqueeze(0), joints, clip.size(2));
   return model::point_tracks(clip.unsqueeze(0), torch::ones({1, clip.size(0)}, torch::kBool),
                              places, joints)[0];
+}
+
+// A sample's stored tracks [L, J, 3] (row, col, held), from its `stored` px frames to `size` px
+// (pixel centres map to pixel centres), flipped left-right when `mirror`: the mirrored rest's
+// joints start at the mirrored places, the front camera being symmetric about x = 0.
+torch::Tensor stored_tracks(const Sample& s, int stored, int size, bool mirror) {
+  const auto tracks = torch::tensor(s.tracks).view({s.num_frames(), s.num_joints(), 3});  // a copy
+  if (stored != size)
+    tracks.slice(-1, 0, 2).add_(0.5f).mul_(float(size) / float(stored)).sub_(0.5f);
+  if (mirror) {
+    auto col = tracks.select(-1, 1);
+    col.neg_().add_(float(size - 1));
+  }
+  return tracks;
 }
 
 }  // namespace
@@ -164,6 +179,7 @@ void insert_joint(Sample& s, int child) {
   if (parent < 0) throw Error("insert_joint: joint " + std::to_string(child) + " is a root");
   insert_midpoint(s.rest, J, child, parent, child);
   insert_midpoint(s.positions, J, child, parent, child);
+  insert_midpoint(s.tracks, J, child, parent, child);
   for (int& p : s.parents)
     if (p >= child) ++p;
   s.parents.insert(s.parents.begin() + child, parent);
@@ -291,21 +307,28 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
 
     const Jitter video_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
     const Jitter view_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
-    // With clip tracks every frame up to the window's end is decoded and tracked from the clip's
-    // first frame; the window takes its rows of both.
-    const int64_t decoded = options.clip_tracks ? start + frames : frames;
-    const auto frame_of = [&](int64_t l) { return options.clip_tracks ? l : source(l); };
-    auto clip = options.clip_tracks ? torch::zeros({decoded, 3, S, S}) : in.video[b];
+    // With clip tracks a window takes its rows of the tracks of the whole clip from its first
+    // frame: the sample's stored ones, or else those of every frame up to the window's end,
+    // decoded and tracked here.
+    const bool track_here = options.clip_tracks && s.tracks.empty();
+    const int64_t decoded = track_here ? start + frames : frames;
+    const auto frame_of = [&](int64_t l) { return track_here ? l : source(l); };
+    auto clip = track_here ? torch::zeros({decoded, 3, S, S}) : in.video[b];
     float* pixels = clip.data_ptr<float>();
-    for (int64_t l = 0; l < decoded; ++l)
-      write_image(resized(decode_image(s.video[size_t(frame_of(l))], s.info.id), int(S), mirror),
-                  pixels + l * 3 * S * S, video_jitter.gain, video_jitter.offset);
+    int stored_side = 0;  // the stored frames' side, which stored tracks are in
+    for (int64_t l = 0; l < decoded; ++l) {
+      const cv::Mat frame = decode_image(s.video[size_t(frame_of(l))], s.info.id);
+      stored_side = frame.rows;
+      write_image(resized(frame, int(S), mirror), pixels + l * 3 * S * S, video_jitter.gain,
+                  video_jitter.offset);
+    }
     if (options.clip_tracks) {
       std::vector<int64_t> rows;
       for (int64_t l = 0; l < frames; ++l) rows.push_back(source(l));
       const auto window = torch::tensor(rows);
-      in.video[b].slice(0, 0, frames).copy_(clip.index_select(0, window));
-      const auto tracks = track_clip(clip, in.rest[b].slice(0, 0, Js));  // [decoded, Js, 3]
+      if (track_here) in.video[b].slice(0, 0, frames).copy_(clip.index_select(0, window));
+      const auto tracks = track_here ? track_clip(clip, in.rest[b].slice(0, 0, Js))
+                                     : stored_tracks(s, stored_side, int(S), mirror);
       in.tracks[b].slice(0, 0, frames).slice(1, 0, Js).copy_(tracks.index_select(0, window));
     }
     float* views = in.views[b].data_ptr<float>();

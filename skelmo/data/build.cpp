@@ -434,14 +434,7 @@ BuildReport build_dataset(const Config& config, const BuildOptions& options) {
         infos.push_back(info);
   }
   if (all) {
-    nlohmann::json manifest = {{"format", "skelmo-manifest"}, {"version", kFormatVersion}};
-    nlohmann::json counts = nlohmann::json::object();
-    for (const SampleInfo& info : infos) {
-      manifest["samples"].push_back(to_json(info));
-      counts[to_string(info.split)] = counts.value(to_string(info.split), 0) + 1;
-    }
-    manifest["splits"] = counts;
-    write_file_atomic((fs::path(options.out) / "manifest.json").string(), manifest.dump(1) + "\n");
+    const nlohmann::json counts = write_manifest(options.out, infos);
     report.complete = true;
     logger->info("{}: complete, manifest.json lists {} samples ({})", options.out, infos.size(),
                  counts.dump());

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "skelmo/core/error.h"
+#include "skelmo/core/files.h"
 
 namespace skelmo::data {
 namespace {
@@ -129,6 +130,9 @@ void write_shard(const std::string& path, const std::vector<Sample>& samples) {
     tensors[slot_name(slot, "vertex_ids")] = RawTensor::of(DType::I32, {V}, s.vertex_ids);
     tensors[slot_name(slot, "skin_joints")] = RawTensor::of(DType::I32, {V, K}, s.skin_joints);
     tensors[slot_name(slot, "skin_weights")] = RawTensor::of(DType::F32, {V, K}, s.skin_weights);
+    if (!s.tracks.empty())
+      tensors[slot_name(slot, "tracks")] =
+          RawTensor::of(DType::F32, {int64_t(s.video.size()), J, 3}, s.tracks);
     records.push_back({{"info", to_json(s.info)},
                        {"fps", s.fps},
                        {"names", s.names},
@@ -139,6 +143,18 @@ void write_shard(const std::string& path, const std::vector<Sample>& samples) {
                     {{"format", "skelmo-shard"},
                      {"version", std::to_string(kFormatVersion)},
                      {"samples", records.dump()}});
+}
+
+nlohmann::json write_manifest(const std::string& dir, const std::vector<SampleInfo>& infos) {
+  nlohmann::json manifest = {{"format", "skelmo-manifest"}, {"version", kFormatVersion}};
+  nlohmann::json counts = nlohmann::json::object();
+  for (const SampleInfo& info : infos) {
+    manifest["samples"].push_back(to_json(info));
+    counts[to_string(info.split)] = counts.value(to_string(info.split), 0) + 1;
+  }
+  manifest["splits"] = counts;
+  write_file_atomic((fs::path(dir) / "manifest.json").string(), manifest.dump(1) + "\n");
+  return counts;
 }
 
 std::vector<SampleInfo> read_shard_infos(const TensorFileHeader& shard) {
@@ -195,6 +211,7 @@ Sample read_sample(const TensorFileHeader& shard, int slot) {
   s.influences = int(K);
   s.skin_joints = r.get<int32_t>("skin_joints", DType::I32, {V, K});
   s.skin_weights = r.get<float>("skin_weights", DType::F32, {V, K});
+  if (r.has("tracks")) s.tracks = r.get<float>("tracks", DType::F32, {L, J, 3});
   for (int32_t j : s.skin_joints)
     if (j < -1 || j >= J)
       throw InputError(shard.path + ": sample " + std::to_string(slot) +

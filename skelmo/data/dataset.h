@@ -25,6 +25,9 @@ inline constexpr int kFormatVersion = 3;
 void write_shard(const std::string& path, const std::vector<Sample>& samples);
 // Reads slot `slot` of a shard whose header was read already.
 Sample read_sample(const TensorFileHeader& shard, int slot);
+// Writes manifest.json (every sample's record, the split counts) atomically, the last step of a
+// build; returns the split counts.
+nlohmann::json write_manifest(const std::string& dir, const std::vector<SampleInfo>& infos);
 // Every sample record in a shard's metadata (no tensor data is read).
 std::vector<SampleInfo> read_shard_infos(const TensorFileHeader& shard);
 

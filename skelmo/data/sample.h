@@ -51,6 +51,10 @@ struct Sample {
   std::vector<float> skin_weights;          // [V, K], each row sums to 1
   nlohmann::json camera;                    // the video camera (render::Camera::to_json)
   nlohmann::json render;                    // randomized render choices (background, light, ...)
+  // [L, J, 3] clip tracks (row, col, held) in pixels of the stored frames, the ones the sampler
+  // reads with sample.fit_tracks (`skelmo dataset tracks`); empty: collate tracks the video
+  // itself (model::point_tracks).
+  std::vector<float> tracks;
 
   int num_joints() const { return int(parents.size()); }
   int num_frames() const { return int(video.size()); }
