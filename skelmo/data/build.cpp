@@ -298,19 +298,11 @@ void check_or_write_info(const std::string& dir, const nlohmann::json& parameter
                        value.dump() + " (use another --out, or the same settings to resume)");
 }
 
-// A shard counts as finished when its header reads and lists the planned samples.
-bool shard_finished(const std::string& path, const std::vector<PlanItem>& items, size_t begin,
-                    size_t end) {
-  if (!fs::exists(path)) return false;
-  try {
-    const auto infos = read_shard_infos(read_tensor_header(path));
-    if (infos.size() != end - begin) return false;
-    for (size_t i = begin; i < end; ++i)
-      if (infos[i - begin].id != items[i].info.id) return false;
-    return true;
-  } catch (const InputError&) {
-    return false;
-  }
+// The ids of plan items [begin, end).
+std::vector<std::string> planned_ids(const std::vector<PlanItem>& items, size_t begin, size_t end) {
+  std::vector<std::string> ids;
+  for (size_t i = begin; i < end; ++i) ids.push_back(items[i].info.id);
+  return ids;
 }
 
 }  // namespace
@@ -376,7 +368,7 @@ BuildReport build_dataset(const Config& config, const BuildOptions& options) {
   for (int s = options.shard_index; s < shards; s += options.shard_count) {
     const size_t begin = size_t(s) * shard_size,
                  end = std::min(begin + shard_size, plan.items.size());
-    if (shard_finished(shard_path(options.out, s), plan.items, begin, end))
+    if (shard_lists(shard_path(options.out, s), planned_ids(plan.items, begin, end)))
       ++report.shards_skipped;
     else
       todo.push_back(s);
@@ -427,7 +419,7 @@ BuildReport build_dataset(const Config& config, const BuildOptions& options) {
   for (int s = 0; s < shards && all; ++s) {
     const size_t begin = size_t(s) * shard_size,
                  end = std::min(begin + shard_size, plan.items.size());
-    all = shard_finished(shard_path(options.out, s), plan.items, begin, end);
+    all = shard_lists(shard_path(options.out, s), planned_ids(plan.items, begin, end));
     if (all)
       for (const SampleInfo& info :
            read_shard_infos(read_tensor_header(shard_path(options.out, s))))

@@ -157,6 +157,19 @@ nlohmann::json write_manifest(const std::string& dir, const std::vector<SampleIn
   return counts;
 }
 
+bool shard_lists(const std::string& path, const std::vector<std::string>& ids) {
+  if (!fs::exists(path)) return false;
+  try {
+    const auto infos = read_shard_infos(read_tensor_header(path));
+    if (infos.size() != ids.size()) return false;
+    for (size_t i = 0; i < ids.size(); ++i)
+      if (infos[i].id != ids[i]) return false;
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
 std::vector<SampleInfo> read_shard_infos(const TensorFileHeader& shard) {
   std::vector<SampleInfo> infos;
   for (const auto& record : shard_records(shard)) {

@@ -28,6 +28,9 @@ Sample read_sample(const TensorFileHeader& shard, int slot);
 // Writes manifest.json (every sample's record, the split counts) atomically, the last step of a
 // build; returns the split counts.
 nlohmann::json write_manifest(const std::string& dir, const std::vector<SampleInfo>& infos);
+// True when the shard at `path` exists, its header reads and it lists exactly `ids` in order:
+// a finished shard of a build that planned them (an interrupted write leaves no file).
+bool shard_lists(const std::string& path, const std::vector<std::string>& ids);
 // Every sample record in a shard's metadata (no tensor data is read).
 std::vector<SampleInfo> read_shard_infos(const TensorFileHeader& shard);
 

@@ -45,20 +45,6 @@ data::Sample tracked(data::Sample s, const Config& config) {
   return s;
 }
 
-bool shard_finished(const std::string& path, const std::vector<data::SampleInfo>& infos,
-                    size_t begin, size_t end) {
-  if (!fs::exists(path)) return false;
-  try {
-    const auto written = data::read_shard_infos(read_tensor_header(path));
-    if (written.size() != end - begin) return false;
-    for (size_t i = begin; i < end; ++i)
-      if (written[i - begin].id != infos[i].id) return false;
-    return true;
-  } catch (const InputError&) {
-    return false;
-  }
-}
-
 }  // namespace
 
 TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Config& config,
@@ -110,10 +96,14 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
     return std::pair<size_t, size_t>(size_t(s * shard_size),
                                      std::min(size_t((s + 1) * shard_size), infos.size()));
   };
+  const auto finished = [&](int s) {  // shard s lists its samples
+    std::vector<std::string> ids;
+    for (size_t i = range(s).first; i < range(s).second; ++i) ids.push_back(infos[i].id);
+    return data::shard_lists(data::shard_path(options.out, s), ids);
+  };
   std::vector<int> todo;
   for (int s = options.shard_index; s < shards; s += options.shard_count) {
-    const auto [begin, end] = range(s);
-    if (shard_finished(data::shard_path(options.out, s), infos, begin, end))
+    if (finished(s))
       ++report.shards_skipped;
     else
       todo.push_back(s);
@@ -140,8 +130,7 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
   progress.finish();
 
   bool all = true;
-  for (int s = 0; s < shards && all; ++s)
-    all = shard_finished(data::shard_path(options.out, s), infos, range(s).first, range(s).second);
+  for (int s = 0; s < shards && all; ++s) all = finished(s);
   if (all) {
     const nlohmann::json counts = data::write_manifest(options.out, infos);
     report.complete = true;
