@@ -4,7 +4,6 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
@@ -284,13 +283,7 @@ void check_or_write_info(const std::string& dir, const nlohmann::json& parameter
     write_file_atomic(path, parameters.dump(2) + "\n");
     return;
   }
-  std::ifstream in(path);
-  nlohmann::json existing;
-  try {
-    existing = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not JSON: " + e.what());
-  }
+  const nlohmann::json existing = read_json_file(path);
   for (const auto& [key, value] : parameters.items())
     if (existing.value(key, nlohmann::json()) != value)
       throw InputError(path + ": " + key + ": the dataset was built with " +

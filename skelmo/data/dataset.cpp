@@ -31,16 +31,6 @@ void put_images(std::map<std::string, RawTensor>& out, int slot, const char* fie
       RawTensor::of(DType::I64, {int64_t(offsets.size())}, offsets);
 }
 
-nlohmann::json parse_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not JSON: " + e.what());
-  }
-}
-
 // Reads the sample's tensors, checking each shape against the sample's sizes.
 class SlotReader {
  public:
@@ -99,6 +89,16 @@ nlohmann::json shard_records(const TensorFileHeader& shard) {
 }
 
 }  // namespace
+
+nlohmann::json read_json_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not JSON: " + e.what());
+  }
+}
 
 std::string shard_path(const std::string& dir, int shard) {
   char buf[64];
@@ -246,7 +246,7 @@ std::shared_ptr<const Dataset> Dataset::open(const std::string& dir) {
                      "build`)");
   auto dataset = std::shared_ptr<Dataset>(new Dataset());
   dataset->dir_ = dir;
-  dataset->info_ = parse_json_file(info_path);
+  dataset->info_ = read_json_file(info_path);
   if (dataset->info_.value("format", "") != "skelmo-dataset")
     throw InputError(info_path + ": format: not a SkelMo dataset");
   if (dataset->info_.value("version", 0) != kFormatVersion)
@@ -258,7 +258,7 @@ std::shared_ptr<const Dataset> Dataset::open(const std::string& dir) {
     throw InputError(dir +
                      ": the build is unfinished (no manifest.json); run `skelmo dataset "
                      "build` again to resume it");
-  const nlohmann::json manifest = parse_json_file(manifest_path);
+  const nlohmann::json manifest = read_json_file(manifest_path);
   if (!manifest.contains("samples") || !manifest["samples"].is_array())
     throw InputError(manifest_path + ": samples: missing or not a list");
   for (const auto& item : manifest["samples"]) {

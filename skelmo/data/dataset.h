@@ -59,5 +59,7 @@ class Dataset {
 };
 
 std::string shard_path(const std::string& dir, int shard);
+// A JSON file (dataset.json, manifest.json); InputError naming it when unreadable or not JSON.
+nlohmann::json read_json_file(const std::string& path);
 
 }  // namespace skelmo::data

@@ -1,7 +1,6 @@
 #include "skelmo/sample/dataset_tracks.h"
 
 #include <filesystem>
-#include <fstream>
 
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
@@ -76,14 +75,7 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
   fs::create_directories(fs::path(options.out) / "shards");
   const std::string info_path = (fs::path(options.out) / "dataset.json").string();
   if (fs::exists(info_path)) {
-    std::ifstream in(info_path);
-    nlohmann::json existing;
-    try {
-      existing = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(info_path + ": not JSON: " + e.what());
-    }
-    if (existing != info)
+    if (data::read_json_file(info_path) != info)
       throw InputError(info_path +
                        ": another dataset (use another --out, or the same "
                        "source and counts to resume)");
