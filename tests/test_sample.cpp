@@ -517,6 +517,12 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
   CHECK(same.code == 2);
   CHECK_THAT(same.err, Contains("--out is the source dataset"));
   CHECK(count_lines(same.err) == 1);
+  skelmo::write_file_atomic(dir.path("file"), "not a folder");
+  const Run file = run_skelmo("dataset tracks " + dir.path("zoo") + " -c configs/ci.yaml --out " +
+                              dir.path("file") + " --train 1");
+  CHECK(file.code == 2);
+  CHECK_THAT(file.err, Contains("--out") && Contains("cannot create folder"));
+  CHECK(count_lines(file.err) == 1);
 }
 
 TEST_CASE("generation is deterministic, one motion per sample, the same whatever K; averaged draws",

@@ -72,7 +72,7 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
                     {"train", options.train},
                     {"val", options.val},
                     {"by", "sample.fit_tracks: eval::search_root on the stored frames"}};
-  fs::create_directories(fs::path(options.out) / "shards");
+  create_directories_or_throw((fs::path(options.out) / "shards").string(), "--out");
   const std::string info_path = (fs::path(options.out) / "dataset.json").string();
   if (fs::exists(info_path)) {
     if (data::read_json_file(info_path) != info)
