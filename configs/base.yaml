@@ -82,7 +82,7 @@ model:
   temporal_window: 31
   # skeletal attention topology term: embedding (AnyTop q/k embeddings) or scalar (per head); one of embedding|scalar
   topology_bias: embedding
-  # motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), or offset: global xyz minus the rest pose (zero = the rest pose held); one of global|relative|offset
+  # motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), offset: global xyz minus the rest pose (zero = the rest pose held), or searched: global xyz minus the rest pose moved per frame by the root searched against the video (zero = the search's motion; the rest pose where there is none: a backdrop that is not plain); one of global|relative|offset|searched
   representation: global
   # each joint also follows the spot under its framed rest place through the driving video (Lucas-Kanade optical flow): the displacement joins its frame tokens and moves its joint<->patch locality prior with it; false = the paper's model
   tracks: false

@@ -14,6 +14,7 @@
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/build.h"
 #include "skelmo/data/loader.h"
+#include "skelmo/model/representation.h"
 #include "skelmo/model/tracks.h"
 #include "skelmo/model/video.h"
 #include "skelmo/zoo/character.h"
@@ -365,6 +366,58 @@ TEST_CASE("stored clip tracks: a window takes its rows, scaled, mirrored, in ste
     CHECK(inserted.tracks[size_t((l * (J + 1) + child) * 3 + 1)] ==
           Approx(0.5f * (s.tracks[size_t((l * J + parent) * 3 + 1)] +
                          s.tracks[size_t((l * J + child) * 3 + 1)])));
+}
+
+TEST_CASE("searched roots: a window takes its rows, mirrored; the rest pose where none", "[data]") {
+  test::TempDir dir;
+  Config config = small_data_config();
+  config.data.frames = 12;
+  config.data.image_size = 64;
+  build_dataset(config, zoo_build(dir.path("ds"), 4));
+  const auto dataset = Dataset::open(dir.path("ds"));
+  Sample s = dataset->read(2);
+  const int64_t J = s.num_joints();
+  // Frame l turned by 0.1 l about +Y and moved by (0.05 l, 0, -0.02 l).
+  for (int64_t l = 0; l < 12; ++l) {
+    const float h = 0.1f * float(l), c = std::cos(h), n = std::sin(h);
+    const std::vector<float> root = {c,  0, n, 0.05f * float(l), 0, 1, 0, 0,
+                                     -n, 0, c, -0.02f * float(l)};
+    s.roots.insert(s.roots.end(), root.begin(), root.end());
+  }
+  const auto roots = torch::tensor(s.roots).view({12, 3, 4});
+  Sample without = s;
+  without.roots.clear();
+  BatchOptions options = BatchOptions::from(config.data);
+  options.frames = 6;
+  options.window_start = 4;
+  CHECK_FALSE(collate({without}, options, {5}).inputs.roots.defined());
+  const Batch mixed = collate({s, without}, options, {5, 6});
+  REQUIRE(mixed.inputs.roots.sizes() == torch::IntArrayRef({2, 6, 3, 4}));
+  CHECK(torch::equal(mixed.inputs.roots[0], roots.slice(0, 4, 10)));
+  CHECK(torch::equal(mixed.inputs.roots[1], torch::eye(3, 4).expand({6, 3, 4})));
+  // Mirrored: the mirrored rest moved by the mirrored roots is the mirror image of the moved rest.
+  BatchOptions mirror = options;
+  mirror.mirror_augment = 1.0;
+  const auto plain = collate({s}, options, {5}).inputs;
+  const auto m = collate({s}, mirror, {5}).inputs;
+  const auto moved = model::moved_rest(plain.roots, plain.rest, plain.joint_mask);
+  auto flipped = moved.clone();
+  flipped.select(-1, 0).neg_();
+  CHECK(torch::allclose(model::moved_rest(m.roots, m.rest, m.joint_mask), flipped, 0.0, 1e-6));
+  CHECK_FALSE(torch::allclose(m.roots, plain.roots));
+  // Still augmentation holds the first frame's root with its pose.
+  BatchOptions still = options;
+  still.still_augment = 1.0;
+  const auto held = collate({s}, still, {5}).inputs.roots[0];
+  for (int64_t l = 0; l < 6; ++l) CHECK(torch::equal(held[l], roots[4]));
+  // Topology augmentation leaves them: they move whatever joints the rest pose has.
+  Sample inserted = s;
+  insert_joint(inserted, int(J - 1));
+  CHECK(inserted.roots == s.roots);
+  Sample wrong = s;
+  wrong.roots.resize(11 * 12);
+  CHECK_THROWS_WITH(collate({wrong}, options, {5}),
+                    Catch::Contains(s.info.id) && Catch::Contains("roots"));
 }
 
 namespace {

@@ -345,6 +345,68 @@ TEST_CASE("relative offsets and global positions convert both ways", "[model]") 
               motion) < 1e-6);
 }
 
+TEST_CASE("the searched representation: the rest pose moved by each frame's root is zero",
+          "[model]") {
+  torch::manual_seed(5);
+  // Per frame a turn about +Y and a move, and one frame of a turn about another axis.
+  const int64_t B = 2, L = 3, J = 4;
+  auto roots = torch::zeros({B, L, 3, 4});
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t l = 0; l < L; ++l) {
+      const double h = 0.4 * double(b + 1) * double(l);
+      roots[b][l] = torch::tensor({{std::cos(h), 0.0, std::sin(h), 0.1 * double(l)},
+                                   {0.0, 1.0, 0.0, -0.2},
+                                   {-std::sin(h), 0.0, std::cos(h), 0.3 * double(b)}})
+                        .to(torch::kFloat);
+    }
+  roots[1][2] = torch::tensor(
+      {{1.0f, 0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -1.0f, 0.5f}, {0.0f, 1.0f, 0.0f, 0.0f}});
+  const auto rest = torch::randn({B, J, 3});
+  auto joint_mask = torch::ones({B, J}, torch::kBool);
+  joint_mask[1][3] = false;
+  const auto moved = moved_rest(roots, rest, joint_mask);
+  REQUIRE(moved.sizes() == torch::IntArrayRef({B, L, J, 3}));
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t l = 0; l < L; ++l)
+      for (int64_t j = 0; j < J; ++j) {
+        const auto expected =
+            b == 1 && j == 3
+                ? torch::zeros({3})
+                : torch::matmul(roots[b][l].slice(1, 0, 3), rest[b][j]) + roots[b][l].select(1, 3);
+        CHECK(max_abs(moved[b][l][j], expected) < 1e-6);
+      }
+  CHECK(max_abs(moved_rest(torch::eye(3, 4).expand({B, L, 3, 4}), rest, joint_mask),
+                rest.unsqueeze(1).expand({B, L, J, 3}) *
+                    joint_mask.view({B, 1, J, 1}).to(torch::kFloat)) < 1e-7);
+
+  // The model's origin: the rest pose moved by the window's roots when searched, else the rest.
+  ModelConfig config = tiny_config();
+  config.representation = Representation::searched;
+  SkelMoModel model(config);
+  model->eval();
+  auto in = synthetic_batch({}).inputs;  // [2, 4 frames, 5 joints]
+  const int64_t Ls = in.frame_mask.size(1), Js = in.rest.size(1);
+  const auto zero = torch::zeros({B, Ls, Js, 3});
+  const auto at_rest = in.rest.unsqueeze(1).expand({B, Ls, Js, 3});
+  CHECK(max_abs(model->decode_motion(zero, model->condition(in)), at_rest) < 1e-7);
+  in.roots = torch::eye(3, 4).repeat({B, Ls, 1, 1});
+  in.roots.select(-1, 3).select(-1, 0).fill_(0.25f);  // moved +x by 0.25
+  const auto cond = model->condition(in);
+  CHECK(max_abs(cond.origin, moved_rest(in.roots, in.rest, in.joint_mask)) < 1e-7);
+  const auto truth = torch::randn({B, Ls, Js, 3});
+  CHECK(max_abs(model->encode_motion(truth, cond), truth - cond.origin) < 1e-6);
+  CHECK(max_abs(model->decode_motion(model->encode_motion(truth, cond), cond), truth) < 1e-6);
+  in.roots = torch::zeros({B, Ls + 1, 3, 4});
+  CHECK_THROWS_WITH(model->condition(in), Contains("roots"));
+  // The offset representation keeps the rest pose whatever roots come with the batch.
+  config.representation = Representation::offset;
+  SkelMoModel offset(config);
+  in.roots = torch::eye(3, 4).repeat({B, Ls, 1, 1}) * 2;
+  const auto offset_cond = offset->condition(in);
+  CHECK_FALSE(offset_cond.origin.defined());
+  CHECK(max_abs(offset->decode_motion(zero, offset_cond), at_rest) < 1e-7);
+}
+
 TEST_CASE("a tiny model overfits one batch", "[model]") {
   torch::manual_seed(6);
   ModelConfig config = tiny_config();

@@ -27,6 +27,7 @@
 #include "skelmo/data/build.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/eval/metrics.h"
+#include "skelmo/model/representation.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/animate.h"
@@ -447,6 +448,66 @@ TEST_CASE("sample.search_candidate keeps the candidate that explains the video b
   CHECK(unsearched.costs.empty());
 }
 
+TEST_CASE("model.representation=searched: a model that adds nothing gives the search's motion",
+          "[sample]") {
+  // The fixture's fish turning side-on, the framed front video at the model's 32 px, longer than
+  // one window; a model whose output layer is zero predicts x0 = 0, which decodes to its origin.
+  const auto fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 1);
+  constexpr int F = 12;
+  const skelmo::render::Video video = framed_video(
+      fish, skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24), 32);
+  skelmo::Asset asset;
+  asset.path = "fish";
+  asset.skeleton = fish.skeleton;
+  asset.mesh = fish.mesh;
+  const auto animate = [&](skelmo::Representation representation,
+                           const std::vector<cv::Mat>& frames) {
+    skelmo::Config config = fixture().config;
+    config.model.representation = representation;
+    skelmo::model::SkelMoModel model(config.model);
+    torch::NoGradGuard no_grad;
+    model->out->weight.zero_();
+    model->out->bias.zero_();
+    model->eval();
+    const skelmo::diffusion::GaussianDiffusion diffusion(config.diffusion);
+    auto options = sample::GenerateOptions::from(config);
+    options.diffusion.steps = 2;
+    return sample::animate(*model, diffusion, asset, sample::rest_sample(asset, config), frames,
+                           options, config, torch::kCPU);
+  };
+  const sample::Animation searched = animate(skelmo::Representation::searched, video.frames);
+  const sample::Animation at_rest = animate(skelmo::Representation::offset, video.frames);
+  REQUIRE(searched.searched);
+  CHECK_FALSE(at_rest.searched);  // nothing asks for the search
+  REQUIRE(searched.generated.windows.size() > 1);
+  const auto search = sample::search_video(asset, sample::rest_sample(asset, fixture().config).rest,
+                                           video.frames, fixture().config);
+  REQUIRE(search.has_value());
+  const skelmo::JointPositions expected = skelmo::joint_positions(asset.skeleton, search->motion);
+  const skelmo::JointPositions& got = searched.generated.positions[0];
+  REQUIRE(got.xyz.size() == expected.xyz.size());
+  double worst = 0;
+  for (size_t i = 0; i < got.xyz.size(); ++i)
+    worst = std::max(worst, double(std::abs(got.xyz[i] - expected.xyz[i])));
+  CHECK(worst < 1e-4);
+  const double from_search = skelmo::eval::mpjpe(searched.generated.positions[0], video.joints);
+  const double from_rest = skelmo::eval::mpjpe(at_rest.generated.positions[0], video.joints);
+  INFO("MPJPE from the searched root " << from_search << ", from the rest pose " << from_rest);
+  CHECK(from_search < 0.5 * from_rest);
+
+  // Without a plain backdrop there is no search: the rest pose is the origin.
+  std::vector<cv::Mat> noise;
+  for (const cv::Mat& frame : video.frames) {
+    cv::Mat n(frame.size(), frame.type());
+    cv::randu(n, 0, 255);
+    noise.push_back(n);
+  }
+  const sample::Animation unsearched = animate(skelmo::Representation::searched, noise);
+  CHECK_FALSE(unsearched.searched);
+  CHECK(unsearched.generated.positions[0].xyz ==
+        animate(skelmo::Representation::offset, noise).generated.positions[0].xyz);
+}
+
 TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads, resumable",
           "[sample]") {
   TempDir dir;
@@ -495,10 +556,19 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
     for (const auto& jpeg : was.video) frames.push_back(skelmo::data::decode_image(jpeg, "frame"));
     const auto search = sample::search_video(asset, was.rest, frames, config);
     REQUIRE(s.tracks.empty() == !search.has_value());
+    REQUIRE(s.roots.empty() == !search.has_value());
     if (!search) continue;
     const auto expected = sample::searched_tracks(*search, asset, was.rest, config);
     const auto stored = torch::tensor(s.tracks).view({s.num_frames(), s.num_joints(), 3});
     CHECK(torch::allclose(stored, expected));
+    // And the searched root: the rest pose it moves is the search's motion.
+    REQUIRE(s.roots.size() == size_t(s.num_frames() * 12));
+    const auto moved =
+        skelmo::model::moved_rest(torch::tensor(s.roots).view({1, s.num_frames(), 3, 4}),
+                                  torch::tensor(s.rest).view({1, s.num_joints(), 3}),
+                                  torch::ones({1, s.num_joints()}, torch::kBool))[0];
+    const skelmo::JointPositions searched = skelmo::joint_positions(asset.skeleton, search->motion);
+    CHECK(torch::allclose(moved, torch::tensor(searched.xyz).view_as(moved), 0.0, 1e-5));
   }
 
   // A second run finds every shard finished; other counts are another dataset.

@@ -26,6 +26,7 @@
 #include "skelmo/data/build.h"
 #include "skelmo/data/dataset.h"
 #include "skelmo/model/denoiser.h"
+#include "skelmo/model/representation.h"
 #include "skelmo/train/checkpoint.h"
 #include "skelmo/train/draws.h"
 #include "skelmo/train/interrupt.h"
@@ -808,6 +809,57 @@ TEST_CASE("patch dropout: validation also samples with the tracks alone", "[trai
   REQUIRE(lines.back().contains("mpjpe_tracks_alone"));
   CHECK(lines.back()["mpjpe_tracks_alone"] == *v.all.tracks_alone);
   CHECK(lines.back()["mpjpe_by"]["unseen_family"].contains("tracks_alone"));
+}
+
+TEST_CASE("model.representation=searched: validation holds the searched root, swaps it too",
+          "[train]") {
+  Config config = ci_config();
+  config.model.representation = Representation::searched;
+  config.diffusion.prediction = Prediction::x0;
+  const data::Batch batch = synthetic_batch(synthetic_options(config), 0);
+  const int64_t B = batch.size(), L = batch.motion.size(1);
+  REQUIRE(B > 1);
+  // Sample b moved along x by 0.1 (b + 1) per frame.
+  auto roots = torch::eye(3, 4).repeat({B, L, 1, 1});
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t l = 0; l < L; ++l) roots[b][l][0][3] = 0.1f * float((b + 1) * l);
+  ValidationSet validation;
+  validation.batch = batch;
+  validation.batch.inputs.roots = roots;
+  validation.swapped_video = torch::roll(batch.inputs.video, -1, 0);
+  validation.swapped_roots = torch::roll(roots, -1, 0);
+  validation.reasons = {"seen", "unseen_family"};
+  validation.total = B;
+  // A model whose output layer is zero predicts x0 = 0: its samples are their origins.
+  torch::manual_seed(1);
+  model::SkelMoModel model(config.model);
+  {
+    torch::NoGradGuard no_grad;
+    model->out->weight.zero_();
+    model->out->bias.zero_();
+  }
+  const diffusion::GaussianDiffusion diffusion(config.diffusion);
+  Distributed alone(DistributedEnv{}, 10.0, torch::kCPU);
+  const ValidationResult v = validate(*model, diffusion, validation, config, alone, torch::kCPU);
+  const auto& in = batch.inputs;
+  const auto mask = model::SkelMoModelImpl::motion_mask(in);
+  const auto mean = [&](const torch::Tensor& motion) {
+    return mpjpe_per_sample(motion, batch.motion, mask).mean().item<double>();
+  };
+  const double origin = mean(model::moved_rest(roots, in.rest, in.joint_mask));
+  const double swapped = mean(model::moved_rest(validation.swapped_roots, in.rest, in.joint_mask));
+  REQUIRE(v.all.origin);
+  CHECK(*v.all.origin == Approx(origin).epsilon(1e-6));
+  CHECK(v.all.mpjpe == Approx(origin).epsilon(1e-5));
+  CHECK(v.all.swapped == Approx(swapped).epsilon(1e-5));
+  CHECK(v.all.rest == Approx(mean(in.rest.unsqueeze(1).expand_as(batch.motion))).epsilon(1e-6));
+  CHECK(origin > v.all.rest);  // the synthetic motion stays near the rest pose
+  for (const auto& [reason, g] : v.by_reason) CHECK(g.origin);
+  CHECK(v.to_json(3)["mpjpe_origin"] == *v.all.origin);
+  // Other representations report no origin.
+  config.model.representation = Representation::offset;
+  model::SkelMoModel offset(config.model);
+  CHECK_FALSE(validate(*offset, diffusion, validation, config, alone, torch::kCPU).all.origin);
 }
 
 TEST_CASE("trainer: one batch is learned until its samples beat the rest pose", "[train]") {

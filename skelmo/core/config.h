@@ -19,7 +19,7 @@ using Names = std::vector<std::string>;
 
 SKELMO_ENUM(Device, cpu, cuda, auto_)
 SKELMO_ENUM(LogLevel, trace, debug, info, warn, error)
-SKELMO_ENUM(Representation, global, relative, offset)
+SKELMO_ENUM(Representation, global, relative, offset, searched)
 SKELMO_ENUM(TopologyBias, embedding, scalar)
 SKELMO_ENUM(Backbone, conv, dinov2)
 SKELMO_ENUM(FusionMode, bidirectional, one_way, none)
@@ -193,8 +193,10 @@ struct ModelConfig {
     v("topology_bias", topology_bias, TopologyBias::embedding,
       "skeletal attention topology term: embedding (AnyTop q/k embeddings) or scalar (per head)");
     v("representation", representation, Representation::global,
-      "motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), or offset: "
-      "global xyz minus the rest pose (zero = the rest pose held)");
+      "motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), offset: "
+      "global xyz minus the rest pose (zero = the rest pose held), or searched: global xyz minus "
+      "the rest pose moved per frame by the root searched against the video (zero = the "
+      "search's motion; the rest pose where there is none: a backdrop that is not plain)");
     v("tracks", tracks, false,
       "each joint also follows the spot under its framed rest place through the driving video "
       "(Lucas-Kanade optical flow): the displacement joins its frame tokens and moves its "

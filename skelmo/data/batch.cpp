@@ -242,6 +242,10 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
   in.visibility = torch::zeros({B, N, V}, torch::kBool);
   in.skin = torch::zeros({B, J, V});
   if (options.clip_tracks) in.tracks = torch::zeros({B, L, J, 3});
+  const bool any_roots =
+      std::any_of(samples.begin(), samples.end(), [](const Sample& s) { return !s.roots.empty(); });
+  if (any_roots)  // identity (the rest pose) for a sample without a search
+    in.roots = torch::eye(3, 4).expand({B, L, 3, 4}).contiguous();
   batch.motion = torch::zeros({B, L, J, 3});
 
   auto rest = in.rest.accessor<float, 3>();
@@ -330,6 +334,18 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
       const auto tracks = track_here ? track_clip(clip, in.rest[b].slice(0, 0, Js))
                                      : stored_tracks(s, stored_side, int(S), mirror);
       in.tracks[b].slice(0, 0, frames).slice(1, 0, Js).copy_(tracks.index_select(0, window));
+    }
+    if (!s.roots.empty()) {
+      if (int64_t(s.roots.size()) != Ls * 12)
+        throw InputError(s.info.id + ": " + std::to_string(s.roots.size() / 12) +
+                         " searched roots for " + std::to_string(Ls) + " frames");
+      auto roots = in.roots.accessor<float, 4>();
+      // Mirrored: x -> M x with M = diag(sx), so (R | t) -> (M R M | M t).
+      for (int64_t l = 0; l < frames; ++l)
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 4; ++c)
+            roots[b][l][r][c] =
+                sx[r] * (c < 3 ? sx[c] : 1.0f) * s.roots[size_t(source(l) * 12 + r * 4 + c)];
     }
     float* views = in.views[b].data_ptr<float>();
     for (int64_t n = 0; n < N; ++n)

@@ -133,6 +133,9 @@ void write_shard(const std::string& path, const std::vector<Sample>& samples) {
     if (!s.tracks.empty())
       tensors[slot_name(slot, "tracks")] =
           RawTensor::of(DType::F32, {int64_t(s.video.size()), J, 3}, s.tracks);
+    if (!s.roots.empty())
+      tensors[slot_name(slot, "roots")] =
+          RawTensor::of(DType::F32, {int64_t(s.video.size()), 3, 4}, s.roots);
     records.push_back({{"info", to_json(s.info)},
                        {"fps", s.fps},
                        {"names", s.names},
@@ -225,6 +228,7 @@ Sample read_sample(const TensorFileHeader& shard, int slot) {
   s.skin_joints = r.get<int32_t>("skin_joints", DType::I32, {V, K});
   s.skin_weights = r.get<float>("skin_weights", DType::F32, {V, K});
   if (r.has("tracks")) s.tracks = r.get<float>("tracks", DType::F32, {L, J, 3});
+  if (r.has("roots")) s.roots = r.get<float>("roots", DType::F32, {L, 3, 4});
   for (int32_t j : s.skin_joints)
     if (j < -1 || j >= J)
       throw InputError(shard.path + ": sample " + std::to_string(slot) +

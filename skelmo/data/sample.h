@@ -55,6 +55,10 @@ struct Sample {
   // reads with sample.fit_tracks (`skelmo dataset tracks`); empty: collate tracks the video
   // itself (model::point_tracks).
   std::vector<float> tracks;
+  // [L, 3, 4] the root searched against the stored frames (`skelmo dataset tracks`), per frame
+  // the rigid transform (R | t, x -> R x + t, normalized space) taking the rest joints to the
+  // search's: the `searched` representation's origin; empty: none (the rest pose).
+  std::vector<float> roots;
 
   int num_joints() const { return int(parents.size()); }
   int num_frames() const { return int(video.size()); }

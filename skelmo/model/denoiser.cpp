@@ -33,6 +33,14 @@ void check_inputs(const ModelInputs& in) {
       in.hops.sizes() == torch::IntArrayRef({B, J, J}) && in.relations.sizes() == in.hops.sizes(),
       "model: hops ", in.hops.sizes(), " and relations ", in.relations.sizes(),
       " must be [B, J, J] = [", B, ", ", J, ", ", J, "]");
+  TORCH_CHECK(!in.roots.defined() ||
+                  in.roots.sizes() == torch::IntArrayRef({B, in.frame_mask.size(1), 3, 4}),
+              "model: roots ", in.roots.sizes(), " must be [B, L, 3, 4]");
+}
+
+// The offset representations' origin: per frame when searched, else the rest pose.
+const torch::Tensor& origin(const Condition& condition) {
+  return condition.origin.defined() ? condition.origin : condition.rest;
 }
 
 }  // namespace
@@ -231,6 +239,9 @@ void SkelMoModelImpl::window_condition(const ModelInputs& in, Condition& cond) {
   cond.video = video_condition(in);
   const int64_t side = patch_side(cond.video);
   cond.place = joint_grid_place(in.rest, in.joint_mask, side);
+  cond.origin = config_.representation == Representation::searched && in.roots.defined()
+                    ? moved_rest(in.roots, in.rest, in.joint_mask)
+                    : torch::Tensor();
   if (config_.silhouette) {
     TORCH_CHECK(in.video.defined(),
                 "model: model.silhouette reads the video frames, which are missing (precomputed "
@@ -394,12 +405,12 @@ torch::Tensor SkelMoModelImpl::forward(const torch::Tensor& x_t, const torch::Te
 
 torch::Tensor SkelMoModelImpl::encode_motion(const torch::Tensor& global,
                                              const Condition& condition) const {
-  return to_representation(config_.representation, global, condition.parents, condition.rest);
+  return to_representation(config_.representation, global, condition.parents, origin(condition));
 }
 
 torch::Tensor SkelMoModelImpl::decode_motion(const torch::Tensor& motion,
                                              const Condition& condition) const {
-  return from_representation(config_.representation, motion, condition.parents, condition.rest);
+  return from_representation(config_.representation, motion, condition.parents, origin(condition));
 }
 
 torch::Tensor SkelMoModelImpl::motion_mask(const ModelInputs& in) {

@@ -48,6 +48,10 @@ struct ModelInputs {
   // `video`), made by the loader over the whole clip (data.clip_tracks); undefined: the model
   // tracks the window's own frames.
   torch::Tensor tracks;
+  // Optional root searched against the video (model.representation = searched), [B, L, 3, 4]:
+  // per frame the rigid transform (R | t) taking the rest joints to the search's, identity where
+  // a sample has none; undefined: the rest pose for all.
+  torch::Tensor roots;
 };
 
 // Everything the denoiser needs that does not change across denoising steps.
@@ -57,6 +61,9 @@ struct Condition {
   torch::Tensor injection_mask;  // [B, J, J] bool
   torch::Tensor parents;         // [B, J] int64, -1 for roots and padding
   torch::Tensor rest;            // [B, J, 3] rest pose (the `offset` representation's origin)
+  // [B, L, J, 3] the `searched` representation's origin, the rest pose moved by the window's
+  // roots (moved_rest); undefined: the rest pose.
+  torch::Tensor origin;
   torch::Tensor place;  // [B, J, 2] where each joint is seen in the patch grid (joint_grid_place)
   // [B, L, J, 3] (model.tracks; else undefined): how far the spot under each joint's place has
   // moved in frame l, (row, col) in patches, and 1 while its track holds (point_tracks).
@@ -139,7 +146,7 @@ class SkelMoModelImpl : public torch::nn::Module {
   // window_condition() sets.
   Condition condition(const ModelInputs& in);
   // What changes from window to window of one video, in place: the video tokens, the joints'
-  // places, tracks and heading.
+  // places, tracks, heading and origin.
   void window_condition(const ModelInputs& in, Condition& condition);
 
   // One denoising step. x_t [B, L, J, 3] in the model's representation, t [B] int64 diffusion

@@ -56,13 +56,23 @@ torch::Tensor to_global(const torch::Tensor& relative, const torch::Tensor& pare
   return over_joints(ancestor_matrix(parents).to(relative.scalar_type()), relative);
 }
 
+namespace {
+
+// origin [B, J, 3] or [B, L, J, 3] -> broadcastable over [B, L, J, 3].
+torch::Tensor per_frame(const torch::Tensor& origin) {
+  return origin.dim() == 3 ? origin.unsqueeze(1) : origin;
+}
+
+}  // namespace
+
 torch::Tensor to_representation(Representation representation, const torch::Tensor& global,
-                                const torch::Tensor& parents, const torch::Tensor& rest) {
+                                const torch::Tensor& parents, const torch::Tensor& origin) {
   switch (representation) {
     case Representation::relative:
       return to_relative(global, parents);
     case Representation::offset:
-      return global - rest.unsqueeze(1);
+    case Representation::searched:
+      return global - per_frame(origin);
     case Representation::global:
       break;
   }
@@ -70,16 +80,30 @@ torch::Tensor to_representation(Representation representation, const torch::Tens
 }
 
 torch::Tensor from_representation(Representation representation, const torch::Tensor& motion,
-                                  const torch::Tensor& parents, const torch::Tensor& rest) {
+                                  const torch::Tensor& parents, const torch::Tensor& origin) {
   switch (representation) {
     case Representation::relative:
       return to_global(motion, parents);
     case Representation::offset:
-      return motion + rest.unsqueeze(1);
+    case Representation::searched:
+      return motion + per_frame(origin);
     case Representation::global:
       break;
   }
   return motion;
+}
+
+torch::Tensor moved_rest(const torch::Tensor& roots, const torch::Tensor& rest,
+                         const torch::Tensor& joint_mask) {
+  TORCH_CHECK(roots.dim() == 4 && roots.size(2) == 3 && roots.size(3) == 4 && rest.dim() == 3 &&
+                  roots.size(0) == rest.size(0),
+              "representation: roots ", roots.sizes(), " and rest ", rest.sizes(),
+              " must be [B, L, 3, 4] and [B, J, 3]");
+  const auto rotation = roots.slice(-1, 0, 3), translation = roots.select(-1, 3);
+  // [B, 1, J, 3] x [B, L, 3, 3]^T + [B, L, 1, 3]
+  const auto moved =
+      torch::matmul(rest.unsqueeze(1), rotation.transpose(-1, -2)) + translation.unsqueeze(2);
+  return moved * joint_mask.to(moved.dtype()).view({rest.size(0), 1, -1, 1});
 }
 
 }  // namespace skelmo::model

@@ -23,11 +23,18 @@ torch::Tensor to_relative(const torch::Tensor& global, const torch::Tensor& pare
 // The inverse: offsets summed along the tree. x [B, L, J, 3] or [B, J, 3].
 torch::Tensor to_global(const torch::Tensor& relative, const torch::Tensor& parents);
 
-// Either direction for a representation switch; `global` is the identity, `offset` subtracts the
-// rest pose rest [B, J, 3] from every frame of motion [B, L, J, 3].
+// Either direction for a representation switch; `global` is the identity, `offset` and
+// `searched` subtract their origin from motion [B, L, J, 3]: the rest pose [B, J, 3] in every
+// frame, or one pose per frame [B, L, J, 3] (the rest pose moved by the searched root,
+// moved_rest).
 torch::Tensor to_representation(Representation representation, const torch::Tensor& global,
-                                const torch::Tensor& parents, const torch::Tensor& rest);
+                                const torch::Tensor& parents, const torch::Tensor& origin);
 torch::Tensor from_representation(Representation representation, const torch::Tensor& motion,
-                                  const torch::Tensor& parents, const torch::Tensor& rest);
+                                  const torch::Tensor& parents, const torch::Tensor& origin);
+
+// The rest pose moved per frame by rigid transforms: roots [B, L, 3, 4] (R | t, x -> R x + t),
+// rest [B, J, 3], joint_mask [B, J] -> [B, L, J, 3], zero on padded joints.
+torch::Tensor moved_rest(const torch::Tensor& roots, const torch::Tensor& rest,
+                         const torch::Tensor& joint_mask);
 
 }  // namespace skelmo::model

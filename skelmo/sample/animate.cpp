@@ -12,13 +12,15 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
                   GenerateOptions options, const Config& config, c10::Device device) {
   const bool fit_tracks = config.sample.fit_tracks && !options.given_tracks.defined();
   const bool candidate = config.sample.search_candidate;
+  const bool origin = config.model.representation == Representation::searched;
   Animation a;
   std::optional<RootSearch> search;
-  if (fit_tracks || candidate) search = search_video(asset, rest.rest, frames, config);
+  if (fit_tracks || candidate || origin) search = search_video(asset, rest.rest, frames, config);
   a.searched = search.has_value();
   if (search) {
     a.search_seconds = search->seconds;
     if (fit_tracks) options.given_tracks = searched_tracks(*search, asset, rest.rest, config);
+    if (origin) options.given_roots = searched_roots(*search, asset);
   }
 
   a.generated = generate(model, diffusion, rest, frames, options, device);

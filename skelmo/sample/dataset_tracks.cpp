@@ -41,6 +41,8 @@ data::Sample tracked(data::Sample s, const Config& config) {
   if (!search) return s;
   const auto tracks = searched_tracks(*search, asset, s.rest, at_frames).contiguous();
   s.tracks.assign(tracks.data_ptr<float>(), tracks.data_ptr<float>() + tracks.numel());
+  const auto roots = searched_roots(*search, asset).contiguous();
+  s.roots.assign(roots.data_ptr<float>(), roots.data_ptr<float>() + roots.numel());
   return s;
 }
 
@@ -71,7 +73,8 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
   info["tracks"] = {{"source", source.dir()},
                     {"train", options.train},
                     {"val", options.val},
-                    {"by", "sample.fit_tracks: eval::search_root on the stored frames"}};
+                    {"by", "sample.fit_tracks: eval::search_root on the stored frames"},
+                    {"roots", true}};
   create_directories_or_throw((fs::path(options.out) / "shards").string(), "--out");
   const std::string info_path = (fs::path(options.out) / "dataset.json").string();
   if (fs::exists(info_path)) {

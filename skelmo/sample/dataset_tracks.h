@@ -3,7 +3,8 @@
 // sample.fit_tracks (root_search.h: the rest mesh turned and moved per frame to match the
 // video's silhouette, its joints projected), so that a model trains on the tracks it is given
 // when sampling rather than on the spots collate follows (model::point_tracks), which a body
-// seen end-on turns away from.
+// seen end-on turns away from; and the searched root itself (searched_roots), the origin of
+// model.representation = searched.
 #include <cstdint>
 #include <string>
 

@@ -96,6 +96,13 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   TORCH_CHECK(
       !tracks.defined() || tracks.sizes() == torch::IntArrayRef({int64_t(F), int64_t(J), 3}),
       "generate: clip tracks ", tracks.sizes(), " must be [", F, ", ", J, ", 3]");
+  TORCH_CHECK(!options.given_roots.defined() ||
+                  options.given_roots.sizes() == torch::IntArrayRef({int64_t(F), 3, 4}),
+              "generate: roots ", options.given_roots.sizes(), " must be [", F, ", 3, 4]");
+  if (options.given_roots.defined()) {
+    const auto roots = options.given_roots.to(torch::kFloat).contiguous();
+    video.roots.assign(roots.data_ptr<float>(), roots.data_ptr<float>() + roots.numel());
+  }
   std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
   model::Condition condition;
   Progress progress("sample", int64_t(out.windows.size()));
@@ -106,6 +113,7 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
     s.info.id = rest.info.id + " window " + std::to_string(w);
     s.video.resize(size_t(win.start + win.frames));
     s.positions.assign(s.video.size() * J * 3, 0.0f);  // no motion: collate wants the shape
+    if (!s.roots.empty()) s.roots.resize(s.video.size() * 12);
     batch_options.window_start = win.start;
     data::Batch batch = data::collate({std::move(s)}, batch_options, {options.seed + w});
     if (tracks.defined()) {

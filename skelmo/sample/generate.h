@@ -35,6 +35,9 @@ struct GenerateOptions {
   // [F, J, 3] clip tracks to use instead of tracking the video (eval --truth-tracks, with
   // clip_tracks); undefined: tracked.
   torch::Tensor given_tracks;
+  // [F, 3, 4] the root searched against the video (searched_roots), the origin of
+  // model.representation = searched; undefined: the rest pose.
+  torch::Tensor given_roots;
   static GenerateOptions from(const Config& config);
 };
 

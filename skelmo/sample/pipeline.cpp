@@ -110,15 +110,18 @@ Animation run_job(SampleJob& job) {
   job.seconds.search += a.search_seconds;
   job.seconds.sampling += a.generated.sampling_seconds;
   job.seconds.ik += a.ik_seconds;
-  const bool search = config.sample.fit_tracks || config.sample.search_candidate;
+  const bool origin = config.model.representation == Representation::searched;
+  const bool search = config.sample.fit_tracks || config.sample.search_candidate || origin;
   if (search && !a.searched)
     logger->warn(
         "the video's backdrop is not plain (no silhouette to search against): its clip tracks "
-        "follow spots and the outputs are the model's (sample.fit_tracks, "
-        "sample.search_candidate)");
+        "follow spots, the model's motion starts from the rest pose and the outputs are the "
+        "model's (sample.fit_tracks, model.representation = searched, sample.search_candidate)");
   if (a.searched && config.sample.fit_tracks)
     logger->info("clip tracks of the root searched against the video ({} fit steps)",
                  config.sample.fit_iterations);
+  if (a.searched && origin)
+    logger->info("the model's motion is an offset from the root searched against the video");
   for (size_t k = 0; k < a.costs.size(); ++k)
     logger->info(
         "sample {}: {} (video costs: the model's {:.4f}, slid onto the silhouette {:.4f}, the "

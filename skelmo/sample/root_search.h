@@ -48,6 +48,12 @@ std::optional<RootSearch> search_video(const Asset& asset, const std::vector<flo
 torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
                               const std::vector<float>& rest, const Config& config);
 
+// The search's motion as the rest pose moved per frame: [F, 3, 4], the rigid transform
+// (R | t, x -> R x + t, normalized space) of the root's global from the rest's to frame l's,
+// which moves every joint alike (the search turns and moves the root alone). The `searched`
+// representation's origin (data::Sample::roots).
+torch::Tensor searched_roots(const RootSearch& search, const Asset& asset);
+
 // How well each motion [F] explains `frames` (eval::video_costs through the search's cameras,
 // the search's silhouette terms); lower is better.
 std::vector<double> video_costs(const RootSearch& search, const Asset& asset,

@@ -37,20 +37,24 @@ std::vector<cv::Point2d> pick(const std::vector<nlohmann::json>& lines,
 // Where a metrics line keeps the validation MPJPE figures (JSON pointers): of all val samples,
 // and of the unseen family alone (validation.cpp writes both).
 struct MpjpeKeys {
-  const char *model, *rest, *swapped, *tracks_alone;
+  const char *model, *rest, *swapped, *tracks_alone, *origin;
 };
-constexpr MpjpeKeys kAllSamples{"/mpjpe", "/mpjpe_rest", "/mpjpe_swapped", "/mpjpe_tracks_alone"};
+constexpr MpjpeKeys kAllSamples{"/mpjpe", "/mpjpe_rest", "/mpjpe_swapped", "/mpjpe_tracks_alone",
+                                "/mpjpe_origin"};
 constexpr MpjpeKeys kUnseenFamily{"/mpjpe_by/unseen_family/mpjpe", "/mpjpe_by/unseen_family/rest",
                                   "/mpjpe_by/unseen_family/swapped",
-                                  "/mpjpe_by/unseen_family/tracks_alone"};
+                                  "/mpjpe_by/unseen_family/tracks_alone",
+                                  "/mpjpe_by/unseen_family/origin"};
 
-// model, rest pose, swapped video, and tracks alone when the run has them.
+// model, rest pose, swapped video, and tracks alone and the searched root when the run has them.
 std::vector<Series> mpjpe_series(const std::vector<nlohmann::json>& lines, const MpjpeKeys& keys) {
   std::vector<Series> series = {{"model", {200, 90, 30}, pick(lines, keys.model)},
                                 {"rest pose", {120, 120, 120}, pick(lines, keys.rest)},
                                 {"swapped video", {40, 40, 220}, pick(lines, keys.swapped)}};
   auto tracks = pick(lines, keys.tracks_alone);
   if (!tracks.empty()) series.push_back({"tracks alone", {30, 160, 200}, std::move(tracks)});
+  auto origin = pick(lines, keys.origin);
+  if (!origin.empty()) series.push_back({"searched root", {40, 160, 40}, std::move(origin)});
   return series;
 }
 

@@ -34,6 +34,7 @@ model::ModelInputs map_inputs(const model::ModelInputs& in,
   out.video_features = g(in.video_features);
   out.view_features = g(in.view_features);
   out.tracks = g(in.tracks);
+  out.roots = g(in.roots);
   return out;
 }
 
@@ -201,6 +202,7 @@ ValidationSet validation_set(const data::Dataset& dataset, const Config& config,
   const auto partner = data::load_batch(dataset, partners, options, seeds(partners));
   set.swapped_video = partner.inputs.video;
   set.swapped_video_features = partner.inputs.video_features;
+  set.swapped_roots = partner.inputs.roots;
   return set;
 }
 

@@ -231,11 +231,14 @@ struct Trainer::Impl {
     for (const auto& [reason, g] : result.by_reason) {
       by += " " + reason + " " + number(g.mpjpe) + "/" + number(g.rest);
       if (g.tracks_alone) by += "/" + number(*g.tracks_alone);
+      if (g.origin) by += "/" + number(*g.origin);
     }
     logger->info(
-        "step {} val loss {} MPJPE {} (rest pose {}, swapped video {}); by split (model/rest{}):{}",
+        "step {} val loss {} MPJPE {} (rest pose {}, swapped video {}); by split "
+        "(model/rest{}{}):{}",
         state.step, number(result.loss), number(result.all.mpjpe), number(result.all.rest),
-        number(result.all.swapped), result.all.tracks_alone ? "/tracks alone" : "", by);
+        number(result.all.swapped), result.all.tracks_alone ? "/tracks alone" : "",
+        result.all.origin ? "/searched root" : "", by);
     return result;
   }
 };

@@ -13,6 +13,7 @@ nlohmann::json ValidationResult::to_json(int64_t step) const {
   for (const auto& [reason, g] : by_reason) {
     by[reason] = {{"mpjpe", g.mpjpe}, {"rest", g.rest}, {"swapped", g.swapped}, {"count", g.count}};
     if (g.tracks_alone) by[reason]["tracks_alone"] = *g.tracks_alone;
+    if (g.origin) by[reason]["origin"] = *g.origin;
   }
   nlohmann::json line = {{"step", step},
                          {"val_loss", loss},
@@ -23,6 +24,7 @@ nlohmann::json ValidationResult::to_json(int64_t step) const {
                          {"val_count", all.count},
                          {"seconds", seconds}};
   if (all.tracks_alone) line["mpjpe_tracks_alone"] = *all.tracks_alone;
+  if (all.origin) line["mpjpe_origin"] = *all.origin;
   return line;
 }
 
@@ -37,19 +39,25 @@ torch::Tensor mpjpe_per_sample(const torch::Tensor& prediction, const torch::Ten
 
 namespace {
 
-// Sums per split reason in validate(): mpjpe, rest, swapped, tracks alone, samples.
-constexpr int64_t kFigures = 5;
+// Sums per split reason in validate(): mpjpe, rest, swapped, tracks alone, origin, samples.
+constexpr int64_t kFigures = 6;
 
 bool tracks_alone(const Config& config) {
   return config.diffusion.patch_dropout > 0.0;
 }
 
+bool searched(const Config& config) {
+  return config.model.representation == Representation::searched;
+}
+
 // Adds the figures of `batch` (a chunk of the subset) to `s`, laid out as in validate(). The
-// swapped videos are the chunk's partners' [B, L, 3, H, W] (and features, when defined).
+// swapped videos are the chunk's partners' [B, L, 3, H, W] (and features and roots, when
+// defined).
 void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
                const data::Batch& batch, const torch::Tensor& swapped_video,
-               const torch::Tensor& swapped_features, const std::vector<std::string>& reasons,
-               const Config& config, c10::Device device, double* s) {
+               const torch::Tensor& swapped_features, const torch::Tensor& swapped_roots,
+               const std::vector<std::string>& reasons, const Config& config, c10::Device device,
+               double* s) {
   const auto to_device = [&](const torch::Tensor& x) { return x.to(device); };
   const auto in = map_inputs(batch.inputs, to_device);
   const auto truth = batch.motion.to(device);
@@ -75,12 +83,14 @@ void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion
   const auto predicted =
       model.decode_motion(diffusion::sample(diffusion, denoise, noise, mask, options), cond);
 
-  // The same characters, driven by their partners' videos: tokens, tracks and heading all from
-  // the partner's window (its frames tracked from their first, the clip before it not at hand).
+  // The same characters, driven by their partners' videos: tokens, tracks, heading and searched
+  // root all from the partner's window (its frames tracked from their first, the clip before it
+  // not at hand).
   auto swapped_in = in;
   swapped_in.video = to_device(swapped_video);
   if (swapped_features.defined()) swapped_in.video_features = to_device(swapped_features);
   swapped_in.tracks = torch::Tensor();
+  swapped_in.roots = swapped_roots.defined() ? to_device(swapped_roots) : torch::Tensor();
   auto swapped_cond = cond;
   model.window_condition(swapped_in, swapped_cond);
   const diffusion::DenoiseFn swapped_denoise =
@@ -94,6 +104,8 @@ void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion
   const auto e_model = mpjpe_per_sample(predicted, truth, mask).cpu();
   const auto e_rest = mpjpe_per_sample(rest, truth, mask).cpu();
   const auto e_swapped = mpjpe_per_sample(swapped, truth, mask).cpu();
+  const auto e_origin =
+      cond.origin.defined() ? mpjpe_per_sample(cond.origin, truth, mask).cpu() : e_rest;
   auto e_tracks = torch::zeros_like(e_model);
   if (tracks_alone(config)) {
     const auto patches = torch::full({batch.size()}, model::kDropPatches,
@@ -116,7 +128,8 @@ void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion
     g[1] += e_rest[b].item<double>();
     g[2] += e_swapped[b].item<double>();
     g[3] += e_tracks[b].item<double>();
-    g[4] += 1.0;
+    g[4] += e_origin[b].item<double>();
+    g[5] += 1.0;
   }
 }
 
@@ -136,12 +149,12 @@ ValidationResult validate(model::SkelMoModelImpl& model,
   const int64_t B = set.batch.size(), chunk = std::max<int64_t>(1, config.train.batch_size);
   for (int64_t begin = 0; begin < B; begin += chunk) {
     const int64_t end = std::min(B, begin + chunk);
-    const auto features = set.swapped_video_features.defined()
-                              ? set.swapped_video_features.slice(0, begin, end)
-                              : torch::Tensor();
-    add_chunk(model, diffusion, slice_batch(set.batch, begin, end),
-              set.swapped_video.slice(0, begin, end), features, set.reasons, config, device,
-              sums.data_ptr<double>());
+    const auto part = [&](const torch::Tensor& x) {
+      return x.defined() ? x.slice(0, begin, end) : torch::Tensor();
+    };
+    add_chunk(model, diffusion, slice_batch(set.batch, begin, end), part(set.swapped_video),
+              part(set.swapped_video_features), part(set.swapped_roots), set.reasons, config,
+              device, sums.data_ptr<double>());
   }
   dist.all_reduce_sum(sums, "validation figures");
   if (was_training) model.train();
@@ -149,21 +162,23 @@ ValidationResult validate(model::SkelMoModelImpl& model,
   ValidationResult result;
   auto s = sums.accessor<double, 1>();
   result.loss = s[0] / std::max(s[1], 1.0);
-  double tracks_sum = 0;
+  double tracks_sum = 0, origin_sum = 0;
   for (int64_t r = 0; r < R; ++r) {
     const auto g = [&](int64_t k) { return s[2 + kFigures * r + k]; };
     MpjpeGroup group;
-    group.count = int64_t(g(4));
-    const double n = std::max(g(4), 1.0);
+    group.count = int64_t(g(5));
+    const double n = std::max(g(5), 1.0);
     group.mpjpe = g(0) / n, group.rest = g(1) / n, group.swapped = g(2) / n;
     if (tracks_alone(config)) group.tracks_alone = g(3) / n;
+    if (searched(config)) group.origin = g(4) / n;
     result.by_reason[set.reasons[size_t(r)]] = group;
     result.all.mpjpe += g(0), result.all.rest += g(1), result.all.swapped += g(2);
-    tracks_sum += g(3), result.all.count += group.count;
+    tracks_sum += g(3), origin_sum += g(4), result.all.count += group.count;
   }
   const double n = std::max<double>(double(result.all.count), 1.0);
   result.all.mpjpe /= n, result.all.rest /= n, result.all.swapped /= n;
   if (tracks_alone(config)) result.all.tracks_alone = tracks_sum / n;
+  if (searched(config)) result.all.origin = origin_sum / n;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -23,6 +23,7 @@ namespace skelmo::train {
 struct MpjpeGroup {
   double mpjpe = 0, rest = 0, swapped = 0;  // mean over samples, normalized units
   std::optional<double> tracks_alone;       // the video's patches dropped (patch_dropout > 0)
+  std::optional<double> origin;  // the searched root's motion held (representation = searched)
   int64_t count = 0;
 };
 
@@ -32,7 +33,7 @@ struct ValidationResult {
   std::map<std::string, MpjpeGroup> by_reason;  // by SampleInfo::split_reason
   double seconds = 0;
   // {"step", "val_loss", "mpjpe", "mpjpe_rest", "mpjpe_swapped", ["mpjpe_tracks_alone",]
-  // "mpjpe_by", "seconds"}
+  // ["mpjpe_origin",] "mpjpe_by", "seconds"}
   nlohmann::json to_json(int64_t step) const;
 };
 
