@@ -554,7 +554,9 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
     asset.mesh = draw.character.mesh;
     std::vector<cv::Mat> frames;
     for (const auto& jpeg : was.video) frames.push_back(skelmo::data::decode_image(jpeg, "frame"));
-    const auto search = sample::search_video(asset, was.rest, frames, config);
+    // Through the camera the sample was rendered with.
+    const auto camera = skelmo::render::Camera::from_json(was.camera.dump(), was.info.id);
+    const auto search = sample::search_video(asset, was.rest, frames, config, &camera);
     REQUIRE(s.tracks.empty() == !search.has_value());
     REQUIRE(s.roots.empty() == !search.has_value());
     if (!search) continue;

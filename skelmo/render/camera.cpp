@@ -67,4 +67,25 @@ std::string Camera::to_json() const {
   return j.dump(2);
 }
 
+Camera Camera::from_json(const std::string& json, const std::string& where) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(json);
+    Camera cam;
+    j.at("width").get_to(cam.width);
+    j.at("height").get_to(cam.height);
+    j.at("fx").get_to(cam.fx);
+    j.at("fy").get_to(cam.fy);
+    j.at("cx").get_to(cam.cx);
+    j.at("cy").get_to(cam.cy);
+    const nlohmann::json& m = j.at("world_to_camera");
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) cam.rotation(r, c) = m.at(r).at(c).get<float>();
+      cam.translation(r) = m.at(r).at(3).get<float>();
+    }
+    return cam;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where + ": camera: " + e.what());
+  }
+}
+
 }  // namespace skelmo::render

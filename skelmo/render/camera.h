@@ -35,6 +35,9 @@ struct Camera {
 
   // {"width", "height", "fx", "fy", "cx", "cy", "world_to_camera": 4x4 row-major, "position"}.
   std::string to_json() const;
+  // The inverse of to_json (a dataset sample's video camera); InputError naming `where` when a
+  // field is missing or malformed.
+  static Camera from_json(const std::string& json, const std::string& where);
 };
 
 }  // namespace skelmo::render

@@ -37,7 +37,14 @@ data::Sample tracked(data::Sample s, const Config& config) {
   for (const auto& jpeg : s.video) frames.push_back(data::decode_image(jpeg, s.info.id));
   Config at_frames = config;  // tracks in the stored frames' pixels
   at_frames.data.image_size = frames.at(0).rows;
-  const auto search = search_video(asset, s.rest, frames, at_frames);
+  // Through the camera the sample was rendered with: the dataset varies its distance, height
+  // and framing, which the protocol's front camera would read as travel in depth.
+  const render::Camera camera = render::Camera::from_json(s.camera.dump(), s.info.id);
+  if (camera.width != frames[0].cols || camera.height != frames[0].rows)
+    throw InputError(s.info.id + ": camera of " + std::to_string(camera.width) + "x" +
+                     std::to_string(camera.height) + " for " + std::to_string(frames[0].cols) +
+                     "x" + std::to_string(frames[0].rows) + " frames");
+  const auto search = search_video(asset, s.rest, frames, at_frames, &camera);
   if (!search) return s;
   const auto tracks = searched_tracks(*search, asset, s.rest, at_frames).contiguous();
   s.tracks.assign(tracks.data_ptr<float>(), tracks.data_ptr<float>() + tracks.numel());
@@ -70,11 +77,12 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
   // dataset.json: the source's, and where the tracks came from; a resumed run must agree.
   nlohmann::json info = source.info();
   info["count"] = infos.size();
-  info["tracks"] = {{"source", source.dir()},
-                    {"train", options.train},
-                    {"val", options.val},
-                    {"by", "sample.fit_tracks: eval::search_root on the stored frames"},
-                    {"roots", true}};
+  info["tracks"] = {
+      {"source", source.dir()},
+      {"train", options.train},
+      {"val", options.val},
+      {"by", "sample.fit_tracks: eval::search_root on the stored frames, through their camera"},
+      {"roots", true}};
   create_directories_or_throw((fs::path(options.out) / "shards").string(), "--out");
   const std::string info_path = (fs::path(options.out) / "dataset.json").string();
   if (fs::exists(info_path)) {

@@ -79,7 +79,8 @@ eval::OptimizeOptions search_terms(const Config& config) {
 }  // namespace
 
 std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
-                                       const std::vector<cv::Mat>& frames, const Config& config) {
+                                       const std::vector<cv::Mat>& frames, const Config& config,
+                                       const render::Camera* camera) {
   const auto start = Clock::now();
   const eval::OptimizeOptions terms = search_terms(config);
   size_t plain = 0;
@@ -88,7 +89,8 @@ std::optional<RootSearch> search_video(const Asset& asset, const std::vector<flo
   if (frames.empty() || 2 * plain < frames.size()) return std::nullopt;
   RootSearch search;
   const float fov = render::framed_fov_degrees(asset.skeleton.rest_positions(), 2.0f);
-  search.cameras.assign(frames.size(), render::front_camera(frames[0].cols, 2.0f, 0.0f, fov));
+  search.cameras.assign(frames.size(),
+                        camera ? *camera : render::front_camera(frames[0].cols, 2.0f, 0.0f, fov));
   const float fps = float(config.data.fps);
   search.motion = eval::search_root(asset.skeleton, asset.mesh, search.cameras, frames, fps, {},
                                     terms, spots_heading(rest, frames));

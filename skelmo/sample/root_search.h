@@ -39,10 +39,13 @@ struct RootSearch {
 };
 
 // The root of the asset (normalized space, rest joints `rest` [J * 3]) searched against `frames`
-// (RGB, one size). nullopt when fewer than half of the frames have a plain backdrop
+// (RGB, one size) seen through `camera` when it is known (a dataset sample's, of the frames'
+// size), else through the protocol's front camera framed on the asset, as `skelmo sample` takes
+// a user's video to be. nullopt when fewer than half of the frames have a plain backdrop
 // (render::plain_backdrop): no silhouette to match.
 std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
-                                       const std::vector<cv::Mat>& frames, const Config& config);
+                                       const std::vector<cv::Mat>& frames, const Config& config,
+                                       const render::Camera* camera = nullptr);
 
 // projected_tracks of the search's motion, in the data.image_size px video.
 torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
