@@ -105,6 +105,14 @@ TEST_CASE("projection follows the pinhole formula of the front camera", "[render
   CHECK(p.y() == Approx(128.0f - f * 0.2f / 2.0f));
   CHECK((cam.position() - Eigen::Vector3f(0, 0, 2)).norm() < 1e-6f);
   CHECK_THAT(cam.to_json(), Contains("\"world_to_camera\""));
+  // A dataset's record reads back as the camera it was written from.
+  const Camera tilted = Camera::look_at({0.3f, 0.4f, 2.1f}, {0, 0.1f, 0}, {0, 1, 0}, 41, 96, 64);
+  const Camera read = Camera::from_json(tilted.to_json(), "zoo-7");
+  CHECK(read.width == 96);
+  CHECK(read.height == 64);
+  CHECK((read.project({0.2f, -0.1f, 0.3f}) - tilted.project({0.2f, -0.1f, 0.3f})).norm() < 1e-4f);
+  CHECK_THROWS_WITH(Camera::from_json("{\"width\": 4}", "zoo-7"),
+                    Contains("zoo-7: camera:") && Contains("height"));
   CHECK_THROWS_AS(Camera::look_at({0, 0, 2}, {0, 0, 0}, {0, 0, 1}, 50, 64, 64), skelmo::InputError);
 }
 
