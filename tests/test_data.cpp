@@ -43,6 +43,15 @@ Config small_data_config() {
   return config;
 }
 
+// Sample 2 of a 4-sample zoo build at 12 frames of 64 px into `dir`, the config it was built with.
+std::pair<Sample, Config> twelve_frame_sample(const test::TempDir& dir) {
+  Config config = small_data_config();
+  config.data.frames = 12;
+  config.data.image_size = 64;
+  build_dataset(config, zoo_build(dir.path("ds"), 4));
+  return {Dataset::open(dir.path("ds"))->read(2), config};
+}
+
 std::string bytes_of(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -298,12 +307,7 @@ TEST_CASE("clip tracks: a window's point tracks are its rows of the tracks over 
 TEST_CASE("stored clip tracks: a window takes its rows, scaled, mirrored, in step with the joints",
           "[data]") {
   test::TempDir dir;
-  Config config = small_data_config();
-  config.data.frames = 12;
-  config.data.image_size = 64;
-  build_dataset(config, zoo_build(dir.path("ds"), 4));
-  const auto dataset = Dataset::open(dir.path("ds"));
-  Sample s = dataset->read(2);
+  auto [s, config] = twelve_frame_sample(dir);
   const int64_t J = s.num_joints();
   // Stored tracks that are the video's own: collate gives what it tracks itself.
   const auto spots = video_tracks(s, 64).contiguous();  // [12, J, 3]
@@ -370,12 +374,7 @@ TEST_CASE("stored clip tracks: a window takes its rows, scaled, mirrored, in ste
 
 TEST_CASE("searched roots: a window takes its rows, mirrored; the rest pose where none", "[data]") {
   test::TempDir dir;
-  Config config = small_data_config();
-  config.data.frames = 12;
-  config.data.image_size = 64;
-  build_dataset(config, zoo_build(dir.path("ds"), 4));
-  const auto dataset = Dataset::open(dir.path("ds"));
-  Sample s = dataset->read(2);
+  auto [s, config] = twelve_frame_sample(dir);
   const int64_t J = s.num_joints();
   // Frame l turned by 0.1 l about +Y and moved by (0.05 l, 0, -0.02 l).
   for (int64_t l = 0; l < 12; ++l) {

@@ -159,6 +159,34 @@ skelmo::render::Video framed_video(const skelmo::zoo::Character& character,
   return skelmo::render::render_video(character.mesh, character.skeleton, motion, vo);
 }
 
+// The fixture's fish (zoo fish 1) turning side-on for 12 frames (a zoo turn, seed 3): the
+// protocol's framed front video at the model's 32 px, and the fish as an asset.
+struct FishTurn {
+  skelmo::render::Video video;
+  skelmo::Asset asset;
+};
+FishTurn fish_turn() {
+  const auto fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 1);
+  FishTurn f;
+  f.video = framed_video(
+      fish, skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, 12, 24), 32);
+  f.asset.path = "fish";
+  f.asset.skeleton = fish.skeleton;
+  f.asset.mesh = fish.mesh;
+  return f;
+}
+
+// Uniform noise frames of the frames' sizes: no plain backdrop, so nothing to search against.
+std::vector<cv::Mat> noise_like(const std::vector<cv::Mat>& frames) {
+  std::vector<cv::Mat> noise;
+  for (const cv::Mat& frame : frames) {
+    cv::Mat n(frame.size(), frame.type());
+    cv::randu(n, 0, 255);
+    noise.push_back(n);
+  }
+  return noise;
+}
+
 int count_lines(const std::string& text) {
   return int(std::count(text.begin(), text.end(), '\n'));
 }
@@ -382,28 +410,17 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
   CHECK(miss(fitted) < 0.25 * miss(spots));
   CHECK(miss(fitted) < moved);
   // Without a plain backdrop there is no silhouette to fit to.
-  std::vector<cv::Mat> noise;
-  for (const cv::Mat& frame : video.frames) {
-    cv::Mat n(frame.size(), frame.type());
-    cv::randu(n, 0, 255);
-    noise.push_back(n);
-  }
+  const std::vector<cv::Mat> noise = noise_like(video.frames);
   CHECK_FALSE(sample::search_video(asset, rest.rest, noise, config).has_value());
 }
 
 TEST_CASE("sample.search_candidate keeps the candidate that explains the video best", "[sample]") {
   const auto& f = fixture();
   auto loaded = skelmo::train::load_model(f.checkpoint);
-  // The fixture's fish turning side-on (a zoo turn), the protocol's framed front video at the
-  // model's 32 px: the random model cannot follow it, the search can.
-  const auto fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 1);
-  constexpr int F = 12;
-  const skelmo::render::Video video = framed_video(
-      fish, skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24), 32);
-  skelmo::Asset asset;
-  asset.path = "fish";
-  asset.skeleton = fish.skeleton;
-  asset.mesh = fish.mesh;
+  // The fixture's fish turning side-on: the random model cannot follow it, the search can.
+  const FishTurn turn = fish_turn();
+  const skelmo::render::Video& video = turn.video;
+  const skelmo::Asset& asset = turn.asset;
   skelmo::Config config = f.config;
   const auto rest = sample::rest_sample(asset, config);
   const skelmo::diffusion::GaussianDiffusion diffusion(config.diffusion);
@@ -436,12 +453,7 @@ TEST_CASE("sample.search_candidate keeps the candidate that explains the video b
   CHECK(chosen.generated.windows.size() == model_only.generated.windows.size());
 
   // Without a plain backdrop nothing is searched: the model's motion, as without the option.
-  std::vector<cv::Mat> noise;
-  for (const cv::Mat& frame : video.frames) {
-    cv::Mat n(frame.size(), frame.type());
-    cv::randu(n, 0, 255);
-    noise.push_back(n);
-  }
+  const std::vector<cv::Mat> noise = noise_like(video.frames);
   const sample::Animation unsearched = animate(noise, true);
   CHECK_FALSE(unsearched.searched);
   CHECK(unsearched.sources == std::vector<std::string>{"model"});
@@ -450,16 +462,11 @@ TEST_CASE("sample.search_candidate keeps the candidate that explains the video b
 
 TEST_CASE("model.representation=searched: a model that adds nothing gives the search's motion",
           "[sample]") {
-  // The fixture's fish turning side-on, the framed front video at the model's 32 px, longer than
-  // one window; a model whose output layer is zero predicts x0 = 0, which decodes to its origin.
-  const auto fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 1);
-  constexpr int F = 12;
-  const skelmo::render::Video video = framed_video(
-      fish, skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24), 32);
-  skelmo::Asset asset;
-  asset.path = "fish";
-  asset.skeleton = fish.skeleton;
-  asset.mesh = fish.mesh;
+  // The fixture's fish turning side-on, longer than one window; a model whose output layer is
+  // zero predicts x0 = 0, which decodes to its origin.
+  const FishTurn turn = fish_turn();
+  const skelmo::render::Video& video = turn.video;
+  const skelmo::Asset& asset = turn.asset;
   const auto animate = [&](skelmo::Representation representation,
                            const std::vector<cv::Mat>& frames) {
     skelmo::Config config = fixture().config;
@@ -496,12 +503,7 @@ TEST_CASE("model.representation=searched: a model that adds nothing gives the se
   CHECK(from_search < 0.5 * from_rest);
 
   // Without a plain backdrop there is no search: the rest pose is the origin.
-  std::vector<cv::Mat> noise;
-  for (const cv::Mat& frame : video.frames) {
-    cv::Mat n(frame.size(), frame.type());
-    cv::randu(n, 0, 255);
-    noise.push_back(n);
-  }
+  const std::vector<cv::Mat> noise = noise_like(video.frames);
   const sample::Animation unsearched = animate(skelmo::Representation::searched, noise);
   CHECK_FALSE(unsearched.searched);
   CHECK(unsearched.generated.positions[0].xyz ==
