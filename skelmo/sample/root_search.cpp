@@ -109,13 +109,13 @@ torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
 }
 
 torch::Tensor searched_roots(const RootSearch& search, const Asset& asset) {
+  // The root (joint 0, parent -1) is its own global: its local transform alone.
   const Skeleton& skeleton = asset.skeleton;
-  const Eigen::Matrix4f from_rest =
-      global_transforms(skeleton, Motion::rest(skeleton, 1, search.motion.fps), 0)[0].inverse();
+  const Eigen::Matrix4f from_rest = skeleton.rest_local[0].matrix().inverse();
   auto roots = torch::empty({search.motion.frames, 3, 4});
   auto r = roots.accessor<float, 3>();
   for (int l = 0; l < search.motion.frames; ++l) {
-    const Eigen::Matrix4f moved = global_transforms(skeleton, search.motion, l)[0] * from_rest;
+    const Eigen::Matrix4f moved = local_transform(skeleton, search.motion, l, 0) * from_rest;
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 4; ++k) r[l][i][k] = moved(i, k);
   }
