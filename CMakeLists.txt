@@ -56,16 +56,29 @@ set(SKELMO_ASSET_SOURCES
   skelmo/asset/motion.cpp
   skelmo/asset/normalize.cpp
   skelmo/asset/skeleton.cpp
+  skelmo/asset/surface.cpp
   skelmo/asset/transform.cpp
 )
 set(SKELMO_RENDER_SOURCES
   skelmo/render/camera.cpp
-  skelmo/render/foreground.cpp
   skelmo/render/preview.cpp
   skelmo/render/rasterizer.cpp
   skelmo/render/skinned.cpp
   skelmo/render/video.cpp
   skelmo/render/views.cpp
+)
+# Fitting a character to a video without learning (classical vision and optimization): the
+# foreground, point tracks, the root search, the per-case optimization. The foreground is torch-free.
+set(SKELMO_FIT_PLAIN_SOURCES
+  skelmo/fit/foreground.cpp
+)
+set(SKELMO_FIT_SOURCES
+  skelmo/fit/optimize.cpp
+  skelmo/fit/rig.cpp
+  skelmo/fit/root_search.cpp
+  skelmo/fit/targets.cpp
+  skelmo/fit/tracks.cpp
+  skelmo/fit/video_search.cpp
 )
 set(SKELMO_ZOO_SOURCES
   skelmo/zoo/actions.cpp
@@ -91,6 +104,7 @@ set(SKELMO_DATA_SOURCES
 )
 set(SKELMO_DATA_TORCH_SOURCES
   skelmo/data/batch.cpp
+  skelmo/data/dataset_tracks.cpp
   skelmo/data/loader.cpp
 )
 # Metrics and baselines of the evaluator (torch-free).
@@ -99,11 +113,9 @@ set(SKELMO_EVAL_SOURCES
   skelmo/eval/metrics.cpp
   skelmo/eval/rerig.cpp
 )
-# The benchmark protocol (the model's methods) and the per-case optimization baseline
-# (differentiable skinning in torch).
+# The benchmark protocol: the model's methods and the baselines (fit/ holds the optimization).
 set(SKELMO_EVAL_TORCH_SOURCES
   skelmo/eval/evaluate.cpp
-  skelmo/eval/optimize.cpp
   skelmo/eval/truth_tracks.cpp
 )
 # The trainer: optimization, checkpoints, distributed data parallel.
@@ -134,8 +146,6 @@ set(SKELMO_SAMPLE_TORCH_SOURCES
   skelmo/sample/benchmark.cpp
   skelmo/sample/generate.cpp
   skelmo/sample/pipeline.cpp
-  skelmo/sample/root_search.cpp
-  skelmo/sample/dataset_tracks.cpp
   skelmo/sample/settings.cpp
 )
 set(SKELMO_MODEL_SOURCES
@@ -149,7 +159,6 @@ set(SKELMO_MODEL_SOURCES
   skelmo/model/safetensors.cpp
   skelmo/model/synthetic.cpp
   skelmo/model/topology.cpp
-  skelmo/model/tracks.cpp
   skelmo/model/video.cpp
 )
 set(SKELMO_DIFFUSION_SOURCES
@@ -158,6 +167,7 @@ set(SKELMO_DIFFUSION_SOURCES
 )
 set(SKELMO_TORCH_SOURCES
   skelmo/core/machine.cpp
+  ${SKELMO_FIT_SOURCES}
   ${SKELMO_MODEL_SOURCES}
   ${SKELMO_DIFFUSION_SOURCES}
   ${SKELMO_DATA_TORCH_SOURCES}
@@ -170,6 +180,7 @@ set(SKELMO_PLAIN_SOURCES
   ${SKELMO_ASSET_SOURCES}
   ${SKELMO_RENDER_SOURCES}
   ${SKELMO_ZOO_SOURCES}
+  ${SKELMO_FIT_PLAIN_SOURCES}
   ${SKELMO_IK_SOURCES}
   ${SKELMO_DATA_SOURCES}
   ${SKELMO_EVAL_SOURCES}
@@ -214,6 +225,7 @@ target_link_libraries(skelmo_cli PRIVATE skelmo CLI11::CLI11 nlohmann_json::nloh
 set(SKELMO_TEST_TORCH_SOURCES
   tests/test_data.cpp
   tests/test_diffusion.cpp
+  tests/test_fit.cpp
   tests/test_model.cpp
   tests/test_sample.cpp
   tests/test_train.cpp
@@ -240,4 +252,6 @@ add_dependencies(skelmo_tests skelmo_cli)
 
 include(CTest)
 include(Catch)
+# The layering and size rules of the README's "Layout" (scripts/check_layout.py).
+add_test(NAME layout COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layout.py)
 catch_discover_tests(skelmo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -11,7 +11,7 @@ packages=(
   libtorch-dev libgloo-dev libopenblas0-openmp
   libopencv-dev libyaml-cpp-dev libspdlog-dev catch2 libtinygltf-dev
   nlohmann-json3-dev libcli11-dev libeigen3-dev libbenchmark-dev
-  ffmpeg python3
+  ffmpeg python3 universal-ctags
 )
 if [[ ${1:-} == --bench ]]; then
   packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy)

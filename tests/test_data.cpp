@@ -14,8 +14,8 @@
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/build.h"
 #include "skelmo/data/loader.h"
+#include "skelmo/fit/tracks.h"
 #include "skelmo/model/representation.h"
-#include "skelmo/model/tracks.h"
 #include "skelmo/model/video.h"
 #include "skelmo/zoo/character.h"
 #include "skelmo/zoo/motion.h"
@@ -290,13 +290,13 @@ TEST_CASE("clip tracks: a window's point tracks are its rows of the tracks over 
   options.window_start = 0;
   options.clip_tracks = false;
   const auto clip = collate(samples, options, {5}).inputs;
-  const auto places = model::joint_grid_place(clip.rest, clip.joint_mask, clip.video.size(3));
-  const auto expected = model::point_tracks(clip.video, clip.frame_mask, places, clip.joint_mask);
+  const auto places = fit::joint_grid_place(clip.rest, clip.joint_mask, clip.video.size(3));
+  const auto expected = fit::point_tracks(clip.video, clip.frame_mask, places, clip.joint_mask);
   REQUIRE(tracked.inputs.tracks.sizes() == torch::IntArrayRef({1, 6, clip.rest.size(1), 3}));
   CHECK(torch::allclose(tracked.inputs.tracks[0], expected[0].slice(0, 4, 10)));
   // Not the tracks of the window alone, which start at the rest places in its first frame.
-  const auto window = model::point_tracks(plain.inputs.video, plain.inputs.frame_mask, places,
-                                          plain.inputs.joint_mask);
+  const auto window = fit::point_tracks(plain.inputs.video, plain.inputs.frame_mask, places,
+                                        plain.inputs.joint_mask);
   CHECK(!torch::allclose(tracked.inputs.tracks, window));
   // The whole clip tracked once (as the sampler does): its rows 4..9 are the window's tracks.
   const auto whole = video_tracks(samples[0], config.data.image_size);
@@ -341,7 +341,7 @@ TEST_CASE("stored clip tracks: a window takes its rows, scaled, mirrored, in ste
   mirror.window_start = 0;
   mirror.mirror_augment = 1.0;
   const auto m = collate({s}, mirror, {5}).inputs;
-  const auto places = model::joint_grid_place(m.rest, m.joint_mask, 64)[0];  // [J, 2] px
+  const auto places = fit::joint_grid_place(m.rest, m.joint_mask, 64)[0];  // [J, 2] px
   CHECK(torch::allclose(m.tracks[0][0].slice(-1, 0, 2), places, 0.0, 1e-4));
   const auto plain = spots.slice(0, 0, 6);
   CHECK(torch::allclose(m.tracks[0].select(-1, 1), 63.0f - plain.select(-1, 1), 0.0, 1e-4));
@@ -464,7 +464,7 @@ TEST_CASE("mirror augmentation gives the sample of the mirrored character", "[da
   const Batch rendered = collate({rest_sample(mirrored(character), config.data)}, options, {5});
   options.mirror_augment = 1.0;
   const Batch augmented = collate({rest_sample(character, config.data)}, options, {5});
-  const model::ModelInputs &a = augmented.inputs, &r = rendered.inputs;
+  const data::ModelInputs &a = augmented.inputs, &r = rendered.inputs;
 
   // Geometry: what rendering the mirrored character gives.
   CHECK(torch::allclose(a.rest, r.rest, 0.0, 1e-5));

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <random>
 
+#include "fixtures.h"
 #include "helpers.h"
 #include "skelmo/core/config_io.h"
 #include "skelmo/core/error.h"
@@ -14,21 +15,22 @@
 #include "skelmo/eval/aggregate.h"
 #include "skelmo/eval/evaluate.h"
 #include "skelmo/eval/metrics.h"
-#include "skelmo/eval/optimize.h"
 #include "skelmo/eval/rerig.h"
 #include "skelmo/eval/truth_tracks.h"
+#include "skelmo/fit/root_search.h"
+#include "skelmo/fit/video_search.h"
 #include "skelmo/model/video.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/video.h"
 #include "skelmo/render/views.h"
-#include "skelmo/sample/root_search.h"
 #include "skelmo/zoo/character.h"
 
 using namespace skelmo;
 using namespace skelmo::eval;
 using Catch::Matchers::Contains;
+using skelmo::test::bend;
 namespace fs = std::filesystem;
 
 namespace {
@@ -69,28 +71,6 @@ JointPositions track(int L, float fps, Fn position) {
   p.xyz.resize(size_t(L) * 3);
   for (int l = 0; l < L; ++l) p.at(l, 0) = position(float(l) / fps);
   return p;
-}
-
-// A bending 3-joint worm: the root sways and slides sideways, the middle joint bends, all in
-// the image plane of the front camera.
-Motion bend(const Skeleton& skeleton, int L) {
-  Motion m = Motion::rest(skeleton, L, 24);
-  for (int l = 0; l < L; ++l) {
-    const float s = float(l) / float(L - 1);
-    m.root_translations[l] += Eigen::Vector3f(0.15f * s, 0, 0);
-    m.rotation(l, 0) = Eigen::AngleAxisf(0.25f * s, Eigen::Vector3f::UnitZ());
-    m.rotation(l, 1) = Eigen::AngleAxisf(1.0f * s, Eigen::Vector3f::UnitZ());
-  }
-  return m;
-}
-
-// The protocol's front video of `motion`, framed on the character's rest pose (render/framing.h).
-render::Video framed_video(const zoo::Character& character, const Motion& motion, int size) {
-  render::VideoOptions vo;
-  vo.frames = motion.frames;
-  vo.size = size;
-  vo.fov_y_degrees = render::framed_fov_degrees(character.skeleton.rest_positions(), vo.distance);
-  return render::render_video(character.mesh, character.skeleton, motion, vo);
 }
 
 }  // namespace
@@ -290,126 +270,6 @@ TEST_CASE("aggregate reports mean, std and count per category and overall, best 
   CHECK_THROWS_WITH(a.add("bird", "cd", {std::nan("")}), Contains("is not finite"));
 }
 
-TEST_CASE("the optimization baseline recovers a bending chain from its video", "[eval]") {
-  const zoo::Character worm = zoo::worm(3, 800);
-  const Motion truth = bend(worm.skeleton, 8);
-  render::VideoOptions vo;
-  vo.size = 192;  // at 96 px a pixel is 2 cm of the 1 m chain: depth is then barely seen
-  const render::Video video = render::render_video(worm.mesh, worm.skeleton, truth, vo);
-  OptimizeOptions o;
-  o.iterations = 200;
-  const OptimizeResult r =
-      optimize_motion(worm.skeleton, worm.mesh, video.cameras, video.frames, video.fps, o);
-  const double fitted = mpjpe(r.positions, video.joints);
-  const double still =
-      mpjpe(joint_positions(worm.skeleton, Motion::rest(worm.skeleton, 8, 24)), video.joints);
-  INFO("MPJPE fitted " << fitted << ", rest " << still << ", " << r.seconds << " s, silhouette "
-                       << r.silhouette << " coverage " << r.coverage << " flow " << r.flow);
-  CHECK(fitted < 0.05);
-  CHECK(fitted < 0.3 * still);
-  CHECK(r.motion.frames == 8);
-  CHECK(r.seconds > 0);
-}
-
-TEST_CASE("the root search finds a fish turning side-on and travelling, whatever the seed",
-          "[eval]") {
-  // The rest fish (end-on to the front camera) turned about the vertical by 0 -> 80 degrees and
-  // moved sideways by 0.2 over 12 frames: the turn a gradient fit from the rest pose may take to
-  // either side.
-  const zoo::Character fish = zoo::make_character(zoo::Family::fish, 3);
-  constexpr int L = 12;
-  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
-  for (const Eigen::Vector3f& p : fish.skeleton.rest_positions()) centre += p;
-  centre /= float(fish.skeleton.num_joints());
-  Motion truth = Motion::rest(fish.skeleton, L, 24);
-  for (int l = 0; l < L; ++l) {
-    const float s = float(l) / float(L - 1);
-    const Eigen::Quaternionf turn(Eigen::AngleAxisf(1.4f * s, Eigen::Vector3f::UnitY()));
-    truth.rotation(l, 0) = turn * truth.rotation(l, 0);
-    Eigen::Vector3f& root = truth.root_translations[size_t(l)];
-    root = turn * (root - centre) + centre + Eigen::Vector3f(0.2f * s, 0, 0);
-  }
-  const render::Video video = framed_video(fish, truth, 64);
-  const double still =
-      mpjpe(joint_positions(fish.skeleton, Motion::rest(fish.skeleton, L, 24)), video.joints);
-  for (const uint64_t seed : {0, 1, 2}) {
-    OptimizeOptions terms;
-    terms.seed = seed;
-    const Motion found = search_root(fish.skeleton, fish.mesh, video.cameras, video.frames,
-                                     video.fps, {}, terms, std::vector<float>(L, 0.0f));
-    const double error = mpjpe(joint_positions(fish.skeleton, found), video.joints);
-    INFO("seed " << seed << ": MPJPE searched " << error << ", rest " << still);
-    CHECK(error < 0.25 * still);
-  }
-  CHECK_THROWS_WITH(
-      search_root(fish.skeleton, fish.mesh, video.cameras, video.frames, video.fps, {}, {}, {0.0f}),
-      Contains("1 prior headings for 12 frames"));
-
-  // The video's own motion explains it best; the rest pose held still, end-on, worst.
-  const Motion rest = Motion::rest(fish.skeleton, L, 24);
-  const Motion found = search_root(fish.skeleton, fish.mesh, video.cameras, video.frames, video.fps,
-                                   {}, {}, std::vector<float>(L, 0.0f));
-  const std::vector<double> costs =
-      video_costs(fish.skeleton, fish.mesh, video.cameras, video.frames, {truth, found, rest});
-  INFO("video costs: truth " << costs[0] << ", searched " << costs[1] << ", rest " << costs[2]);
-  REQUIRE(costs.size() == 3);
-  CHECK(costs[0] < costs[1]);
-  CHECK(costs[1] < 0.5 * costs[2]);
-  CHECK_THROWS_WITH(video_costs(fish.skeleton, fish.mesh, video.cameras, video.frames,
-                                {Motion::rest(fish.skeleton, L - 1, 24)}),
-                    Contains("a motion of 11 frames"));
-}
-
-TEST_CASE("a motion slid onto the silhouette follows a body moved parallel to the image",
-          "[eval]") {
-  // The rest fish moved sideways and up by up to (0.2, 0.1) over 8 frames, the rest pose held
-  // still slid per frame onto that video's silhouette; sliding is a shape-free cost.
-  const zoo::Character fish = zoo::make_character(zoo::Family::fish, 3);
-  constexpr int L = 8;
-  const Motion rest = Motion::rest(fish.skeleton, L, 24);
-  Motion truth = rest;
-  for (int l = 0; l < L; ++l)
-    truth.root_translations[size_t(l)] += Eigen::Vector3f(0.2f, 0.1f, 0) * float(l) / (L - 1);
-  const render::Video video = framed_video(fish, truth, 64);
-  const Motion slid =
-      slide_to_silhouette(fish.skeleton, fish.mesh, video.cameras, video.frames, rest);
-  const double before = mpjpe(joint_positions(fish.skeleton, rest), video.joints);
-  const double after = mpjpe(joint_positions(fish.skeleton, slid), video.joints);
-  INFO("MPJPE of the rest pose " << before << ", slid " << after);
-  CHECK(after < 0.1 * before);
-  for (int l = 0; l < L; ++l)
-    for (int j = 1; j < fish.skeleton.num_joints(); ++j)
-      REQUIRE(slid.rotation(l, j).isApprox(rest.rotation(l, j)));  // the root alone moves
-  const std::vector<double> raw =
-      video_costs(fish.skeleton, fish.mesh, video.cameras, video.frames, {rest, slid});
-  const std::vector<double> shape = video_costs(fish.skeleton, fish.mesh, video.cameras,
-                                                video.frames, {rest, slid}, {}, {}, true);
-  INFO("video costs: rest " << raw[0] << ", slid " << raw[1] << "; slid first: " << shape[0] << ", "
-                            << shape[1]);
-  CHECK(raw[1] < 0.2 * raw[0]);
-  CHECK(std::abs(shape[0] - shape[1]) < 0.1 * raw[0]);
-}
-
-TEST_CASE("the optimization baseline refuses inputs that do not fit together", "[eval]") {
-  const zoo::Character worm = zoo::worm(3, 200);
-  const render::Camera camera = render::front_camera(32);
-  const std::vector<cv::Mat> frames(3, cv::Mat(32, 32, CV_8UC3, cv::Scalar(255, 255, 255)));
-  CHECK_THROWS_WITH(optimize_motion(worm.skeleton, worm.mesh, {camera, camera}, frames, 24),
-                    Contains("2 cameras for 3 frames"));
-  CHECK_THROWS_WITH(
-      optimize_motion(worm.skeleton, worm.mesh, {render::front_camera(40)}, frames, 24),
-      Contains("frame 0 is 32x32 with 3 channels; the camera expects 40x40"));
-  CHECK_THROWS_WITH(optimize_motion(worm.skeleton, worm.mesh, {camera}, {}, 24),
-                    Contains("the video has no frames"));
-  CHECK_THROWS_WITH(
-      optimize_motion(worm.skeleton, worm.mesh, {camera}, frames, 24, {}, {cv::Mat(32, 32, CV_8U)}),
-      Contains("1 masks for 3 frames"));
-  SkinnedMesh unskinned = worm.mesh;
-  unskinned.inverse_bind.clear();
-  CHECK_THROWS_WITH(optimize_motion(worm.skeleton, unskinned, {camera}, frames, 24),
-                    Contains("0 inverse binds for 3 joints"));
-}
-
 TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, results files",
           "[eval]") {
   const Config config =
@@ -498,8 +358,8 @@ TEST_CASE("truth tracks start at the framed rest places and move with the chosen
       for (int k = 0; k < 3; ++k) video.joints.xyz.push_back(p[k]);
     }
   constexpr int S = 32;
-  const auto start = model::joint_grid_place(torch::tensor(rest).view({1, 3, 3}),
-                                             torch::ones({1, 3}, torch::kBool), S)[0];
+  const auto start = fit::joint_grid_place(torch::tensor(rest).view({1, 3, 3}),
+                                           torch::ones({1, 3}, torch::kBool), S)[0];
   // The expected track of joint j at frame l for positions p(l, j): start + projected move.
   const auto expected = [&](const auto& p, int l, int j) {
     const Eigen::Vector2f moved = (camera.project(p(l, j)) - camera.project(p(0, j))) * (S / 64.0f);
@@ -508,7 +368,7 @@ TEST_CASE("truth tracks start at the framed rest places and move with the chosen
   };
   const auto check = [&](TruthTracks mode, const auto& p, int frames) {
     const auto tracks =
-        sample::projected_tracks(video.cameras, truth_positions(video.joints, rest, mode), rest, S);
+        fit::projected_tracks(video.cameras, truth_positions(video.joints, rest, mode), rest, S);
     REQUIRE(tracks.sizes() == torch::IntArrayRef({4, 3, 3}));
     const std::vector<float> t(tracks.data_ptr<float>(), tracks.data_ptr<float>() + 36);
     for (int l = 0; l < frames; ++l)

@@ -6,6 +6,7 @@
 #include "skelmo/core/error.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/diffusion/sampler.h"
+#include "skelmo/fit/tracks.h"
 #include "skelmo/model/attention.h"
 #include "skelmo/model/cost.h"
 #include "skelmo/model/denoiser.h"
@@ -15,7 +16,6 @@
 #include "skelmo/model/safetensors.h"
 #include "skelmo/model/synthetic.h"
 #include "skelmo/model/topology.h"
-#include "skelmo/model/tracks.h"
 #include "skelmo/model/video.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/views.h"
@@ -44,7 +44,7 @@ double max_abs(const torch::Tensor& a, const torch::Tensor& b) {
   return (a - b).abs().max().item<double>();
 }
 
-torch::Tensor run(SkelMoModel& model, const ModelInputs& in, const torch::Tensor& x_t,
+torch::Tensor run(SkelMoModel& model, const data::ModelInputs& in, const torch::Tensor& x_t,
                   const torch::Tensor& t) {
   const auto condition = model->condition(in);
   return model->forward(x_t, t, in, condition);
@@ -59,10 +59,10 @@ torch::Tensor pad_into(const torch::Tensor& src, torch::Tensor fill) {
 }
 
 // The same batch with extra padded joints and frames full of garbage.
-ModelInputs pad(const ModelInputs& in, int64_t J2, int64_t L2) {
+data::ModelInputs pad(const data::ModelInputs& in, int64_t J2, int64_t L2) {
   const int64_t B = in.rest.size(0), V = in.skin.size(2);
   const int64_t H = in.video.size(3), W = in.video.size(4);
-  ModelInputs out = in;
+  data::ModelInputs out = in;
   out.rest = pad_into(in.rest, torch::randn({B, J2, 3}) * 5);
   out.joint_mask = pad_into(in.joint_mask, torch::zeros({B, J2}, torch::kBool));
   out.frame_mask = pad_into(in.frame_mask, torch::zeros({B, L2}, torch::kBool));
@@ -658,7 +658,7 @@ TEST_CASE("the video pathway: a model learns a motion that only its video shows"
     return b;
   };
   const auto t = torch::full({sizes.batch}, 999, torch::kLong);
-  const auto predict = [&](const SyntheticBatch& b, const ModelInputs& in) {
+  const auto predict = [&](const SyntheticBatch& b, const data::ModelInputs& in) {
     const auto cond = model->condition(in);
     return model->decode_motion(model->forward(torch::randn_like(b.motion), t, in, cond), cond);
   };
@@ -683,38 +683,6 @@ TEST_CASE("the video pathway: a model learns a motion that only its video shows"
   CHECK(swapped > 3.0 * error);  // and it follows the video, not the rest
 }
 
-TEST_CASE("joint tokens are placed where the framed front camera sees their joints", "[model]") {
-  // Two rigs of different proportions: each joint's grid embedding is nearest to the embedding
-  // of the patch the framed camera (render/framing.h, height 0; the second rig's frame set by its
-  // depth) sees it in at the origin's depth, and its place bias is highest at that patch. (No
-  // joint sits on a patch border: x = 0 is one.)
-  const std::vector<std::vector<Eigen::Vector3f>> rigs = {
-      {{0.02f, -0.45f, 0.1f}, {0.12f, 0.4f, 0}, {-0.31f, 0.07f, -0.05f}, {0.2f, -0.2f, 0}},
-      {{0.05f, 0.02f, 0.3f}, {-0.13f, 0.04f, 0}, {0.09f, -0.07f, -0.4f}, {-0.02f, 0.11f, 0}}};
-  const int64_t side = 8, patch = 16, dim = 64, J = 4;
-  auto rest = torch::zeros({2, J, 3});
-  for (int64_t b = 0; b < 2; ++b)
-    for (int64_t j = 0; j < J; ++j)
-      for (int64_t k = 0; k < 3; ++k) rest[b][j][k] = rigs[size_t(b)][size_t(j)][int(k)];
-  const auto place = joint_grid_place(rest, torch::ones({2, J}), side);           // [2, J, 2]
-  const auto joints = place_embedding(place, dim);                                // [2, J, C]
-  const auto patches = grid_position_embedding(side, side, dim, rest.options());  // [P, C]
-  const auto bias = place_bias(place, side, 1.5);
-  for (int64_t b = 0; b < 2; ++b) {
-    const auto& rig = rigs[size_t(b)];
-    const render::Camera camera =
-        render::front_camera(int(side * patch), 2.0f, 0.0f, render::framed_fov_degrees(rig, 2.0f));
-    for (int64_t j = 0; j < J; ++j) {
-      const Eigen::Vector3f& p = rig[size_t(j)];
-      const Eigen::Vector2f u = camera.project({p.x(), p.y(), 0.0f});
-      const int64_t seen = int64_t(u.y()) / patch * side + int64_t(u.x()) / patch;
-      const int64_t nearest = (patches - joints[b][j]).norm(2, -1).argmin().item<int64_t>();
-      CHECK(nearest == seen);
-      CHECK(bias[b][j].argmax().item<int64_t>() == seen);  // the locality prior peaks there too
-    }
-  }
-}
-
 TEST_CASE("a clip's change is each real frame minus their mean, and nothing for a still clip",
           "[model]") {
   // Two clips of 4 frames, the second with its last frame padded.
@@ -729,89 +697,6 @@ TEST_CASE("a clip's change is each real frame minus their mean, and nothing for 
   CHECK(change[1].slice(0, 0, 3).sum(0).abs().max().item<float>() < 1e-5f);  // sums to zero
   const auto still = video.select(1, 0).unsqueeze(1).expand({2, 4, 3, 8, 8}).contiguous();
   CHECK(video_change(still, mask).abs().max().item<float>() < 1e-6f);
-}
-
-TEST_CASE("point tracks follow what moves under a joint and let go of what leaves the frame",
-          "[model]") {
-  torch::manual_seed(5);
-  // A textured 24 px square moves 2 px right and 1 px down per frame over a flat background.
-  const int64_t L = 6, S = 64;
-  auto video = torch::full({1, L, 3, S, S}, 0.3f);
-  const auto texture = torch::rand({3, 24, 24});
-  for (int64_t l = 0; l < L; ++l)
-    video[0][l].slice(1, 10 + l, 34 + l).slice(2, 8 + 2 * l, 32 + 2 * l).copy_(texture);
-  // Joint 0 on the square, joint 1 on the still background, joints 2 and 3 padding.
-  auto start = torch::tensor({{{20.0f, 20.0f}, {50.0f, 50.0f}, {20.0f, 63.0f}, {0.0f, 0.0f}}});
-  auto joints = torch::tensor({{true, true, false, false}});
-  const auto tracks = point_tracks(video, torch::ones({1, L}, torch::kBool), start, joints);
-  REQUIRE(tracks.sizes() == torch::IntArrayRef({1, L, 4, 3}));
-  for (int64_t l = 0; l < L; ++l) {
-    CHECK(tracks[0][l][0][0].item<float>() == Approx(20.0f + l).margin(0.3));
-    CHECK(tracks[0][l][0][1].item<float>() == Approx(20.0f + 2 * l).margin(0.3));
-    CHECK(tracks[0][l][0][2].item<float>() == 1.0f);
-    CHECK(tracks[0][l][1][0].item<float>() == Approx(50.0f).margin(0.3));
-    CHECK(tracks[0][l][1][1].item<float>() == Approx(50.0f).margin(0.3));
-  }
-  CHECK(tracks[0].slice(1, 2).abs().sum().item<float>() == 0.0f);  // padded joints
-  // A point carried past the border is let go where it was last seen; padded frames are zero.
-  // The square now moves 3 px right per frame from columns 30..53: the point at column 50 would
-  // be at 65 in frame 5.
-  const int64_t L2 = 7;
-  auto leaving = torch::full({1, L2, 3, S, S}, 0.3f);
-  for (int64_t l = 0; l < L2; ++l) {
-    const int64_t left = 30 + 3 * l, width = std::min<int64_t>(24, S - left);
-    leaving[0][l].slice(1, 10, 34).slice(2, left, left + width).copy_(texture.slice(2, 0, width));
-  }
-  auto mask = torch::ones({1, L2}, torch::kBool);
-  mask[0][L2 - 1] = false;
-  const auto gone = point_tracks(leaving, mask, torch::tensor({{{20.0f, 50.0f}}}),
-                                 torch::ones({1, 1}, torch::kBool));
-  CHECK(gone[0][3][0][1].item<float>() == Approx(59.0f).margin(0.5));
-  CHECK(gone[0][3][0][2].item<float>() == 1.0f);
-  CHECK(gone[0][5][0][2].item<float>() == 0.0f);
-  CHECK(gone[0][5][0][1].item<float>() <= float(S - 1));
-  CHECK(gone[0][L2 - 1].abs().sum().item<float>() == 0.0f);
-}
-
-TEST_CASE("model.heading: the heading fitted to the tracks of a turned body is its turn",
-          "[model]") {
-  torch::manual_seed(9);
-  const int64_t J = 9, S = 128;
-  const auto rest = (torch::rand({1, J, 3}) - 0.5) * torch::tensor({0.8f, 1.2f, 0.6f});
-  auto joint_mask = torch::ones({1, J}, torch::kBool);
-  joint_mask[0][J - 1] = false;  // padding
-  const auto start = joint_grid_place(rest, joint_mask, S);
-  const auto turns = torch::tensor({{0.0f, 0.3f, -0.7f, 1.4f, 2.5f, 0.5f}});
-  const int64_t L = turns.size(1);
-  // The turned bodies seen from the front, 1.2 times larger (nearer) from frame 2 on.
-  const auto turned = rest.unsqueeze(1) + turned_rest_offsets(rest, turns, joint_mask);
-  const auto a0 = (start[0][1][1] - start[0][0][1]) / (rest[0][1][0] - rest[0][0][0]);
-  const auto scale = torch::tensor({1.0f, 1.0f, 1.2f, 1.2f, 1.2f, 1.2f}).view({1, L, 1});
-  const auto x = turned.select(-1, 0) - rest.select(-1, 0).mean(1, true).unsqueeze(1);
-  auto tracks = torch::zeros({1, L, J, 3});
-  tracks.select(-1, 0).copy_(start.select(-1, 0).unsqueeze(1).expand({1, L, J}));
-  tracks.select(-1, 1).copy_(a0 * scale * x + 40.0f);
-  tracks.select(-1, 2).fill_(1.0f);
-  tracks[0][L - 1].slice(0, 2).select(-1, 2).zero_();  // frame 5: 2 tracks hold, too few
-  const auto heading = track_heading(tracks, start, rest, joint_mask);
-  REQUIRE(heading.sizes() == torch::IntArrayRef({1, L}));
-  for (int64_t l = 0; l + 1 < L; ++l)
-    CHECK(heading[0][l].item<float>() == Approx(turns[0][l].item<float>()).margin(0.01));
-  CHECK(heading[0][L - 1].item<float>() == 0.0f);
-  // The offsets turn the rest pose about its centroid: lengths in the ground plane kept, y kept.
-  const auto real = joint_mask[0].nonzero().squeeze(1);
-  const auto centre = rest.index_select(1, real).mean(1, true);
-  const auto d = turned - centre.unsqueeze(1);
-  const auto r = (rest - centre).unsqueeze(1);
-  const auto flat = [](const torch::Tensor& v) {
-    return (v.select(-1, 0).pow(2) + v.select(-1, 2).pow(2)).sqrt();
-  };
-  CHECK(torch::allclose(flat(d).index_select(2, real),
-                        flat(r).expand_as(flat(d)).index_select(2, real), 1e-4, 1e-5));
-  CHECK(torch::equal(turned.select(-1, 1), rest.select(-1, 1).unsqueeze(1).expand({1, L, J})));
-  CHECK(
-      turned_rest_offsets(rest, turns, joint_mask)[0].select(1, J - 1).abs().max().item<float>() ==
-      0.0f);
 }
 
 TEST_CASE("model.tracks: a still video gives the model without tracks; a moving one moves them",

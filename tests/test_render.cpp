@@ -347,26 +347,3 @@ TEST_CASE("previews compose columns and sheets", "[render]") {
   CHECK(sheet.at<cv::Vec3b>(24, 24) == cv::Vec3b(255, 255, 255));  // the empty fourth cell
   CHECK_THROWS_AS(contact_sheet({}, 2, 16), skelmo::InputError);
 }
-
-#include "skelmo/render/foreground.h"
-#include "skelmo/zoo/character.h"
-
-TEST_CASE("foreground mask of a rendered frame matches the rasterizer's coverage", "[render]") {
-  const skelmo::zoo::Character worm = skelmo::zoo::worm(3, 600);
-  RenderMesh mesh = to_render_mesh(worm.mesh);
-  // A flat backdrop, and a vertical gradient from dark to light that a single backdrop colour
-  // would call foreground at the top and bottom.
-  RenderOptions flat, graded;
-  flat.background = {0.3f, 0.5f, 0.9f};
-  cv::Mat ramp(96, 1, CV_8UC3);
-  for (int y = 0; y < 96; ++y) ramp.at<cv::Vec3b>(y, 0) = cv::Vec3b(20 + 2 * y, 200 - y, 90);
-  graded.background_image = cv::repeat(ramp, 1, 96);
-  for (const auto& options : {flat, graded}) {
-    const Frame f = render(mesh, front_camera(96), options);
-    const cv::Mat mask = foreground_mask(f.rgb, 24);
-    const int both = cv::countNonZero(mask & f.mask), either = cv::countNonZero(mask | f.mask);
-    REQUIRE(either > 200);
-    CHECK(double(both) / either > 0.95);
-  }
-  CHECK_THROWS_WITH(foreground_mask(cv::Mat(8, 8, CV_8U), 24), Contains("8-bit RGB"));
-}

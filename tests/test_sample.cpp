@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <map>
 
+#include "fixtures.h"
 #include "gltf_builder.h"
 #include "helpers.h"
 #include "skelmo/asset/bvh.h"
@@ -25,16 +26,16 @@
 #include "skelmo/core/files.h"
 #include "skelmo/data/batch.h"
 #include "skelmo/data/build.h"
+#include "skelmo/data/dataset_tracks.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/eval/metrics.h"
+#include "skelmo/fit/video_search.h"
 #include "skelmo/model/representation.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/animate.h"
-#include "skelmo/sample/dataset_tracks.h"
 #include "skelmo/sample/generate.h"
 #include "skelmo/sample/pipeline.h"
-#include "skelmo/sample/root_search.h"
 #include "skelmo/sample/settings.h"
 #include "skelmo/sample/video_input.h"
 #include "skelmo/sample/windows.h"
@@ -44,6 +45,7 @@
 
 using Catch::Matchers::Contains;
 using nlohmann::json;
+using skelmo::test::framed_video;
 using skelmo::test::read_file;
 using skelmo::test::Run;
 using skelmo::test::run_skelmo;
@@ -146,17 +148,6 @@ json validate_gltf(const std::string& file) {
   const std::string cmd = "node tests/tools/validate.js '" + file + "' > " + dir.path("report");
   REQUIRE(std::system(cmd.c_str()) == 0);
   return json::parse(read_file(dir.path("report")));
-}
-
-// The protocol's front video of `motion`, framed on the character's rest pose (render/framing.h).
-skelmo::render::Video framed_video(const skelmo::zoo::Character& character,
-                                   const skelmo::Motion& motion, int size) {
-  skelmo::render::VideoOptions vo;
-  vo.frames = motion.frames;
-  vo.size = size;
-  vo.fov_y_degrees =
-      skelmo::render::framed_fov_degrees(character.skeleton.rest_positions(), vo.distance);
-  return skelmo::render::render_video(character.mesh, character.skeleton, motion, vo);
 }
 
 // The fixture's fish (zoo fish 1) turning side-on for 12 frames (a zoo turn, seed 3): the
@@ -384,13 +375,13 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
   asset.skeleton = fish.skeleton;
   asset.mesh = fish.mesh;
   const skelmo::data::Sample rest = sample::rest_sample(asset, config);
-  const auto truth = sample::projected_tracks(video.cameras, video.joints, rest.rest, S);
-  const auto search = sample::search_video(asset, rest.rest, video.frames, config);
+  const auto truth = skelmo::fit::projected_tracks(video.cameras, video.joints, rest.rest, S);
+  const auto search = skelmo::fit::search_video(asset, rest.rest, video.frames, config);
   REQUIRE(search.has_value());
-  const auto fitted = sample::searched_tracks(*search, asset, rest.rest, config);
+  const auto fitted = skelmo::fit::searched_tracks(*search, asset, rest.rest, config);
   skelmo::data::Sample clip = rest;
   skelmo::data::add_video(clip, video.frames, 95);
-  const auto spots = skelmo::data::video_tracks(clip, S);  // model::point_tracks
+  const auto spots = skelmo::data::video_tracks(clip, S);  // skelmo::fit::point_tracks
   REQUIRE(fitted.sizes() == truth.sizes());
   // Mean miss in px of each joint's move since frame 0, over every frame.
   const auto miss = [&](const torch::Tensor& t) {
@@ -411,7 +402,7 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
   CHECK(miss(fitted) < moved);
   // Without a plain backdrop there is no silhouette to fit to.
   const std::vector<cv::Mat> noise = noise_like(video.frames);
-  CHECK_FALSE(sample::search_video(asset, rest.rest, noise, config).has_value());
+  CHECK_FALSE(skelmo::fit::search_video(asset, rest.rest, noise, config).has_value());
 }
 
 TEST_CASE("sample.search_candidate keeps the candidate that explains the video best", "[sample]") {
@@ -487,8 +478,8 @@ TEST_CASE("model.representation=searched: a model that adds nothing gives the se
   REQUIRE(searched.searched);
   CHECK_FALSE(at_rest.searched);  // nothing asks for the search
   REQUIRE(searched.generated.windows.size() > 1);
-  const auto search = sample::search_video(asset, sample::rest_sample(asset, fixture().config).rest,
-                                           video.frames, fixture().config);
+  const auto search = skelmo::fit::search_video(
+      asset, sample::rest_sample(asset, fixture().config).rest, video.frames, fixture().config);
   REQUIRE(search.has_value());
   const skelmo::JointPositions expected = skelmo::joint_positions(asset.skeleton, search->motion);
   const skelmo::JointPositions& got = searched.generated.positions[0];
@@ -521,12 +512,12 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
   build.count = 24;
   skelmo::data::build_dataset(config, build);
   const auto source = skelmo::data::Dataset::open(dir.path("zoo"));
-  sample::TrackedDatasetOptions options;
+  skelmo::data::TrackedDatasetOptions options;
   options.out = dir.path("tracked");
   options.train = -1;
   options.val = 2;
-  const sample::TrackedDatasetReport report =
-      sample::write_tracked_dataset(*source, config, options);
+  const skelmo::data::TrackedDatasetReport report =
+      skelmo::data::write_tracked_dataset(*source, config, options);
   const auto train = source->indices(skelmo::Split::train);
   const auto val = source->indices(skelmo::Split::val);
   REQUIRE(val.size() >= 2);
@@ -558,11 +549,11 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
     for (const auto& jpeg : was.video) frames.push_back(skelmo::data::decode_image(jpeg, "frame"));
     // Through the camera the sample was rendered with.
     const auto camera = skelmo::render::Camera::from_json(was.camera.dump(), was.info.id);
-    const auto search = sample::search_video(asset, was.rest, frames, config, &camera);
+    const auto search = skelmo::fit::search_video(asset, was.rest, frames, config, &camera);
     REQUIRE(s.tracks.empty() == !search.has_value());
     REQUIRE(s.roots.empty() == !search.has_value());
     if (!search) continue;
-    const auto expected = sample::searched_tracks(*search, asset, was.rest, config);
+    const auto expected = skelmo::fit::searched_tracks(*search, asset, was.rest, config);
     const auto stored = torch::tensor(s.tracks).view({s.num_frames(), s.num_joints(), 3});
     CHECK(torch::allclose(stored, expected));
     // And the searched root: the rest pose it moves is the search's motion.
@@ -576,15 +567,15 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
   }
 
   // A second run finds every shard finished; other counts are another dataset.
-  const auto again = sample::write_tracked_dataset(*source, config, options);
+  const auto again = skelmo::data::write_tracked_dataset(*source, config, options);
   CHECK(again.shards_built == 0);
   CHECK(again.shards_skipped == (report.samples + 3) / 4);
   options.val = 1;
-  CHECK_THROWS_WITH(sample::write_tracked_dataset(*source, config, options),
+  CHECK_THROWS_WITH(skelmo::data::write_tracked_dataset(*source, config, options),
                     Contains("another dataset"));
   options.out = dir.path("more");
   options.val = int64_t(val.size()) + 1;
-  CHECK_THROWS_WITH(sample::write_tracked_dataset(*source, config, options),
+  CHECK_THROWS_WITH(skelmo::data::write_tracked_dataset(*source, config, options),
                     Contains("--val") && Contains("samples"));
   const Run same = run_skelmo("dataset tracks " + dir.path("zoo") + " -c configs/ci.yaml --out " +
                               dir.path("zoo") + " --train 1");

@@ -17,6 +17,7 @@
 #include "skelmo/data/build.h"
 #include "skelmo/data/loader.h"
 #include "skelmo/diffusion/gaussian.h"
+#include "skelmo/model/denoiser.h"
 
 namespace skelmo::cli {
 namespace {

@@ -13,8 +13,8 @@
 #include "skelmo/cli/commands.h"
 #include "skelmo/core/log.h"
 #include "skelmo/data/build.h"
+#include "skelmo/data/dataset_tracks.h"
 #include "skelmo/data/stats.h"
-#include "skelmo/sample/dataset_tracks.h"
 
 namespace skelmo::cli {
 namespace {
@@ -55,7 +55,7 @@ void run_build(BuildArgs args) {
 struct TracksArgs {
   ConfigOptions config;
   std::string dir, shard;
-  sample::TrackedDatasetOptions options;
+  data::TrackedDatasetOptions options;
 };
 
 void run_tracks(TracksArgs args) {
@@ -63,8 +63,8 @@ void run_tracks(TracksArgs args) {
   start_program(resolved.config);
   std::tie(args.options.shard_index, args.options.shard_count) = parse_shard(args.shard);
   const auto source = data::Dataset::open(args.dir);
-  const sample::TrackedDatasetReport report =
-      sample::write_tracked_dataset(*source, resolved.config, args.options);
+  const data::TrackedDatasetReport report =
+      data::write_tracked_dataset(*source, resolved.config, args.options);
   log::get("dataset")->info(
       "{}: {} samples; built {} shards ({} samples searched, {} left to the video's spots), {} "
       "were finished already; {:.1f} s{}",

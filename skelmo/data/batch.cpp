@@ -6,8 +6,7 @@
 
 #include "skelmo/asset/skeleton.h"
 #include "skelmo/core/error.h"
-#include "skelmo/model/tracks.h"
-#include "skelmo/model/video.h"
+#include "skelmo/fit/tracks.h"
 
 namespace skelmo::data {
 namespace {
@@ -64,15 +63,12 @@ void remove_leaf(Sample& s, int j) {
   for (int32_t& k : s.skin_joints) k = k == j ? parent - (parent > j) : k - (k > j);
 }
 
-// Resized to size x size, and flipped left-right when `mirror`.
-cv::Mat resized(const cv::Mat& rgb, int size, bool mirror) {
+// Resized to size x size.
+cv::Mat resized(const cv::Mat& rgb, int size) {
   cv::Mat out = rgb;
   if (rgb.rows != size || rgb.cols != size)
     cv::resize(rgb, out, {size, size}, 0, 0, rgb.rows > size ? cv::INTER_AREA : cv::INTER_LINEAR);
-  if (!mirror) return out;
-  cv::Mat flipped;
-  cv::flip(out, flipped, 1);
-  return flipped;
+  return out;
 }
 
 // RGB 8-bit -> [3, H, W] float in [0, 1], with a colour gain and offset per channel.
@@ -106,23 +102,156 @@ struct Jitter {
 // -> [F, J, 3].
 torch::Tensor track_clip(const torch::Tensor& clip, const torch::Tensor& rest) {
   const auto joints = torch::ones({1, rest.size(0)}, torch::kBool);
-  const auto places = model::joint_grid_place(rest.unsqueeze(0), joints, clip.size(2));
-  return model::point_tracks(clip.unsqueeze(0), torch::ones({1, clip.size(0)}, torch::kBool),
-                             places, joints)[0];
+  const auto places = fit::joint_grid_place(rest.unsqueeze(0), joints, clip.size(2));
+  return fit::point_tracks(clip.unsqueeze(0), torch::ones({1, clip.size(0)}, torch::kBool), places,
+                           joints)[0];
 }
 
 // A sample's stored tracks [L, J, 3] (row, col, held), from its `stored` px frames to `size` px
-// (pixel centres map to pixel centres), flipped left-right when `mirror`: the mirrored rest's
-// joints start at the mirrored places, the front camera being symmetric about x = 0.
-torch::Tensor stored_tracks(const Sample& s, int stored, int size, bool mirror) {
+// (pixel centres map to pixel centres).
+torch::Tensor stored_tracks(const Sample& s, int stored, int size) {
   const auto tracks = torch::tensor(s.tracks).view({s.num_frames(), s.num_joints(), 3});  // a copy
   if (stored != size)
     tracks.slice(-1, 0, 2).add_(0.5f).mul_(float(size) / float(stored)).sub_(0.5f);
-  if (mirror) {
-    auto col = tracks.select(-1, 1);
-    col.neg_().add_(float(size - 1));
-  }
   return tracks;
+}
+
+// Topology augmentation of one training sample (AnyTop), in place: with probability p, drop
+// 10-30% of its end joints or insert a joint on a random bone.
+void augment_topology(Sample& s, double p, std::mt19937_64& rng) {
+  if (!(p > 0 && std::uniform_real_distribution<double>(0, 1)(rng) < p && s.num_joints() > 3))
+    return;
+  if (std::uniform_int_distribution<int>(0, 1)(rng) == 0) {
+    int leaves = 0;
+    std::vector<int> children(s.parents.size(), 0);
+    for (int parent : s.parents)
+      if (parent >= 0) ++children[size_t(parent)];
+    for (int j = 1; j < s.num_joints(); ++j) leaves += children[size_t(j)] == 0;
+    const double share = std::uniform_real_distribution<double>(0.1, 0.3)(rng);
+    drop_end_joints(s, std::max(1, int(share * leaves + 0.5)), rng());
+  } else {
+    insert_joint(s, std::uniform_int_distribution<int>(1, s.num_joints() - 1)(rng));
+  }
+}
+
+// The frames of a sample that its batch window shows: [start, start + frames).
+struct Window {
+  int64_t start = 0, frames = 0;
+};
+
+Window window_of(const Sample& s, const BatchOptions& options, std::mt19937_64& rng) {
+  const int64_t L = options.frames, Ls = s.num_frames();
+  Window w;
+  w.start = options.window_start >= 0
+                ? std::min<int64_t>(options.window_start, std::max<int64_t>(Ls - 1, 0))
+            : options.random_crop && Ls > L ? std::uniform_int_distribution<int64_t>(0, Ls - L)(rng)
+                                            : 0;
+  w.frames = std::min(L, Ls - w.start);
+  return w;
+}
+
+// The batch's tensors for `samples` padded to J joints, all zero (no joint, no frame real).
+Batch empty_batch(const std::vector<Sample>& samples, const BatchOptions& options, int64_t J) {
+  const int64_t B = int64_t(samples.size()), L = options.frames;
+  const int64_t N = samples[0].num_views(), V = samples[0].num_vertices();
+  const int64_t S = options.image_size, Sv = options.view_size;
+  Batch batch;
+  ModelInputs& in = batch.inputs;
+  in.rest = torch::zeros({B, J, 3});
+  in.joint_mask = torch::zeros({B, J}, torch::kBool);
+  in.frame_mask = torch::zeros({B, L}, torch::kBool);
+  in.hops = torch::zeros({B, J, J}, torch::kLong);
+  in.relations = torch::full({B, J, J}, int64_t(Relation::none), torch::kLong);
+  in.video = torch::zeros({B, L, 3, S, S});
+  in.views = torch::zeros({B, N, 3, Sv, Sv});
+  in.projections = torch::zeros({B, N, V, 2});
+  in.visibility = torch::zeros({B, N, V}, torch::kBool);
+  in.skin = torch::zeros({B, J, V});
+  if (options.clip_tracks) in.tracks = torch::zeros({B, L, J, 3});
+  const bool any_roots =
+      std::any_of(samples.begin(), samples.end(), [](const Sample& s) { return !s.roots.empty(); });
+  if (any_roots)  // identity (the rest pose) for a sample without a search
+    in.roots = torch::eye(3, 4).expand({B, L, 3, 4}).contiguous();
+  batch.motion = torch::zeros({B, L, J, 3});
+  return batch;
+}
+
+// Sample b's skeleton, the window's motion, its views' vertex projections and its skin.
+void write_skeleton(Batch& batch, int64_t b, const Sample& s, const Window& w) {
+  ModelInputs& in = batch.inputs;
+  const int64_t Js = s.num_joints(), N = in.projections.size(1), V = in.projections.size(2);
+  auto rest = in.rest.accessor<float, 3>();
+  auto joint_mask = in.joint_mask.accessor<bool, 2>();
+  auto frame_mask = in.frame_mask.accessor<bool, 2>();
+  auto hops = in.hops.accessor<int64_t, 3>();
+  auto relations = in.relations.accessor<int64_t, 3>();
+  auto projections = in.projections.accessor<float, 4>();
+  auto visibility = in.visibility.accessor<bool, 3>();
+  auto skin = in.skin.accessor<float, 3>();
+  auto motion = batch.motion.accessor<float, 4>();
+  for (int64_t j = 0; j < Js; ++j) {
+    joint_mask[b][j] = true;
+    for (int k = 0; k < 3; ++k) rest[b][j][k] = s.rest[size_t(j * 3 + k)];
+    for (int64_t i = 0; i < Js; ++i) {
+      hops[b][j][i] = s.hops[size_t(j * Js + i)];
+      relations[b][j][i] = s.relations[size_t(j * Js + i)];
+    }
+  }
+  for (int64_t l = 0; l < w.frames; ++l) {
+    frame_mask[b][l] = true;
+    for (int64_t j = 0; j < Js; ++j)
+      for (int k = 0; k < 3; ++k)
+        motion[b][l][j][k] = s.positions[size_t(((w.start + l) * Js + j) * 3 + k)];
+  }
+  for (int64_t n = 0; n < N; ++n)
+    for (int64_t v = 0; v < V; ++v) {
+      const size_t from = size_t(n * V + v);
+      projections[b][n][v][0] = s.projections[from * 2];
+      projections[b][n][v][1] = s.projections[from * 2 + 1];
+      visibility[b][n][v] = s.visible[from] != 0;
+    }
+  for (int64_t v = 0; v < V; ++v)
+    for (int k = 0; k < s.influences; ++k) {
+      const int32_t j = s.skin_joints[size_t(v * s.influences + k)];
+      if (j >= 0) skin[b][j][v] += s.skin_weights[size_t(v * s.influences + k)];
+    }
+}
+
+// Sample b's video frames of the window and, with clip tracks, their rows of the tracks of the
+// whole clip from its first frame: the sample's stored ones, or else those of every frame up to
+// the window's end, decoded and tracked here.
+void write_video(Batch& batch, int64_t b, const Sample& s, const Window& w,
+                 const BatchOptions& options, const Jitter& jitter) {
+  ModelInputs& in = batch.inputs;
+  const int64_t S = options.image_size, Js = s.num_joints();
+  const bool track_here = options.clip_tracks && s.tracks.empty();
+  const int64_t decoded = track_here ? w.start + w.frames : w.frames;
+  auto clip = track_here ? torch::zeros({decoded, 3, S, S}) : in.video[b];
+  float* pixels = clip.data_ptr<float>();
+  int stored_side = 0;  // the stored frames' side, which stored tracks are in
+  for (int64_t l = 0; l < decoded; ++l) {
+    const cv::Mat frame = decode_image(s.video[size_t(track_here ? l : w.start + l)], s.info.id);
+    stored_side = frame.rows;
+    write_image(resized(frame, int(S)), pixels + l * 3 * S * S, jitter.gain, jitter.offset);
+  }
+  if (!options.clip_tracks) return;
+  const auto window = torch::arange(w.start, w.start + w.frames, torch::kLong);
+  if (track_here) in.video[b].slice(0, 0, w.frames).copy_(clip.index_select(0, window));
+  const auto tracks = track_here ? track_clip(clip, in.rest[b].slice(0, 0, Js))
+                                 : stored_tracks(s, stored_side, int(S));
+  in.tracks[b].slice(0, 0, w.frames).slice(1, 0, Js).copy_(tracks.index_select(0, window));
+}
+
+// Sample b's searched roots [L, 3, 4] of the window (data::Sample::roots).
+void write_roots(Batch& batch, int64_t b, const Sample& s, const Window& w) {
+  if (s.roots.empty()) return;
+  if (int64_t(s.roots.size()) != s.num_frames() * 12)
+    throw InputError(s.info.id + ": " + std::to_string(s.roots.size() / 12) +
+                     " searched roots for " + std::to_string(s.num_frames()) + " frames");
+  auto roots = batch.inputs.roots.accessor<float, 4>();
+  for (int64_t l = 0; l < w.frames; ++l)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) roots[b][l][r][c] = s.roots[size_t((w.start + l) * 12 + r * 4 + c)];
 }
 
 }  // namespace
@@ -140,8 +269,6 @@ BatchOptions BatchOptions::training(const DataConfig& data) {
   BatchOptions options = from(data);
   options.random_crop = true;
   options.topology_augment = data.topology_augment;
-  options.still_augment = data.still_augment;
-  options.mirror_augment = data.mirror_augment;
   options.image_augment = true;
   return options;
 }
@@ -151,7 +278,7 @@ torch::Tensor video_tracks(const Sample& sample, int image_size) {
   auto clip = torch::zeros({F, 3, S, S});
   const Jitter none;
   for (int64_t l = 0; l < F; ++l)
-    write_image(resized(decode_image(sample.video[size_t(l)], sample.info.id), int(S), false),
+    write_image(resized(decode_image(sample.video[size_t(l)], sample.info.id), int(S)),
                 clip.data_ptr<float>() + l * 3 * S * S, none.gain, none.offset);
   return track_clip(clip, torch::tensor(sample.rest).view({J, 3}));
 }
@@ -197,66 +324,24 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
               const std::vector<uint64_t>& seeds) {
   if (samples.empty()) throw Error("collate: no samples");
   if (seeds.size() != samples.size()) throw Error("collate: one seed per sample");
-  const int64_t B = int64_t(samples.size()), L = options.frames;
+  const int64_t B = int64_t(samples.size());
   const int64_t N = samples[0].num_views(), V = samples[0].num_vertices();
-  const int64_t S = options.image_size, Sv = options.view_size;
   std::vector<std::mt19937_64> rngs;
   for (uint64_t seed : seeds) rngs.emplace_back(seed);
 
   int64_t J = 0;
   for (int64_t b = 0; b < B; ++b) {
     Sample& s = samples[size_t(b)];
-    std::mt19937_64& rng = rngs[size_t(b)];
     if (s.num_views() != N || s.num_vertices() != V)
       throw InputError(s.info.id + ": " + std::to_string(s.num_views()) + " views and " +
                        std::to_string(s.num_vertices()) + " vertices, the batch has " +
                        std::to_string(N) + " and " + std::to_string(V));
-    if (options.topology_augment > 0 &&
-        std::uniform_real_distribution<double>(0, 1)(rng) < options.topology_augment &&
-        s.num_joints() > 3) {
-      if (std::uniform_int_distribution<int>(0, 1)(rng) == 0) {
-        int leaves = 0;
-        std::vector<int> children(s.parents.size(), 0);
-        for (int p : s.parents)
-          if (p >= 0) ++children[size_t(p)];
-        for (int j = 1; j < s.num_joints(); ++j) leaves += children[size_t(j)] == 0;
-        const double share = std::uniform_real_distribution<double>(0.1, 0.3)(rng);
-        drop_end_joints(s, std::max(1, int(share * leaves + 0.5)), rng());
-      } else {
-        insert_joint(s, std::uniform_int_distribution<int>(1, s.num_joints() - 1)(rng));
-      }
-    }
+    augment_topology(s, options.topology_augment, rngs[size_t(b)]);
     J = std::max<int64_t>(J, s.num_joints());
   }
 
-  Batch batch;
-  model::ModelInputs& in = batch.inputs;
-  in.rest = torch::zeros({B, J, 3});
-  in.joint_mask = torch::zeros({B, J}, torch::kBool);
-  in.frame_mask = torch::zeros({B, L}, torch::kBool);
-  in.hops = torch::zeros({B, J, J}, torch::kLong);
-  in.relations = torch::full({B, J, J}, int64_t(Relation::none), torch::kLong);
-  in.video = torch::zeros({B, L, 3, S, S});
-  in.views = torch::zeros({B, N, 3, Sv, Sv});
-  in.projections = torch::zeros({B, N, V, 2});
-  in.visibility = torch::zeros({B, N, V}, torch::kBool);
-  in.skin = torch::zeros({B, J, V});
-  if (options.clip_tracks) in.tracks = torch::zeros({B, L, J, 3});
-  const bool any_roots =
-      std::any_of(samples.begin(), samples.end(), [](const Sample& s) { return !s.roots.empty(); });
-  if (any_roots)  // identity (the rest pose) for a sample without a search
-    in.roots = torch::eye(3, 4).expand({B, L, 3, 4}).contiguous();
-  batch.motion = torch::zeros({B, L, J, 3});
-
-  auto rest = in.rest.accessor<float, 3>();
-  auto joint_mask = in.joint_mask.accessor<bool, 2>();
-  auto frame_mask = in.frame_mask.accessor<bool, 2>();
-  auto hops = in.hops.accessor<int64_t, 3>();
-  auto relations = in.relations.accessor<int64_t, 3>();
-  auto projections = in.projections.accessor<float, 4>();
-  auto visibility = in.visibility.accessor<bool, 3>();
-  auto skin = in.skin.accessor<float, 3>();
-  auto motion = batch.motion.accessor<float, 4>();
+  Batch batch = empty_batch(samples, options, J);
+  const int64_t Sv = options.view_size;
   for (int64_t b = 0; b < B; ++b) {
     const Sample& s = samples[size_t(b)];
     std::mt19937_64& rng = rngs[size_t(b)];
@@ -265,91 +350,15 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
       throw InputError(s.info.id + ": " + std::to_string(s.positions.size() / 3) +
                        " joint positions for " + std::to_string(Ls) + " frames of " +
                        std::to_string(Js) + " joints");
-    const int64_t start =
-        options.window_start >= 0
-            ? std::min<int64_t>(options.window_start, std::max<int64_t>(Ls - 1, 0))
-        : options.random_crop && Ls > L ? std::uniform_int_distribution<int64_t>(0, Ls - L)(rng)
-                                        : 0;
-    const int64_t frames = std::min(L, Ls - start);
-    // Still augmentation: every frame of the window is its first one, in the video and the motion.
-    const bool still = options.still_augment > 0 &&
-                       std::uniform_real_distribution<double>(0, 1)(rng) < options.still_augment;
-    const auto source = [&](int64_t l) { return start + (still ? 0 : l); };
-    // Mirror augmentation: the sample as seen in a mirror at x = 0. Every camera is symmetric
-    // about that plane: the front camera sits on it, and orbit view n's mirror image is view
-    // N - n (same elevation for even N), so x flips sign, images flip and views swap.
-    const bool mirror = options.mirror_augment > 0 &&
-                        std::uniform_real_distribution<double>(0, 1)(rng) < options.mirror_augment;
-    const float sx[3] = {mirror ? -1.0f : 1.0f, 1.0f, 1.0f};
-    const auto view_of = [&](int64_t n) { return mirror ? (N - n) % N : n; };
-    for (int64_t j = 0; j < Js; ++j) {
-      joint_mask[b][j] = true;
-      for (int k = 0; k < 3; ++k) rest[b][j][k] = sx[k] * s.rest[size_t(j * 3 + k)];
-      for (int64_t i = 0; i < Js; ++i) {
-        hops[b][j][i] = s.hops[size_t(j * Js + i)];
-        relations[b][j][i] = s.relations[size_t(j * Js + i)];
-      }
-    }
-    for (int64_t l = 0; l < frames; ++l) {
-      frame_mask[b][l] = true;
-      for (int64_t j = 0; j < Js; ++j)
-        for (int k = 0; k < 3; ++k)
-          motion[b][l][j][k] = sx[k] * s.positions[size_t((source(l) * Js + j) * 3 + k)];
-    }
-    for (int64_t n = 0; n < N; ++n)
-      for (int64_t v = 0; v < V; ++v) {
-        const size_t from = size_t(view_of(n) * V + v);
-        projections[b][n][v][0] = sx[0] * s.projections[from * 2];
-        projections[b][n][v][1] = s.projections[from * 2 + 1];
-        visibility[b][n][v] = s.visible[from] != 0;
-      }
-    for (int64_t v = 0; v < V; ++v)
-      for (int k = 0; k < s.influences; ++k) {
-        const int32_t j = s.skin_joints[size_t(v * s.influences + k)];
-        if (j >= 0) skin[b][j][v] += s.skin_weights[size_t(v * s.influences + k)];
-      }
-
+    const Window w = window_of(s, options, rng);
+    write_skeleton(batch, b, s, w);
     const Jitter video_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
     const Jitter view_jitter = options.image_augment ? Jitter::random(rng) : Jitter{};
-    // With clip tracks a window takes its rows of the tracks of the whole clip from its first
-    // frame: the sample's stored ones, or else those of every frame up to the window's end,
-    // decoded and tracked here.
-    const bool track_here = options.clip_tracks && s.tracks.empty();
-    const int64_t decoded = track_here ? start + frames : frames;
-    const auto frame_of = [&](int64_t l) { return track_here ? l : source(l); };
-    auto clip = track_here ? torch::zeros({decoded, 3, S, S}) : in.video[b];
-    float* pixels = clip.data_ptr<float>();
-    int stored_side = 0;  // the stored frames' side, which stored tracks are in
-    for (int64_t l = 0; l < decoded; ++l) {
-      const cv::Mat frame = decode_image(s.video[size_t(frame_of(l))], s.info.id);
-      stored_side = frame.rows;
-      write_image(resized(frame, int(S), mirror), pixels + l * 3 * S * S, video_jitter.gain,
-                  video_jitter.offset);
-    }
-    if (options.clip_tracks) {
-      std::vector<int64_t> rows;
-      for (int64_t l = 0; l < frames; ++l) rows.push_back(source(l));
-      const auto window = torch::tensor(rows);
-      if (track_here) in.video[b].slice(0, 0, frames).copy_(clip.index_select(0, window));
-      const auto tracks = track_here ? track_clip(clip, in.rest[b].slice(0, 0, Js))
-                                     : stored_tracks(s, stored_side, int(S), mirror);
-      in.tracks[b].slice(0, 0, frames).slice(1, 0, Js).copy_(tracks.index_select(0, window));
-    }
-    if (!s.roots.empty()) {
-      if (int64_t(s.roots.size()) != Ls * 12)
-        throw InputError(s.info.id + ": " + std::to_string(s.roots.size() / 12) +
-                         " searched roots for " + std::to_string(Ls) + " frames");
-      auto roots = in.roots.accessor<float, 4>();
-      // Mirrored: x -> M x with M = diag(sx), so (R | t) -> (M R M | M t).
-      for (int64_t l = 0; l < frames; ++l)
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 4; ++c)
-            roots[b][l][r][c] =
-                sx[r] * (c < 3 ? sx[c] : 1.0f) * s.roots[size_t(source(l) * 12 + r * 4 + c)];
-    }
-    float* views = in.views[b].data_ptr<float>();
+    write_video(batch, b, s, w, options, video_jitter);
+    write_roots(batch, b, s, w);
+    float* views = batch.inputs.views[b].data_ptr<float>();
     for (int64_t n = 0; n < N; ++n)
-      write_image(resized(decode_image(s.views[size_t(view_of(n))], s.info.id), int(Sv), mirror),
+      write_image(resized(decode_image(s.views[size_t(n)], s.info.id), int(Sv)),
                   views + n * 3 * Sv * Sv, view_jitter.gain, view_jitter.offset);
     batch.infos.push_back(s.info);
   }

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "skelmo/data/model_inputs.h"
 #include "skelmo/data/sample.h"
-#include "skelmo/model/denoiser.h"
 
 namespace skelmo::data {
 
@@ -18,10 +18,6 @@ struct BatchOptions {
   bool random_crop = false;       // random window start; false: the first frames
   double topology_augment = 0.0;  // probability of dropping 10-30% of end joints or
                                   // inserting a joint on a bone (AnyTop)
-  double still_augment = 0.0;     // probability that the window holds its first frame
-                                  // (video and motion still)
-  double mirror_augment = 0.0;    // probability that the sample is mirrored at x = 0 (x
-                                  // negated, images flipped, orbit views n and N - n swapped)
   bool image_augment = false;     // light colour jitter of video and views
   bool clip_tracks = false;       // point tracks over the clip up to the window (inputs.tracks)
   int window_start = -1;          // a fixed window start (the sampler's windows); -1: above
@@ -30,7 +26,7 @@ struct BatchOptions {
 };
 
 struct Batch {
-  model::ModelInputs inputs;
+  ModelInputs inputs;
   torch::Tensor motion;  // [B, L, J, 3] global joint positions (zero on padding)
   std::vector<SampleInfo> infos;
   int64_t size() const { return int64_t(infos.size()); }
@@ -41,7 +37,7 @@ struct Batch {
 Batch collate(std::vector<Sample> samples, const BatchOptions& options,
               const std::vector<uint64_t>& seeds);
 
-// Point tracks of a sample's whole video from its first frame, [F, J, 3]: model::point_tracks of
+// Point tracks of a sample's whole video from its first frame, [F, J, 3]: fit::point_tracks of
 // its frames decoded as collate decodes them (image_size, no augmentation), from the rest
 // joints' framed places. The tracker is causal, so rows [s, s + L) are the tracks collate gives
 // the window starting at frame s with clip_tracks; the sampler tracks a long video once this

@@ -53,7 +53,7 @@ struct Sample {
   nlohmann::json render;                    // randomized render choices (background, light, ...)
   // [L, J, 3] clip tracks (row, col, held) in pixels of the stored frames, the ones the sampler
   // reads with sample.fit_tracks (`skelmo dataset tracks`); empty: collate tracks the video
-  // itself (model::point_tracks).
+  // itself (fit::point_tracks).
   std::vector<float> tracks;
   // [L, 3, 4] the root searched against the stored frames (`skelmo dataset tracks`), per frame
   // the rigid transform (R | t, x -> R x + t, normalized space) taking the rest joints to the

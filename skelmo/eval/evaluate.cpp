@@ -18,12 +18,12 @@
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/eval/aggregate.h"
 #include "skelmo/eval/metrics.h"
-#include "skelmo/eval/optimize.h"
 #include "skelmo/eval/rerig.h"
+#include "skelmo/fit/root_search.h"
+#include "skelmo/fit/video_search.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/animate.h"
-#include "skelmo/sample/root_search.h"
 #include "skelmo/train/checkpoint.h"
 #include "skelmo/train/draws.h"
 #include "skelmo/zoo/motion.h"
@@ -97,7 +97,7 @@ class ModelMethod {
     const data::Sample rest = sample::rest_sample(asset, config_);
     sample::GenerateOptions options = options_;
     if (truth_tracks_ != TruthTracks::off)
-      options.given_tracks = sample::projected_tracks(
+      options.given_tracks = fit::projected_tracks(
           c.video.cameras, truth_positions(c.video.joints, rest.rest, truth_tracks_), rest.rest,
           options.image_size);
     const sample::Animation a = sample::animate(*loaded_.model, diffusion_, asset, rest,
@@ -137,27 +137,28 @@ Prediction predict_static(const Case& c) {
 }
 
 Prediction predict_optimize(const Case& c, const EvalOptions& o, uint64_t seed) {
-  OptimizeOptions options;
+  fit::OptimizeOptions options;
   options.iterations = o.optimize_iterations;
   options.seed = seed;
-  const OptimizeResult r = optimize_motion(c.draw.character.skeleton, c.draw.character.mesh,
-                                           c.video.cameras, c.video.frames, c.video.fps, options);
+  const fit::OptimizeResult r =
+      fit::optimize_motion(c.draw.character.skeleton, c.draw.character.mesh, c.video.cameras,
+                           c.video.frames, c.video.fps, options);
   Prediction p;
   p.motions.push_back(r.motion);
   p.seconds = r.seconds;
   return p;
 }
 
-// The root search alone (optimize.h search_root): the rest pose turned and moved per frame to
+// The root search alone (fit::search_root): the rest pose turned and moved per frame to
 // match the video's silhouette, its prior the rest's heading (the protocol's video starts there).
 // A classical baseline of how far the whole body's turn and travel go, with no pose.
 Prediction predict_search(const Case& c) {
   const auto start = Clock::now();
   const Skeleton& skeleton = c.draw.character.skeleton;
   Prediction p;
-  p.motions.push_back(search_root(skeleton, c.draw.character.mesh, c.video.cameras, c.video.frames,
-                                  c.video.fps, {}, {},
-                                  std::vector<float>(c.video.frames.size(), 0.0f)));
+  p.motions.push_back(fit::search_root(skeleton, c.draw.character.mesh, c.video.cameras,
+                                       c.video.frames, c.video.fps, {}, {},
+                                       std::vector<float>(c.video.frames.size(), 0.0f)));
   p.seconds = seconds_since(start);
   return p;
 }

@@ -8,12 +8,12 @@
 #include <vector>
 
 #include "skelmo/asset/motion.h"
+#include "skelmo/asset/surface.h"
 #include "skelmo/render/camera.h"
 
 namespace skelmo::eval {
 
-using Points = std::vector<Eigen::Vector3f>;  // [V] or [P] xyz
-using PointSequence = std::vector<Points>;    // [L][V] one point set per frame
+using PointSequence = std::vector<Points>;  // [L][V] one point set per frame
 
 // MPJPE: mean over frames and joints of |predicted - truth| (paper Sec. 5.1). [L, J, 3] each.
 // `joint_mask` [J] (1 = real joint) restricts the mean to real joints; empty: every joint.
@@ -25,20 +25,6 @@ double mpjpe(const JointPositions& predicted, const JointPositions& truth,
 //   CD(A, B) = ( mean_a min_b |a - b| + mean_b min_a |a - b| ) / 2   (plain, not squared).
 // Exact nearest neighbours (a k-d tree), so it costs O((|A| + |B|) log) per call.
 double chamfer(const Points& a, const Points& b);
-
-// A fixed set of points on a triangle mesh, each a face and barycentric coordinates, drawn with
-// probability proportional to the face's area in the mesh it was drawn on (the rest pose). The
-// same set placed on two posings of the mesh gives corresponding surface points.
-struct SurfaceSamples {
-  std::vector<int> faces;                     // [P]
-  std::vector<Eigen::Vector2f> barycentrics;  // [P] (b1, b2); b0 = 1 - b1 - b2
-  Points place(const Points& vertices,        // [V] one posing of the mesh
-               const std::vector<Eigen::Vector3i>& mesh_faces) const;  // -> [P]
-};
-// `points` samples from `seed` (the same seed gives the same samples). Throws InputError for a
-// mesh without area or points < 1.
-SurfaceSamples sample_surface(const Points& vertices, const std::vector<Eigen::Vector3i>& faces,
-                              int points, uint64_t seed = 0);
 
 // The mesh skinned with every frame of `motion` (skin_vertices of asset/motion.h). [L][V]
 PointSequence skinned_vertices(const SkinnedMesh& mesh, const Skeleton& skeleton,

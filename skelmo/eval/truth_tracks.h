@@ -20,7 +20,7 @@ enum class TruthTracks {
 // "off", "joints", "rigid", "turn", "travel".
 const char* to_string(TruthTracks mode);
 
-// The positions truth tracks follow (sample::projected_tracks makes the tracks): truth [F, J, 3]
+// The positions truth tracks follow (fit::projected_tracks makes the tracks): truth [F, J, 3]
 // the case's true joints, rest [J * 3] its rest joints (both normalized space) -> [F, J, 3]. The
 // yaw of a frame is the rotation about +Y that best takes the centred rest joints to the centred
 // true joints (least squares in the ground plane); `off` is not a mode here.

@@ -1,9 +1,9 @@
 #include "skelmo/model/denoiser.h"
 
 #include "skelmo/core/error.h"
+#include "skelmo/fit/tracks.h"
 #include "skelmo/model/injection.h"
 #include "skelmo/model/representation.h"
-#include "skelmo/model/tracks.h"
 
 namespace skelmo::model {
 namespace {
@@ -21,7 +21,7 @@ torch::nn::LayerNorm layer_norm(int64_t dim) {
   return torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}));
 }
 
-void check_inputs(const ModelInputs& in) {
+void check_inputs(const data::ModelInputs& in) {
   TORCH_CHECK(in.rest.dim() == 3 && in.rest.size(2) == 3, "model: rest must be [B, J, 3], got ",
               in.rest.sizes());
   const int64_t B = in.rest.size(0), J = in.rest.size(1);
@@ -198,7 +198,8 @@ SkelMoModelImpl::SkelMoModelImpl(const ModelConfig& config) : config_(config) {
     heading_in->bias.zero_();
   }
   if (config.silhouette) {  // zero at first too
-    silhouette_in = register_module("silhouette_in", torch::nn::Linear(kSilhouetteFeatures, dim));
+    silhouette_in =
+        register_module("silhouette_in", torch::nn::Linear(fit::kSilhouetteFeatures, dim));
     torch::NoGradGuard no_grad;
     silhouette_in->weight.zero_();
     silhouette_in->bias.zero_();
@@ -225,7 +226,7 @@ torch::Tensor SkelMoModelImpl::backbone_features(const torch::Tensor& images,
   return dinov2->forward(images);
 }
 
-Condition SkelMoModelImpl::condition(const ModelInputs& in) {
+Condition SkelMoModelImpl::condition(const data::ModelInputs& in) {
   check_inputs(in);
   Condition cond;
   if (config_.injection.enabled) cond = texture_condition(in);
@@ -235,10 +236,10 @@ Condition SkelMoModelImpl::condition(const ModelInputs& in) {
   return cond;
 }
 
-void SkelMoModelImpl::window_condition(const ModelInputs& in, Condition& cond) {
+void SkelMoModelImpl::window_condition(const data::ModelInputs& in, Condition& cond) {
   cond.video = video_condition(in);
   const int64_t side = patch_side(cond.video);
-  cond.place = joint_grid_place(in.rest, in.joint_mask, side);
+  cond.place = fit::joint_grid_place(in.rest, in.joint_mask, side);
   cond.origin = config_.representation == Representation::searched && in.roots.defined()
                     ? moved_rest(in.roots, in.rest, in.joint_mask)
                     : torch::Tensor();
@@ -246,28 +247,30 @@ void SkelMoModelImpl::window_condition(const ModelInputs& in, Condition& cond) {
     TORCH_CHECK(in.video.defined(),
                 "model: model.silhouette reads the video frames, which are missing (precomputed "
                 "video features only)");
-    cond.silhouette = silhouette_moments(in.video, in.frame_mask).to(in.rest.dtype());
+    cond.silhouette = fit::silhouette_moments(in.video, in.frame_mask).to(in.rest.dtype());
   }
   if (!config_.tracks) return;
   TORCH_CHECK(in.video.defined(),
               "model: model.tracks follows the video frames, which are "
               "missing (precomputed video features only)");
   const double pixels = double(in.video.size(3)), per_patch = pixels / double(side);
-  const auto start = joint_grid_place(in.rest, in.joint_mask, in.video.size(3));  // pixels
-  const auto track =
-      in.tracks.defined() ? in.tracks : point_tracks(in.video, in.frame_mask, start, in.joint_mask);
+  const auto start = fit::joint_grid_place(in.rest, in.joint_mask, in.video.size(3));  // pixels
+  const auto track = in.tracks.defined()
+                         ? in.tracks
+                         : fit::point_tracks(in.video, in.frame_mask, start, in.joint_mask);
   const auto moved = (track.slice(-1, 0, 2) - start.unsqueeze(1)) / per_patch;  // [B, L, J, 2]
   const auto joints = in.joint_mask.to(in.rest.dtype()).view({in.rest.size(0), 1, -1, 1});
   cond.tracks = torch::cat({moved, track.slice(-1, 2)}, -1).to(in.rest.dtype()) * joints;
   if (config_.heading) {
     const auto frames = in.frame_mask.to(in.rest.dtype()).view({in.rest.size(0), -1, 1, 1});
-    cond.heading = turned_rest_offsets(in.rest, track_heading(track, start, in.rest, in.joint_mask),
-                                       in.joint_mask) *
-                   frames;
+    cond.heading =
+        fit::turned_rest_offsets(in.rest, fit::track_heading(track, start, in.rest, in.joint_mask),
+                                 in.joint_mask) *
+        frames;
   }
 }
 
-torch::Tensor SkelMoModelImpl::video_condition(const ModelInputs& in) {
+torch::Tensor SkelMoModelImpl::video_condition(const data::ModelInputs& in) {
   const int64_t B = in.rest.size(0), L = in.frame_mask.size(1);
   torch::Tensor tokens;  // [B, L, P, C]
   if (in.video_features.defined()) {
@@ -284,7 +287,7 @@ torch::Tensor SkelMoModelImpl::video_condition(const ModelInputs& in) {
   return video_encoder->forward(tokens, in.frame_mask);
 }
 
-Condition SkelMoModelImpl::texture_condition(const ModelInputs& in) {
+Condition SkelMoModelImpl::texture_condition(const data::ModelInputs& in) {
   TORCH_CHECK(config_.injection.enabled, "model: texture features with injection disabled");
   const int64_t B = in.rest.size(0);
   torch::Tensor features;  // [B, N, P, C_backbone]
@@ -311,7 +314,7 @@ Condition SkelMoModelImpl::texture_condition(const ModelInputs& in) {
 }
 
 torch::Tensor SkelMoModelImpl::embed(const torch::Tensor& x_t, const torch::Tensor& t,
-                                     const ModelInputs& in, const Condition& condition) {
+                                     const data::ModelInputs& in, const Condition& condition) {
   const int64_t B = in.rest.size(0), J = in.rest.size(1), L = in.frame_mask.size(1);
   TORCH_CHECK(x_t.sizes() == torch::IntArrayRef({B, L, J, 3}), "model: x_t ", x_t.sizes(),
               " must be [B, L, J, 3] = [", B, ", ", L, ", ", J, ", 3]");
@@ -336,7 +339,7 @@ torch::Tensor SkelMoModelImpl::embed(const torch::Tensor& x_t, const torch::Tens
   return h + time.view({B, 1, 1, -1}) + position.unsqueeze(1);
 }
 
-BlockContext SkelMoModelImpl::context(const ModelInputs& in, const Condition& condition,
+BlockContext SkelMoModelImpl::context(const data::ModelInputs& in, const Condition& condition,
                                       int64_t frames) {
   const int64_t B = in.rest.size(0), J = in.rest.size(1), T = frames + 1;
   BlockContext ctx;
@@ -389,7 +392,7 @@ Condition SkelMoModelImpl::without_video(const Condition& condition,
 }
 
 torch::Tensor SkelMoModelImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t,
-                                       const ModelInputs& in, const Condition& condition,
+                                       const data::ModelInputs& in, const Condition& condition,
                                        const torch::Tensor& drop_video) {
   check_inputs(in);
   const int64_t L = in.frame_mask.size(1);
@@ -413,7 +416,7 @@ torch::Tensor SkelMoModelImpl::decode_motion(const torch::Tensor& motion,
   return from_representation(config_.representation, motion, condition.parents, origin(condition));
 }
 
-torch::Tensor SkelMoModelImpl::motion_mask(const ModelInputs& in) {
+torch::Tensor SkelMoModelImpl::motion_mask(const data::ModelInputs& in) {
   return in.frame_mask.to(torch::kBool).unsqueeze(2) & in.joint_mask.to(torch::kBool).unsqueeze(1);
 }
 

@@ -21,38 +21,13 @@
 #include <cstdint>
 
 #include "skelmo/core/config.h"
+#include "skelmo/data/model_inputs.h"
 #include "skelmo/model/attention.h"
 #include "skelmo/model/dinov2.h"
 #include "skelmo/model/topology.h"
 #include "skelmo/model/video.h"
 
 namespace skelmo::model {
-
-// One batch as the model sees it (DESIGN.md, "Tensor layouts"). Masks are bool, true = real.
-struct ModelInputs {
-  torch::Tensor rest;        // [B, J, 3] rest-pose joint positions P0
-  torch::Tensor joint_mask;  // [B, J]
-  torch::Tensor frame_mask;  // [B, L]
-  torch::Tensor hops;        // [B, J, J] int64 tree distance
-  torch::Tensor relations;   // [B, J, J] int64 RelationType of j seen from i (topology.h)
-  torch::Tensor video;       // [B, L, 3, H, W] driving video
-  // Texture injection (when model.injection.enabled).
-  torch::Tensor views;        // [B, N, 3, H, W] static views of the rest mesh
-  torch::Tensor projections;  // [B, N, V, 2] vertex projections in [-1, 1]
-  torch::Tensor visibility;   // [B, N, V]
-  torch::Tensor skin;         // [B, J, V] skinning weights
-  // Optional precomputed backbone tokens (a frozen DINOv2): used instead of video / views.
-  torch::Tensor video_features;  // [B, L, P, C_backbone]
-  torch::Tensor view_features;   // [B, N, P, C_backbone]
-  // Optional point tracks of the window, [B, L, J, 3] as point_tracks() gives them (pixels of
-  // `video`), made by the loader over the whole clip (data.clip_tracks); undefined: the model
-  // tracks the window's own frames.
-  torch::Tensor tracks;
-  // Optional root searched against the video (model.representation = searched), [B, L, 3, 4]:
-  // per frame the rigid transform (R | t) taking the rest joints to the search's, identity where
-  // a sample has none; undefined: the rest pose for all.
-  torch::Tensor roots;
-};
 
 // Everything the denoiser needs that does not change across denoising steps.
 struct Condition {
@@ -144,21 +119,22 @@ class SkelMoModelImpl : public torch::nn::Module {
 
   // Once per sample: video tokens, joint texture features, injection mask, parents, and what
   // window_condition() sets.
-  Condition condition(const ModelInputs& in);
+  Condition condition(const data::ModelInputs& in);
   // What changes from window to window of one video, in place: the video tokens, the joints'
   // places, tracks, heading and origin.
-  void window_condition(const ModelInputs& in, Condition& condition);
+  void window_condition(const data::ModelInputs& in, Condition& condition);
 
   // One denoising step. x_t [B, L, J, 3] in the model's representation, t [B] int64 diffusion
   // steps, drop_video [B] (optional): what each sample's video loses, kKeepVideo, kDropVideo or
   // kDropPatches (a bool true is kDropVideo). Returns the prediction [B, L, J, 3], zero on padding.
-  torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const ModelInputs& in,
-                        const Condition& condition, const torch::Tensor& drop_video = {});
+  torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t,
+                        const data::ModelInputs& in, const Condition& condition,
+                        const torch::Tensor& drop_video = {});
 
   // The two halves of condition(): the video encoder output [B, L, P, C], and a Condition with
   // only joint_features [B, J, C] and injection_mask [B, J, J] set.
-  torch::Tensor video_condition(const ModelInputs& in);
-  Condition texture_condition(const ModelInputs& in);
+  torch::Tensor video_condition(const data::ModelInputs& in);
+  Condition texture_condition(const data::ModelInputs& in);
 
   // Backbone patch tokens of images [B, 3, H, W] -> [B, P, C_backbone] (what a dataset may store
   // for a frozen DINOv2). Runs without autograd when the backbone is frozen. The conv backbone
@@ -171,12 +147,12 @@ class SkelMoModelImpl : public torch::nn::Module {
   torch::Tensor decode_motion(const torch::Tensor& motion, const Condition& condition) const;
 
   // The real (frame, joint) entries: [B, L, J] bool.
-  static torch::Tensor motion_mask(const ModelInputs& in);
+  static torch::Tensor motion_mask(const data::ModelInputs& in);
 
   // Joint tokens of step t before the first block: [B, L+1, J, C]; and the per-forward context.
-  torch::Tensor embed(const torch::Tensor& x_t, const torch::Tensor& t, const ModelInputs& in,
+  torch::Tensor embed(const torch::Tensor& x_t, const torch::Tensor& t, const data::ModelInputs& in,
                       const Condition& condition);
-  BlockContext context(const ModelInputs& in, const Condition& condition, int64_t frames);
+  BlockContext context(const data::ModelInputs& in, const Condition& condition, int64_t frames);
   // `condition` with what drop_video [B] (optional, codes as in forward) takes away: the video
   // tokens replaced by the learned null token, and the tracks, heading and silhouette by none
   // unless only the patches go.

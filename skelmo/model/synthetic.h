@@ -15,7 +15,7 @@ struct SyntheticSizes {
 };
 
 struct SyntheticBatch {
-  ModelInputs inputs;
+  data::ModelInputs inputs;
   torch::Tensor motion;  // [B, L, J, 3] global positions near the rest pose
 };
 

@@ -1,7 +1,5 @@
 #include "skelmo/model/video.h"
 
-#include "skelmo/render/framing.h"
-
 namespace skelmo::model {
 namespace {
 
@@ -27,20 +25,6 @@ torch::Tensor place_embedding(const torch::Tensor& place, int64_t dim) {
 torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
                                       const torch::TensorOptions& options) {
   return place_embedding(patch_grid(h, w, options), dim);
-}
-
-torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& joint_mask,
-                               int64_t side) {
-  // The framed front view: the frame spans [-half, half] at the origin's depth, half from the
-  // real rest joints (render::frame_half_extent: their distance from the vertical axis, or
-  // their height).
-  const auto x = rest.select(-1, 0), y = rest.select(-1, 1), z = rest.select(-1, 2);  // [B, J]
-  const auto seen = torch::maximum(torch::hypot(x, z), y.abs()) * joint_mask.to(rest.dtype());
-  const auto extent = seen.amax(1, /*keepdim=*/true);  // [B, 1]
-  const auto span = 2.0 * (render::kFrameMargin * extent).clamp_min(render::kMinFrameHalfExtent);
-  const auto col = (0.5 + x / span) * double(side) - 0.5;
-  const auto row = (0.5 - y / span) * double(side) - 0.5;  // image rows run down
-  return torch::stack({row, col}, -1);
 }
 
 torch::Tensor place_bias(const torch::Tensor& place, int64_t side, double sigma) {

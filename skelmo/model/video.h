@@ -16,15 +16,9 @@ torch::Tensor grid_position_embedding(int64_t h, int64_t w, int64_t dim,
                                       const torch::TensorOptions& options);
 
 // The same embedding at any places [..., 2] (row, col) in patch units -> [..., C]. Joint tokens
-// carry it at their joint_grid_place so that joint <- video attention starts with a shared notion
-// of place (a hint: other framings are learned around it).
+// carry it at their fit::joint_grid_place so that joint <- video attention starts with a shared
+// notion of place (a hint: other framings are learned around it).
 torch::Tensor place_embedding(const torch::Tensor& place, int64_t dim);
-
-// Where each real rest joint would appear in a side x side patch grid of the protocol's front
-// view, framed on the character (render/framing.h), in patch units (the centre of patch (r, c) is
-// (r, c)): rest [B, J, 3], joint_mask [B, J] -> [B, J, 2] (row, col).
-torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& joint_mask,
-                               int64_t side);
 
 // Additive attention logits that favour the patches near each joint's place: -d^2 / (2 sigma^2),
 // d the distance in patches between the joint's place [..., J, 2] and each patch of the side x side

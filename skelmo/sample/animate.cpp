@@ -3,7 +3,7 @@
 #include <optional>
 
 #include "skelmo/core/stopwatch.h"
-#include "skelmo/sample/root_search.h"
+#include "skelmo/fit/video_search.h"
 
 namespace skelmo::sample {
 
@@ -14,13 +14,14 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
   const bool candidate = config.sample.search_candidate;
   const bool origin = config.model.representation == Representation::searched;
   Animation a;
-  std::optional<RootSearch> search;
-  if (fit_tracks || candidate || origin) search = search_video(asset, rest.rest, frames, config);
+  std::optional<fit::RootSearch> search;
+  if (fit_tracks || candidate || origin)
+    search = fit::search_video(asset, rest.rest, frames, config);
   a.searched = search.has_value();
   if (search) {
     a.search_seconds = search->seconds;
-    if (fit_tracks) options.given_tracks = searched_tracks(*search, asset, rest.rest, config);
-    if (origin) options.given_roots = searched_roots(*search, asset);
+    if (fit_tracks) options.given_tracks = fit::searched_tracks(*search, asset, rest.rest, config);
+    if (origin) options.given_roots = fit::searched_roots(*search, asset);
   }
 
   a.generated = generate(model, diffusion, rest, frames, options, device);
@@ -41,9 +42,9 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
   searched.positions = joint_positions(asset.skeleton, search->motion);
   for (size_t k = 0; k < a.solved.size(); ++k) {
     ik::IkResult slid = a.solved[k];
-    slid.motion = slide_to_silhouette(*search, asset, frames, a.solved[k].motion, config);
+    slid.motion = fit::slide_to_silhouette(*search, asset, frames, a.solved[k].motion, config);
     slid.positions = joint_positions(asset.skeleton, slid.motion);
-    const std::vector<double> c = video_costs(
+    const std::vector<double> c = fit::video_costs(
         *search, asset, frames, {a.solved[k].motion, slid.motion, search->motion}, config);
     a.costs.push_back({c[0], c[1], c[2]});
     if (c[2] < c[0] && c[2] < c[1]) {  // ties go to the model

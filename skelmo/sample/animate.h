@@ -6,7 +6,7 @@
 //   sample.search_candidate  each motion k is the one of three candidates that explains the
 //                            video's silhouette best (the lowest root_search.h video_costs):
 //                            the model's; the model's slid per frame, parallel to the image,
-//                            onto the silhouette (eval::slide_to_silhouette); the root search's,
+//                            onto the silhouette (fit::slide_to_silhouette); the root search's,
 //                            the rest pose turned and moved to the silhouette. On families the
 //                            model never saw, its pose is worse than the rest pose and its root
 //                            misses what the search finds; on the families it knows, its pose is

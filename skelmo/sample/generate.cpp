@@ -122,7 +122,7 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
           .slice(0, 0, win.frames)
           .copy_(tracks.slice(0, win.start, win.start + win.frames));
     }
-    const model::ModelInputs in = train::map_inputs(
+    const data::ModelInputs in = train::map_inputs(
         batch.inputs, [&](const torch::Tensor& x) { return repeat_batch(x, K).to(device); });
     // The texture features, injection mask and parents hold for every window; the video tokens,
     // tracks and heading are the window's.

@@ -17,10 +17,10 @@ using torch::indexing::Slice;
 
 }  // namespace
 
-model::ModelInputs map_inputs(const model::ModelInputs& in,
-                              const std::function<torch::Tensor(const torch::Tensor&)>& f) {
+data::ModelInputs map_inputs(const data::ModelInputs& in,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& f) {
   const auto g = [&](const torch::Tensor& x) { return x.defined() ? f(x) : x; };
-  model::ModelInputs out;
+  data::ModelInputs out;
   out.rest = g(in.rest);
   out.joint_mask = g(in.joint_mask);
   out.frame_mask = g(in.frame_mask);

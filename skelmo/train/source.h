@@ -18,8 +18,8 @@
 namespace skelmo::train {
 
 // Every defined tensor of `in` passed through `f` (slicing, moving to a device).
-model::ModelInputs map_inputs(const model::ModelInputs& in,
-                              const std::function<torch::Tensor(const torch::Tensor&)>& f);
+data::ModelInputs map_inputs(const data::ModelInputs& in,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& f);
 
 // Samples [begin, end) of a batch.
 data::Batch slice_batch(const data::Batch& batch, int64_t begin, int64_t end);

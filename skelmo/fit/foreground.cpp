@@ -1,4 +1,4 @@
-#include "skelmo/render/foreground.h"
+#include "skelmo/fit/foreground.h"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,7 @@
 
 #include "skelmo/core/error.h"
 
-namespace skelmo::render {
+namespace skelmo::fit {
 
 cv::Mat foreground_mask(const cv::Mat& rgb, int threshold) {
   if (rgb.type() != CV_8UC3 || rgb.rows < 2 || rgb.cols < 2)
@@ -62,4 +62,4 @@ bool plain_backdrop(const cv::Mat& rgb, int threshold) {
   return differences[differences.size() / 2] <= threshold;
 }
 
-}  // namespace skelmo::render
+}  // namespace skelmo::fit

@@ -1,11 +1,11 @@
 #pragma once
 // The asset's root found in the driving video by search rather than by a model: per frame the
-// rest mesh turned and moved to match the video's silhouette (eval::search_root, through the
+// rest mesh turned and moved to match the video's silhouette (search_root, through the
 // protocol's front camera framed on the asset, the spots' heading as its prior; then
 // sample.fit_iterations steps of eval/optimize.h's gradient fit, if any). It moves the whole
 // skeleton, hidden joints too, and serves twice:
 //  - sample.fit_tracks: the clip tracks the model reads are that root motion's (searched_tracks).
-//    model::point_tracks follows the spot under each joint's framed rest place; on a body seen
+//    point_tracks follows the spot under each joint's framed rest place; on a body seen
 //    end-on most joints lie behind its nearest end, so their spots follow that end's surface or
 //    the backdrop, and a turn that swings the body side-on is lost (a fish's turn: the tracks
 //    miss its joints by more than the joints move);
@@ -21,12 +21,12 @@
 #include "skelmo/core/config.h"
 #include "skelmo/render/camera.h"
 
-namespace skelmo::sample {
+namespace skelmo::fit {
 
-// Tracks of known joint positions, as model::point_tracks gives them: cameras [F] (any size),
+// Tracks of known joint positions, as point_tracks gives them: cameras [F] (any size),
 // positions [F, J, 3], rest [J * 3] the rest joints (normalized space) -> [F, J, 3] (row, col,
 // held) in the image_size px video: each track starts at its rest joint's framed place
-// (model::joint_grid_place, where point_tracks start) and moves as the joint's projection moves
+// (joint_grid_place, where point_tracks start) and moves as the joint's projection moves
 // from frame 0; held while inside the frame.
 torch::Tensor projected_tracks(const std::vector<render::Camera>& cameras,
                                const JointPositions& positions, const std::vector<float>& rest,
@@ -42,7 +42,7 @@ struct RootSearch {
 // (RGB, one size) seen through `camera` when it is known (a dataset sample's, of the frames'
 // size), else through the protocol's front camera framed on the asset, as `skelmo sample` takes
 // a user's video to be. nullopt when fewer than half of the frames have a plain backdrop
-// (render::plain_backdrop): no silhouette to match.
+// (plain_backdrop): no silhouette to match.
 std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
                                        const std::vector<cv::Mat>& frames, const Config& config,
                                        const render::Camera* camera = nullptr);
@@ -57,16 +57,16 @@ torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
 // representation's origin (data::Sample::roots).
 torch::Tensor searched_roots(const RootSearch& search, const Asset& asset);
 
-// How well each motion [F] explains `frames` (eval::video_costs through the search's cameras,
+// How well each motion [F] explains `frames` (video_costs through the search's cameras,
 // the search's silhouette terms); lower is better.
 std::vector<double> video_costs(const RootSearch& search, const Asset& asset,
                                 const std::vector<cv::Mat>& frames,
                                 const std::vector<Motion>& motions, const Config& config);
 
-// `motion` slid per frame onto the frames' silhouette (eval::slide_to_silhouette through the
+// `motion` slid per frame onto the frames' silhouette (slide_to_silhouette through the
 // search's cameras).
 Motion slide_to_silhouette(const RootSearch& search, const Asset& asset,
                            const std::vector<cv::Mat>& frames, const Motion& motion,
                            const Config& config);
 
-}  // namespace skelmo::sample
+}  // namespace skelmo::fit

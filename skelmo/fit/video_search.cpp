@@ -1,14 +1,13 @@
-#include "skelmo/sample/root_search.h"
+#include "skelmo/fit/video_search.h"
 
 #include "skelmo/core/stopwatch.h"
-#include "skelmo/eval/optimize.h"
-#include "skelmo/model/tracks.h"
-#include "skelmo/model/video.h"
-#include "skelmo/render/foreground.h"
+#include "skelmo/fit/foreground.h"
+#include "skelmo/fit/root_search.h"
+#include "skelmo/fit/tracks.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/views.h"
 
-namespace skelmo::sample {
+namespace skelmo::fit {
 
 torch::Tensor projected_tracks(const std::vector<render::Camera>& cameras,
                                const JointPositions& positions, const std::vector<float>& rest,
@@ -17,8 +16,8 @@ torch::Tensor projected_tracks(const std::vector<render::Camera>& cameras,
   TORCH_CHECK(int64_t(rest.size()) == J * 3 && int64_t(cameras.size()) >= F && F > 0,
               "projected_tracks: ", rest.size(), " rest values, ", cameras.size(), " cameras for ",
               F, " frames of ", J, " joints");
-  const auto start = model::joint_grid_place(torch::tensor(rest).view({1, J, 3}),
-                                             torch::ones({1, J}, torch::kBool), image_size)[0];
+  const auto start = joint_grid_place(torch::tensor(rest).view({1, J, 3}),
+                                      torch::ones({1, J}, torch::kBool), image_size)[0];
   const auto s = start.accessor<float, 2>();
   auto tracks = torch::zeros({F, J, 3});
   auto t = tracks.accessor<float, 3>();
@@ -42,7 +41,7 @@ torch::Tensor projected_tracks(const std::vector<render::Camera>& cameras,
 
 namespace {
 
-// The heading model.heading fits to the spots' tracks (model::track_heading) [F], radians: right
+// The heading model.heading fits to the spots' tracks (track_heading) [F], radians: right
 // where the spots follow a broadside turn (an insect's), near 0 where they miss one (a fish seen
 // end-on). The root search's prior.
 std::vector<float> spots_heading(const std::vector<float>& rest,
@@ -60,16 +59,16 @@ std::vector<float> spots_heading(const std::vector<float>& rest,
   }
   const auto rest_joints = torch::tensor(rest).view({1, J, 3});
   const auto joints = torch::ones({1, J}, torch::kBool);
-  const auto start = model::joint_grid_place(rest_joints, joints, S);
-  const auto spots = model::point_tracks(video, torch::ones({1, F}, torch::kBool), start, joints);
-  const auto heading = model::track_heading(spots, start, rest_joints, joints)[0].contiguous();
+  const auto start = joint_grid_place(rest_joints, joints, S);
+  const auto spots = point_tracks(video, torch::ones({1, F}, torch::kBool), start, joints);
+  const auto heading = track_heading(spots, start, rest_joints, joints)[0].contiguous();
   return {heading.data_ptr<float>(), heading.data_ptr<float>() + F};
 }
 
-// The search's terms: eval's defaults (masks by render::foreground_mask, right for the flat or
+// The search's terms: eval's defaults (masks by foreground_mask, right for the flat or
 // graded backdrops the zoo renders), the config's fit steps and seed.
-eval::OptimizeOptions search_terms(const Config& config) {
-  eval::OptimizeOptions terms;
+OptimizeOptions search_terms(const Config& config) {
+  OptimizeOptions terms;
   terms.iterations = int(config.sample.fit_iterations);
   terms.root_only_fraction = 1.0f;  // the root alone: turn and travel, no pose
   terms.seed = uint64_t(config.run.seed);
@@ -82,21 +81,21 @@ std::optional<RootSearch> search_video(const Asset& asset, const std::vector<flo
                                        const std::vector<cv::Mat>& frames, const Config& config,
                                        const render::Camera* camera) {
   const auto start = Clock::now();
-  const eval::OptimizeOptions terms = search_terms(config);
+  const OptimizeOptions terms = search_terms(config);
   size_t plain = 0;
   for (const cv::Mat& frame : frames)
-    plain += render::plain_backdrop(frame, terms.background_threshold / 2);
+    plain += plain_backdrop(frame, terms.background_threshold / 2);
   if (frames.empty() || 2 * plain < frames.size()) return std::nullopt;
   RootSearch search;
   const float fov = render::framed_fov_degrees(asset.skeleton.rest_positions(), 2.0f);
   search.cameras.assign(frames.size(),
                         camera ? *camera : render::front_camera(frames[0].cols, 2.0f, 0.0f, fov));
   const float fps = float(config.data.fps);
-  search.motion = eval::search_root(asset.skeleton, asset.mesh, search.cameras, frames, fps, {},
-                                    terms, spots_heading(rest, frames));
+  search.motion = search_root(asset.skeleton, asset.mesh, search.cameras, frames, fps, {}, terms,
+                              spots_heading(rest, frames));
   if (terms.iterations > 0)
-    search.motion = eval::optimize_motion(asset.skeleton, asset.mesh, search.cameras, frames, fps,
-                                          terms, {}, &search.motion)
+    search.motion = optimize_motion(asset.skeleton, asset.mesh, search.cameras, frames, fps, terms,
+                                    {}, &search.motion)
                         .motion;
   search.seconds = seconds_since(start);
   return search;
@@ -125,15 +124,15 @@ torch::Tensor searched_roots(const RootSearch& search, const Asset& asset) {
 std::vector<double> video_costs(const RootSearch& search, const Asset& asset,
                                 const std::vector<cv::Mat>& frames,
                                 const std::vector<Motion>& motions, const Config& config) {
-  return eval::video_costs(asset.skeleton, asset.mesh, search.cameras, frames, motions,
-                           search_terms(config));
+  return video_costs(asset.skeleton, asset.mesh, search.cameras, frames, motions,
+                     search_terms(config));
 }
 
 Motion slide_to_silhouette(const RootSearch& search, const Asset& asset,
                            const std::vector<cv::Mat>& frames, const Motion& motion,
                            const Config& config) {
-  return eval::slide_to_silhouette(asset.skeleton, asset.mesh, search.cameras, frames, motion,
-                                   search_terms(config));
+  return slide_to_silhouette(asset.skeleton, asset.mesh, search.cameras, frames, motion,
+                             search_terms(config));
 }
 
-}  // namespace skelmo::sample
+}  // namespace skelmo::fit

@@ -2,7 +2,7 @@
 // `skelmo dataset tracks`: a dataset whose samples carry the clip tracks the sampler reads with
 // sample.fit_tracks (root_search.h: the rest mesh turned and moved per frame to match the
 // video's silhouette, its joints projected), so that a model trains on the tracks it is given
-// when sampling rather than on the spots collate follows (model::point_tracks), which a body
+// when sampling rather than on the spots collate follows (fit::point_tracks), which a body
 // seen end-on turns away from; and the searched root itself (searched_roots), the origin of
 // model.representation = searched.
 #include <cstdint>
@@ -11,7 +11,7 @@
 #include "skelmo/core/config.h"
 #include "skelmo/data/dataset.h"
 
-namespace skelmo::sample {
+namespace skelmo::data {
 
 struct TrackedDatasetOptions {
   std::string out;             // the new dataset's folder
@@ -37,4 +37,4 @@ struct TrackedDatasetReport {
 TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Config& config,
                                            const TrackedDatasetOptions& options);
 
-}  // namespace skelmo::sample
+}  // namespace skelmo::data

@@ -1,4 +1,4 @@
-#include "skelmo/model/tracks.h"
+#include "skelmo/fit/tracks.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,10 @@
 #include <optional>
 #include <vector>
 
-#include "skelmo/render/foreground.h"
+#include "skelmo/fit/foreground.h"
+#include "skelmo/render/framing.h"
 
-namespace skelmo::model {
+namespace skelmo::fit {
 namespace {
 
 // Frame [3, H, W] float in [0, 1] -> 8-bit RGB (owning its pixels).
@@ -26,6 +27,20 @@ cv::Mat grey(const torch::Tensor& frame) {
 }
 
 }  // namespace
+
+torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& joint_mask,
+                               int64_t side) {
+  // The framed front view: the frame spans [-half, half] at the origin's depth, half from the
+  // real rest joints (render::frame_half_extent: their distance from the vertical axis, or
+  // their height).
+  const auto x = rest.select(-1, 0), y = rest.select(-1, 1), z = rest.select(-1, 2);  // [B, J]
+  const auto seen = torch::maximum(torch::hypot(x, z), y.abs()) * joint_mask.to(rest.dtype());
+  const auto extent = seen.amax(1, /*keepdim=*/true);  // [B, 1]
+  const auto span = 2.0 * (render::kFrameMargin * extent).clamp_min(render::kMinFrameHalfExtent);
+  const auto col = (0.5 + x / span) * double(side) - 0.5;
+  const auto row = (0.5 - y / span) * double(side) - 0.5;  // image rows run down
+  return torch::stack({row, col}, -1);
+}
 
 torch::Tensor point_tracks(const torch::Tensor& video, const torch::Tensor& frame_mask,
                            const torch::Tensor& start, const torch::Tensor& joint_mask) {
@@ -146,9 +161,8 @@ torch::Tensor silhouette_moments(const torch::Tensor& video, const torch::Tensor
   };
   const auto shape_of = [&](const torch::Tensor& frame) -> std::optional<Shape> {
     const cv::Mat rgb = rgb8(frame);
-    if (!render::plain_backdrop(rgb, kThreshold / 2)) return std::nullopt;
-    const cv::Moments m =
-        cv::moments(render::foreground_mask(rgb, kThreshold), /*binaryImage=*/true);
+    if (!plain_backdrop(rgb, kThreshold / 2)) return std::nullopt;
+    const cv::Moments m = cv::moments(foreground_mask(rgb, kThreshold), /*binaryImage=*/true);
     if (m.m00 < kMinForeground) return std::nullopt;
     // cv::Moments are (x, y) = (col, row); central moments over the pixel count.
     const double sd_r = std::sqrt(std::max(m.mu02 / m.m00, 1e-6)),
@@ -182,4 +196,4 @@ torch::Tensor silhouette_moments(const torch::Tensor& video, const torch::Tensor
   return out.to(video.device());
 }
 
-}  // namespace skelmo::model
+}  // namespace skelmo::fit

@@ -1,4 +1,4 @@
-#include "skelmo/sample/dataset_tracks.h"
+#include "skelmo/data/dataset_tracks.h"
 
 #include <filesystem>
 
@@ -8,9 +8,9 @@
 #include "skelmo/core/progress.h"
 #include "skelmo/core/stopwatch.h"
 #include "skelmo/data/build.h"
-#include "skelmo/sample/root_search.h"
+#include "skelmo/fit/video_search.h"
 
-namespace skelmo::sample {
+namespace skelmo::data {
 namespace {
 
 namespace fs = std::filesystem;
@@ -44,11 +44,11 @@ data::Sample tracked(data::Sample s, const Config& config) {
     throw InputError(s.info.id + ": camera of " + std::to_string(camera.width) + "x" +
                      std::to_string(camera.height) + " for " + std::to_string(frames[0].cols) +
                      "x" + std::to_string(frames[0].rows) + " frames");
-  const auto search = search_video(asset, s.rest, frames, at_frames, &camera);
+  const auto search = fit::search_video(asset, s.rest, frames, at_frames, &camera);
   if (!search) return s;
-  const auto tracks = searched_tracks(*search, asset, s.rest, at_frames).contiguous();
+  const auto tracks = fit::searched_tracks(*search, asset, s.rest, at_frames).contiguous();
   s.tracks.assign(tracks.data_ptr<float>(), tracks.data_ptr<float>() + tracks.numel());
-  const auto roots = searched_roots(*search, asset).contiguous();
+  const auto roots = fit::searched_roots(*search, asset).contiguous();
   s.roots.assign(roots.data_ptr<float>(), roots.data_ptr<float>() + roots.numel());
   return s;
 }
@@ -81,7 +81,7 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
       {"source", source.dir()},
       {"train", options.train},
       {"val", options.val},
-      {"by", "sample.fit_tracks: eval::search_root on the stored frames, through their camera"},
+      {"by", "sample.fit_tracks: fit::search_root on the stored frames, through their camera"},
       {"roots", true}};
   create_directories_or_throw((fs::path(options.out) / "shards").string(), "--out");
   const std::string info_path = (fs::path(options.out) / "dataset.json").string();
@@ -144,4 +144,4 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
   return report;
 }
 
-}  // namespace skelmo::sample
+}  // namespace skelmo::data

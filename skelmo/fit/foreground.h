@@ -5,7 +5,7 @@
 // footage or textured backdrops (give masks there). torch-free.
 #include <opencv2/core.hpp>
 
-namespace skelmo::render {
+namespace skelmo::fit {
 
 // rgb CV_8UC3 -> CV_8U, 255 = foreground: a pixel whose colour differs by more than `threshold`
 // (0-255) in some channel from its row's backdrop colour, less specks of 1-2 pixels. Throws
@@ -17,4 +17,4 @@ cv::Mat foreground_mask(const cv::Mat& rgb, int threshold);
 // backdrop (noise, clutter) differs between them and makes the mask half backdrop.
 bool plain_backdrop(const cv::Mat& rgb, int threshold);
 
-}  // namespace skelmo::render
+}  // namespace skelmo::fit

@@ -5,7 +5,13 @@
 // heading fitted to them, and the silhouette's moments.
 #include <torch/torch.h>
 
-namespace skelmo::model {
+namespace skelmo::fit {
+
+// Where each real rest joint would appear in a side x side patch grid of the protocol's front
+// view, framed on the character (render/framing.h), in patch units (the centre of patch (r, c) is
+// (r, c)): rest [B, J, 3], joint_mask [B, J] -> [B, J, 2] (row, col).
+torch::Tensor joint_grid_place(const torch::Tensor& rest, const torch::Tensor& joint_mask,
+                               int64_t side);
 
 // video [B, L, 3, H, W] in [0, 1], frame_mask [B, L], start [B, J, 2] (row, col) in pixels (the
 // centre of pixel (r, c) is (r, c)), joint_mask [B, J] -> [B, L, J, 3]: the tracked (row, col)
@@ -34,7 +40,7 @@ torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor
 // shows what point tracks cannot: a body seen end-on that turns side-on grows wide, one that
 // travels in depth grows or shrinks, one that travels sideways moves its centroid (a track's
 // spot on the surface turns out of view or slides along the body instead). video [B, L, 3, H, W]
-// in [0, 1], frame_mask [B, L] -> [B, L, kSilhouetteFeatures]: how render::foreground_mask of
+// in [0, 1], frame_mask [B, L] -> [B, L, kSilhouetteFeatures]: how foreground_mask of
 // frame l has changed since the window's first frame, so that the cue says what changed, not
 // what shape the character has (a fish's outline is not a quadruped's): the centroid's move
 // (row, col; x4 the frame's half side), the log ratios of the standard deviations (row, col),
@@ -47,4 +53,4 @@ torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor
 inline constexpr int64_t kSilhouetteFeatures = 8;
 torch::Tensor silhouette_moments(const torch::Tensor& video, const torch::Tensor& frame_mask);
 
-}  // namespace skelmo::model
+}  // namespace skelmo::fit
