@@ -36,6 +36,7 @@ set(SKELMO_CORE_SOURCES
   skelmo/core/build_info.cpp
   skelmo/core/config.cpp
   skelmo/core/config_io.cpp
+  skelmo/core/config_retired.cpp
   skelmo/core/files.cpp
   skelmo/core/log.cpp
   skelmo/core/progress.cpp

@@ -57,11 +57,7 @@ data:
   max_render_size: 2048
   # probability that a training sample's skeleton is augmented (joints removed or inserted); must be in [0, 1]
   topology_augment: 0.0
-  # probability that a training window holds its first frame, video and motion: a still video means a still motion; must be in [0, 1]
-  still_augment: 0.0
-  # probability that a training sample is mirrored left-right (character, motion, video and views together: the world a mirror shows is as valid as this one); needs even data.views; must be in [0, 1]
-  mirror_augment: 0.0
-  # point tracks (model.tracks) follow the whole clip from its first frame and a window takes its rows of them: a window that starts mid-clip sees how far each spot has moved since the clip began (where a turn has got to), not only within the window; needs model.tracks
+  # point tracks (model.tracks) follow the whole clip from its first frame and a window takes its rows of them (how far each spot has moved since the clip began), rather than starting at the window's first frame; needs model.tracks
   clip_tracks: false
 
 # the denoiser (paper Sec. 4)
@@ -82,14 +78,12 @@ model:
   temporal_window: 31
   # skeletal attention topology term: embedding (AnyTop q/k embeddings) or scalar (per head); one of embedding|scalar
   topology_bias: embedding
-  # motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), offset: global xyz minus the rest pose (zero = the rest pose held), or searched: global xyz minus the rest pose moved per frame by the root searched against the video (zero = the search's motion; the rest pose where there is none: a backdrop that is not plain); one of global|relative|offset|searched
+  # the motion the model works in: global xyz (paper), relative: parent-relative offsets (ablation, Sec. 5.3), rest_offset: global xyz minus the rest pose (zero = the rest pose held), or search_offset: global xyz minus the rest pose moved per frame by the root searched against the video (zero = the search's motion; the rest pose where the video has no plain backdrop to search against); one of global|relative|rest_offset|search_offset
   representation: global
   # each joint also follows the spot under its framed rest place through the driving video (Lucas-Kanade optical flow): the displacement joins its frame tokens and moves its joint<->patch locality prior with it; false = the paper's model
   tracks: false
   # each frame also gets the rest pose turned about the vertical axis by the heading fitted to its point tracks (least squares over the held tracks, whatever the character is), which joins its frame tokens; needs model.tracks
   heading: false
-  # each frame also gets how its foreground (against the backdrop read from the frame's borders) has changed since the window's first frame: centroid, spread, lean, skew, size; it joins all its joint tokens and shows a turn or travel in depth that point tracks miss
-  silhouette: false
   # video encoder (paper Sec. 4.3)
   video:
     # image backbone: conv (patch encoder trained jointly) or dinov2 (ViT-S/14, converted weights); one of conv|dinov2
@@ -131,7 +125,7 @@ diffusion:
   objective: diffusion
   # probability of dropping the video in training (for classifier-free guidance); must be in [0, 1]
   cond_dropout: 0.0
-  # probability that a training sample keeps only its point tracks of the video (its patches dropped): the model also learns to read motion from the tracks alone, a cue that does not depend on the family; needs model.tracks; must be in [0, 1]
+  # probability that a training sample keeps only its point tracks of the video (its patches dropped), so that the model also learns to read motion from the tracks alone; needs model.tracks; must be in [0, 1]
   patch_dropout: 0.0
 
 # optimization (paper Sec. 5.1)
@@ -198,18 +192,14 @@ sample:
   guidance: 1.0
   # motions sampled per video (different noise); the first is the main output; must be in [1, 64]
   samples: 1
-  # draws (different noise) averaged into each motion, joint positions before IK; > 1 estimates the mean of what the video allows: a lower MPJPE, a smoother motion; must be in [1, 64]
-  average: 1
   # share of the window (data.frames) that consecutive windows of a longer video overlap and cross-fade over; must be in [0, 0.9]
   window_overlap: 0.5
   # read only the point tracks of the driving video, its patches dropped as diffusion.patch_dropout does in training
   tracks_alone: false
-  # read the clip tracks (data.clip_tracks) off the asset's root found per frame by a search over headings and depths against the video's silhouette, not off spots followed in the video (those miss a body seen end-on that turns); videos whose backdrop is not plain are tracked as before
-  fit_tracks: false
-  # steps of the gradient fit (silhouette and flow) that refines that search; 0: the search alone; must be in [0, 100000]
-  fit_iterations: 0
-  # output, for each sampled motion, whichever explains the video's silhouette best: it, it slid onto the silhouette, or that search's motion (the rest pose turned and moved per frame to the silhouette); on characters unlike the training data the model's own pose is worse than the rest pose. Videos whose backdrop is not plain keep the model's
-  search_candidate: true
+  # the clip tracks (data.clip_tracks) are the joints of the asset's root searched per frame against the video's silhouette (over headings and depths), projected, not spots followed by optical flow; videos without a plain backdrop are tracked by flow
+  searched_tracks: false
+  # output, for each sampled motion, whichever of three explains the video's silhouette best: the model's motion, the same slid onto the silhouette, or the root search's motion (the rest pose turned and moved per frame); videos without a plain backdrop keep the model's
+  choose_by_silhouette: true
   # fit rotations to the generated joints (paper Sec. 5.1)
   ik: true
   # IK iterations (paper: 150); must be in [1, 100000]

@@ -1,5 +1,5 @@
 # The first CPU model (DESIGN.md, "Training on 2 CPU cores"): D=64, 3 blocks, 8x8 patches, L=16.
-# Sized so that a run of a few hours is thousands of steps. x0 prediction in the offset
+# Sized so that a run of a few hours is thousands of steps. x0 prediction in the rest_offset
 # representation (motion minus the rest pose): an untrained model starts near the rest pose and
 # every step of learning shows in MPJPE (DESIGN.md: an eps prototype learned nothing usable in
 # its first hour). The paper's eps target stays selectable: --set diffusion.prediction=eps.
@@ -11,7 +11,7 @@ data:
   view_size: 64
   vertex_samples: 512
 model:
-  representation: offset
+  representation: rest_offset
   dim: 64
   blocks: 3
   heads: 4

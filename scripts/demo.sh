@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on a built-in default: sets up the machine, builds, and animates a rigged
 # character from a driving video with the bundled model (experiments/small-zoo/model.pt, the EMA
-# weights of the configs/small.yaml run small-v23: see experiments/small-zoo/README.md).
+# weights of the configs/bundled.yaml run small-v23: see experiments/small-zoo/README.md).
 # The character and the video are made from seeds (nothing else binary is bundled): a procedural
 # humanoid stands for "a user's rigged character", another humanoid's walk for "a user's video".
 set -euo pipefail

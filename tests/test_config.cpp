@@ -152,9 +152,6 @@ TEST_CASE("cross-field rules name the key, where it was set and the rule", "[con
   CHECK_THAT(load_error({}, {"sample.steps=2000"}),
              Contains("must not exceed diffusion.steps (1000)"));
   CHECK_THAT(load_error({}, {"model.video.backbone=dinov2"}), Contains("dinov2 needs patch 14"));
-  CHECK_THAT(load_error({}, {"data.views=5", "data.mirror_augment=0.5"}),
-             Contains("data.mirror_augment: needs an even data.views"));
-  CHECK(load_error({}, {"data.views=6", "data.mirror_augment=0.5"}).empty());
   CHECK_THAT(load_error({}, {"diffusion.patch_dropout=0.3"}),
              Contains("diffusion.patch_dropout: needs model.tracks"));
   CHECK(load_error({}, {"diffusion.patch_dropout=0.3", "model.tracks=true"}).empty());
@@ -215,7 +212,8 @@ TEST_CASE("the shipped configs load, and base.yaml is exactly the defaults", "[c
   };
   CHECK(keys_and_values(skelmo::test::read_file("configs/base.yaml")) ==
         keys_and_values(dump_config(Config{})));
-  for (const char* file : {"configs/ci.yaml", "configs/small.yaml", "configs/paper.yaml"}) {
+  for (const char* file :
+       {"configs/ci.yaml", "configs/small.yaml", "configs/bundled.yaml", "configs/paper.yaml"}) {
     INFO(file);
     const auto r = load_config({file});
     CHECK(r.files.front() == "configs/base.yaml");
@@ -227,6 +225,47 @@ TEST_CASE("the shipped configs load, and base.yaml is exactly the defaults", "[c
   CHECK(paper.train.lr == 1e-4);
   CHECK(paper.train.lr_decay == 0.99);
   CHECK(paper.train.lr_decay_every == 10000);
+}
+
+TEST_CASE("configs/bundled.yaml is small.yaml with the point-track recipe", "[config]") {
+  Config expected = load_config({"configs/small.yaml"}).config;
+  expected.data.clip_tracks = true;
+  expected.model.tracks = expected.model.heading = true;
+  expected.diffusion.patch_dropout = 0.5;
+  expected.train.steps = 6000;
+  expected.train.val_samples = 64;
+  CHECK(load_config({"configs/bundled.yaml"}).config == expected);
+}
+
+TEST_CASE("older configs load: renamed keys and values, removed switches at their kept value",
+          "[config]") {
+  TempDir dir;
+  const auto old = dir.write("old.yaml",
+                             "data:\n  still_augment: 0.0\n  mirror_augment: 0\n"
+                             "model:\n  representation: searched\n  silhouette: false\n"
+                             "sample:\n  fit_tracks: false\n  search_candidate: false\n"
+                             "  average: 1\n  fit_iterations: 0\n");
+  const Config c = load_config({old}).config;
+  CHECK(c.model.representation == Representation::search_offset);
+  CHECK_FALSE(c.sample.choose_by_silhouette);
+  CHECK(load_config({}, {"model.representation=offset"}).config.model.representation ==
+        Representation::rest_offset);
+  CHECK(load_config({}, {"sample.fit_tracks=true", "data.clip_tracks=true", "model.tracks=true"})
+            .config.sample.searched_tracks);
+  // A removed switch at another value cannot be honoured.
+  CHECK_THAT(load_error({}, {"data.still_augment=0.2"}),
+             Contains("--set data.still_augment=0.2: data.still_augment: removed (") &&
+                 Contains("0.2 cannot be honoured: use SkelMo at commit ff04a3e"));
+  CHECK_THAT(load_error({dir.write("s.yaml", "model:\n  silhouette: true\n")}),
+             Contains("s.yaml:2:15: model.silhouette: removed"));
+  CHECK_THAT(load_error({}, {"sample.average=4"}), Contains("sample.average: removed"));
+  // The old and the new name together is a mistake.
+  CHECK_THAT(load_error({dir.write("both.yaml",
+                                   "sample:\n  fit_tracks: true\n"
+                                   "  searched_tracks: true\n")}),
+             Contains("sample.fit_tracks: the old name of sample.searched_tracks"));
+  // Unknown keys are still unknown.
+  CHECK_THAT(load_error({}, {"sample.fit_trackz=true"}), Contains("unknown key"));
 }
 
 TEST_CASE("every ablation overlay changes exactly its switch", "[config]") {

@@ -245,28 +245,6 @@ TEST_CASE("collate pads mixed joint counts with correct masks", "[data]") {
   CHECK((in.relations[1].slice(0, b.num_joints()) == int64_t(Relation::none)).all().item<bool>());
 }
 
-TEST_CASE("still augmentation holds the window's first frame in video and motion", "[data]") {
-  test::TempDir dir;
-  const Config config = small_data_config();
-  build_dataset(config, zoo_build(dir.path("ds"), 4));
-  const auto dataset = Dataset::open(dir.path("ds"));
-  std::vector<Sample> samples{dataset->read(2)};  // a quadruped
-  BatchOptions options = BatchOptions::from(config.data);
-  const Batch moving = collate(samples, options, {5});
-  options.still_augment = 1.0;
-  const Batch still = collate(samples, options, {5});
-  const int64_t L = samples[0].num_frames();
-  REQUIRE(L > 2);
-  const auto first = [L](const torch::Tensor& x) {  // [L, ...] its frame 0 repeated
-    return x.slice(0, 0, 1).expand_as(x.slice(0, 0, L));
-  };
-  CHECK(torch::equal(still.motion[0].slice(0, 0, L), first(moving.motion[0])));
-  CHECK(torch::equal(still.inputs.video[0].slice(0, 0, L), first(moving.inputs.video[0])));
-  CHECK(!torch::equal(moving.motion[0].slice(0, 0, L), first(moving.motion[0])));
-  CHECK(torch::equal(still.inputs.rest, moving.inputs.rest));
-  CHECK(torch::equal(still.inputs.views, moving.inputs.views));
-}
-
 TEST_CASE("clip tracks: a window's point tracks are its rows of the tracks over its clip",
           "[data]") {
   test::TempDir dir;
@@ -304,7 +282,7 @@ TEST_CASE("clip tracks: a window's point tracks are its rows of the tracks over 
   CHECK(torch::equal(whole.slice(0, 4, 10), tracked.inputs.tracks[0]));
 }
 
-TEST_CASE("stored clip tracks: a window takes its rows, scaled, mirrored, in step with the joints",
+TEST_CASE("stored clip tracks: a window takes its rows, scaled, in step with the joints",
           "[data]") {
   test::TempDir dir;
   auto [s, config] = twelve_frame_sample(dir);
@@ -336,17 +314,6 @@ TEST_CASE("stored clip tracks: a window takes its rows, scaled, mirrored, in ste
   const auto expected = stored.inputs.tracks.clone();
   expected.slice(-1, 0, 2).add_(0.5).mul_(0.5).sub_(0.5);
   CHECK(torch::allclose(halved, expected, 0.0, 1e-5));
-  // Mirrored: each track starts at the mirrored rest joint's place and moves the other way.
-  BatchOptions mirror = options;
-  mirror.window_start = 0;
-  mirror.mirror_augment = 1.0;
-  const auto m = collate({s}, mirror, {5}).inputs;
-  const auto places = fit::joint_grid_place(m.rest, m.joint_mask, 64)[0];  // [J, 2] px
-  CHECK(torch::allclose(m.tracks[0][0].slice(-1, 0, 2), places, 0.0, 1e-4));
-  const auto plain = spots.slice(0, 0, 6);
-  CHECK(torch::allclose(m.tracks[0].select(-1, 1), 63.0f - plain.select(-1, 1), 0.0, 1e-4));
-  CHECK(torch::equal(m.tracks[0].select(-1, 0), plain.select(-1, 0)));
-
   // Topology augmentation keeps each track with its joint.
   Sample dropped = s;
   drop_end_joints(dropped, 1, 3);
@@ -372,7 +339,7 @@ TEST_CASE("stored clip tracks: a window takes its rows, scaled, mirrored, in ste
                          s.tracks[size_t((l * J + child) * 3 + 1)])));
 }
 
-TEST_CASE("searched roots: a window takes its rows, mirrored; the rest pose where none", "[data]") {
+TEST_CASE("searched roots: a window takes its rows; the rest pose where none", "[data]") {
   test::TempDir dir;
   auto [s, config] = twelve_frame_sample(dir);
   const int64_t J = s.num_joints();
@@ -394,21 +361,6 @@ TEST_CASE("searched roots: a window takes its rows, mirrored; the rest pose wher
   REQUIRE(mixed.inputs.roots.sizes() == torch::IntArrayRef({2, 6, 3, 4}));
   CHECK(torch::equal(mixed.inputs.roots[0], roots.slice(0, 4, 10)));
   CHECK(torch::equal(mixed.inputs.roots[1], torch::eye(3, 4).expand({6, 3, 4})));
-  // Mirrored: the mirrored rest moved by the mirrored roots is the mirror image of the moved rest.
-  BatchOptions mirror = options;
-  mirror.mirror_augment = 1.0;
-  const auto plain = collate({s}, options, {5}).inputs;
-  const auto m = collate({s}, mirror, {5}).inputs;
-  const auto moved = model::moved_rest(plain.roots, plain.rest, plain.joint_mask);
-  auto flipped = moved.clone();
-  flipped.select(-1, 0).neg_();
-  CHECK(torch::allclose(model::moved_rest(m.roots, m.rest, m.joint_mask), flipped, 0.0, 1e-6));
-  CHECK_FALSE(torch::allclose(m.roots, plain.roots));
-  // Still augmentation holds the first frame's root with its pose.
-  BatchOptions still = options;
-  still.still_augment = 1.0;
-  const auto held = collate({s}, still, {5}).inputs.roots[0];
-  for (int64_t l = 0; l < 6; ++l) CHECK(torch::equal(held[l], roots[4]));
   // Topology augmentation leaves them: they move whatever joints the rest pose has.
   Sample inserted = s;
   insert_joint(inserted, int(J - 1));
@@ -417,76 +369,6 @@ TEST_CASE("searched roots: a window takes its rows, mirrored; the rest pose wher
   wrong.roots.resize(11 * 12);
   CHECK_THROWS_WITH(collate({wrong}, options, {5}),
                     Catch::Contains(s.info.id) && Catch::Contains("roots"));
-}
-
-namespace {
-
-// The character as a mirror at x = 0 shows it: the root's rest transform mirrored (every global
-// transform follows), the mesh's x negated and its triangles' winding reversed.
-zoo::Character mirrored(zoo::Character c) {
-  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
-  m(0, 0) = -1.0f;
-  c.skeleton.rest_local[0] = Transform::from_matrix(m * c.skeleton.rest_local[0].matrix());
-  for (Eigen::Vector3f& v : c.mesh.vertices) v.x() = -v.x();
-  for (Eigen::Vector3f& n : c.mesh.normals) n.x() = -n.x();
-  for (Eigen::Vector3i& f : c.mesh.faces) std::swap(f[1], f[2]);
-  c.mesh.bind_to_rest(c.skeleton.rest_global());
-  return c;
-}
-
-// A sample of the character at rest: its views (rendered), a still motion of 2 frames and a
-// video whose left half is dark (so that a flip shows).
-Sample rest_sample(const zoo::Character& c, const DataConfig& data) {
-  Sample s;
-  s.info.id = c.name;
-  RestOptions rest;
-  rest.views = int(data.views);
-  rest.view_size = int(data.view_size);
-  rest.vertex_samples = int(data.vertex_samples);
-  add_rest(s, c.skeleton, c.mesh, rest, 11);
-  add_motion(s, c.skeleton, Motion::rest(c.skeleton, 2, 24.0f));
-  const int S = int(data.image_size);
-  cv::Mat frame(S, S, CV_8UC3, cv::Scalar(200, 200, 200));
-  frame(cv::Rect(0, 0, S / 2, S)).setTo(cv::Scalar(20, 40, 60));
-  add_video(s, {2, frame});
-  return s;
-}
-
-}  // namespace
-
-TEST_CASE("mirror augmentation gives the sample of the mirrored character", "[data]") {
-  Config config = small_data_config();
-  config.data.views = 4;  // views 1 and 3 are each other's mirror
-  config.data.view_size = 64;
-  const zoo::Character character = zoo::make_character(zoo::Family::quadruped, 3);
-  BatchOptions options = BatchOptions::from(config.data);
-  const Batch plain = collate({rest_sample(character, config.data)}, options, {5});
-  const Batch rendered = collate({rest_sample(mirrored(character), config.data)}, options, {5});
-  options.mirror_augment = 1.0;
-  const Batch augmented = collate({rest_sample(character, config.data)}, options, {5});
-  const data::ModelInputs &a = augmented.inputs, &r = rendered.inputs;
-
-  // Geometry: what rendering the mirrored character gives.
-  CHECK(torch::allclose(a.rest, r.rest, 0.0, 1e-5));
-  CHECK(torch::allclose(augmented.motion, rendered.motion, 0.0, 1e-5));
-  CHECK(torch::equal(a.skin, r.skin));
-  CHECK((a.projections - r.projections).abs().max().item<float>() < 1e-4f);
-  const double agree = (a.visibility == r.visibility).to(torch::kFloat).mean().item<double>();
-  CHECK(agree > 0.99);
-  CHECK(!torch::allclose(a.projections, plain.inputs.projections, 0.0, 1e-3));
-  // Images: flipped left-right, the views swapped as their cameras are.
-  const auto flip = [](const torch::Tensor& x) { return x.flip({-1}); };
-  CHECK(torch::equal(a.video, flip(plain.inputs.video)));
-  CHECK(!torch::equal(a.video, plain.inputs.video));
-  for (int64_t n = 0; n < 4; ++n)
-    CHECK(torch::equal(a.views[0][n], flip(plain.inputs.views[0][(4 - n) % 4])));
-  // The mirrored character's renders differ from the flipped ones only by the light (fixed in
-  // world space, so it lands on the other side): the silhouettes agree.
-  const auto silhouette = [](const torch::Tensor& views) {  // [N, 3, S, S] -> [N, S, S]
-    return views.amin(1) < 0.9;
-  };
-  const auto same = (silhouette(a.views[0]) == silhouette(r.views[0])).to(torch::kFloat);
-  CHECK(same.mean().item<double>() > 0.98);
 }
 
 TEST_CASE("the loader's order is seeded, bucketed, resumable and split over ranks", "[data]") {

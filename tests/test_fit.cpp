@@ -7,6 +7,7 @@
 
 #include "fixtures.h"
 #include "skelmo/core/error.h"
+#include "skelmo/eval/metrics.h"
 #include "skelmo/fit/foreground.h"
 #include "skelmo/fit/optimize.h"
 #include "skelmo/fit/root_search.h"
@@ -20,8 +21,10 @@
 
 using namespace skelmo;
 using namespace skelmo::fit;
+using namespace skelmo::render;
 using namespace skelmo::test;
 using Catch::Matchers::Contains;
+using skelmo::eval::mpjpe;
 
 TEST_CASE("the optimization baseline recovers a bending chain from its video", "[fit]") {
   const zoo::Character worm = zoo::worm(3, 800);
@@ -142,38 +145,6 @@ TEST_CASE("the optimization baseline refuses inputs that do not fit together", "
                     Contains("0 inverse binds for 3 joints"));
 }
 
-TEST_CASE("joint tokens are placed where the framed front camera sees their joints", "[fit]") {
-  // Two rigs of different proportions: each joint's grid embedding is nearest to the embedding
-  // of the patch the framed camera (render/framing.h, height 0; the second rig's frame set by its
-  // depth) sees it in at the origin's depth, and its place bias is highest at that patch. (No
-  // joint sits on a patch border: x = 0 is one.)
-  const std::vector<std::vector<Eigen::Vector3f>> rigs = {
-      {{0.02f, -0.45f, 0.1f}, {0.12f, 0.4f, 0}, {-0.31f, 0.07f, -0.05f}, {0.2f, -0.2f, 0}},
-      {{0.05f, 0.02f, 0.3f}, {-0.13f, 0.04f, 0}, {0.09f, -0.07f, -0.4f}, {-0.02f, 0.11f, 0}}};
-  const int64_t side = 8, patch = 16, dim = 64, J = 4;
-  auto rest = torch::zeros({2, J, 3});
-  for (int64_t b = 0; b < 2; ++b)
-    for (int64_t j = 0; j < J; ++j)
-      for (int64_t k = 0; k < 3; ++k) rest[b][j][k] = rigs[size_t(b)][size_t(j)][int(k)];
-  const auto place = joint_grid_place(rest, torch::ones({2, J}), side);           // [2, J, 2]
-  const auto joints = place_embedding(place, dim);                                // [2, J, C]
-  const auto patches = grid_position_embedding(side, side, dim, rest.options());  // [P, C]
-  const auto bias = place_bias(place, side, 1.5);
-  for (int64_t b = 0; b < 2; ++b) {
-    const auto& rig = rigs[size_t(b)];
-    const render::Camera camera =
-        render::front_camera(int(side * patch), 2.0f, 0.0f, render::framed_fov_degrees(rig, 2.0f));
-    for (int64_t j = 0; j < J; ++j) {
-      const Eigen::Vector3f& p = rig[size_t(j)];
-      const Eigen::Vector2f u = camera.project({p.x(), p.y(), 0.0f});
-      const int64_t seen = int64_t(u.y()) / patch * side + int64_t(u.x()) / patch;
-      const int64_t nearest = (patches - joints[b][j]).norm(2, -1).argmin().item<int64_t>();
-      CHECK(nearest == seen);
-      CHECK(bias[b][j].argmax().item<int64_t>() == seen);  // the locality prior peaks there too
-    }
-  }
-}
-
 TEST_CASE("point tracks follow what moves under a joint and let go of what leaves the frame",
           "[fit]") {
   torch::manual_seed(5);
@@ -267,7 +238,7 @@ TEST_CASE("foreground mask of a rendered frame matches the rasterizer's coverage
   for (int y = 0; y < 96; ++y) ramp.at<cv::Vec3b>(y, 0) = cv::Vec3b(20 + 2 * y, 200 - y, 90);
   graded.background_image = cv::repeat(ramp, 1, 96);
   for (const auto& options : {flat, graded}) {
-    const Frame f = render(mesh, front_camera(96), options);
+    const Frame f = render::render(mesh, front_camera(96), options);
     const cv::Mat mask = foreground_mask(f.rgb, 24);
     const int both = cv::countNonZero(mask & f.mask), either = cv::countNonZero(mask | f.mask);
     REQUIRE(either > 200);

@@ -171,7 +171,7 @@ TEST_CASE("padded joints and frames do not change the outputs of real ones", "[m
       {FusionMode::one_way, Representation::global},
       {FusionMode::none, Representation::global},
       {FusionMode::bidirectional, Representation::relative},
-      {FusionMode::bidirectional, Representation::offset}};
+      {FusionMode::bidirectional, Representation::rest_offset}};
   for (const auto& [fusion, representation] : modes) {
     torch::manual_seed(2);
     ModelConfig config = tiny_config();
@@ -336,16 +336,16 @@ TEST_CASE("relative offsets and global positions convert both ways", "[model]") 
   CHECK(max_abs(to_global(to_relative(motion, parents), parents), motion) < 1e-5);
   // The offset representation is the motion minus the rest pose: the rest pose held is zero.
   const auto rest = global.view({1, 4, 3});
-  CHECK(max_abs(to_representation(Representation::offset, global, parents, rest),
+  CHECK(max_abs(to_representation(Representation::rest_offset, global, parents, rest),
                 torch::zeros_like(global)) < 1e-7);
-  CHECK(
-      max_abs(from_representation(Representation::offset,
-                                  to_representation(Representation::offset, motion, parents, rest),
-                                  parents, rest),
-              motion) < 1e-6);
+  CHECK(max_abs(from_representation(
+                    Representation::rest_offset,
+                    to_representation(Representation::rest_offset, motion, parents, rest), parents,
+                    rest),
+                motion) < 1e-6);
 }
 
-TEST_CASE("the searched representation: the rest pose moved by each frame's root is zero",
+TEST_CASE("the search_offset representation: the rest pose moved by each frame's root is zero",
           "[model]") {
   torch::manual_seed(5);
   // Per frame a turn about +Y and a move, and one frame of a turn about another axis.
@@ -381,7 +381,7 @@ TEST_CASE("the searched representation: the rest pose moved by each frame's root
 
   // The model's origin: the rest pose moved by the window's roots when searched, else the rest.
   ModelConfig config = tiny_config();
-  config.representation = Representation::searched;
+  config.representation = Representation::search_offset;
   SkelMoModel model(config);
   model->eval();
   auto in = synthetic_batch({}).inputs;  // [2, 4 frames, 5 joints]
@@ -399,7 +399,7 @@ TEST_CASE("the searched representation: the rest pose moved by each frame's root
   in.roots = torch::zeros({B, Ls + 1, 3, 4});
   CHECK_THROWS_WITH(model->condition(in), Contains("roots"));
   // The offset representation keeps the rest pose whatever roots come with the batch.
-  config.representation = Representation::offset;
+  config.representation = Representation::rest_offset;
   SkelMoModel offset(config);
   in.roots = torch::eye(3, 4).repeat({B, Ls, 1, 1}) * 2;
   const auto offset_cond = offset->condition(in);
@@ -643,7 +643,7 @@ TEST_CASE("the video pathway: a model learns a motion that only its video shows"
   // and a video of the other sign must send it the other way.
   torch::manual_seed(7);
   ModelConfig config = tiny_config();
-  config.representation = Representation::offset;
+  config.representation = Representation::rest_offset;
   SkelMoModel model(config);
   torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(3e-3));
   const SyntheticSizes sizes{8, 4, 5, 16, 2, 16, 32};
@@ -681,6 +681,38 @@ TEST_CASE("the video pathway: a model learns a motion that only its video shows"
   INFO("error " << error << " with the other sign's video " << swapped);
   CHECK(error < 0.03);           // holding the rest pose would be 0.1
   CHECK(swapped > 3.0 * error);  // and it follows the video, not the rest
+}
+
+TEST_CASE("joint tokens are placed where the framed front camera sees their joints", "[model]") {
+  // Two rigs of different proportions: each joint's grid embedding is nearest to the embedding
+  // of the patch the framed camera (render/framing.h, height 0; the second rig's frame set by its
+  // depth) sees it in at the origin's depth, and its place bias is highest at that patch. (No
+  // joint sits on a patch border: x = 0 is one.)
+  const std::vector<std::vector<Eigen::Vector3f>> rigs = {
+      {{0.02f, -0.45f, 0.1f}, {0.12f, 0.4f, 0}, {-0.31f, 0.07f, -0.05f}, {0.2f, -0.2f, 0}},
+      {{0.05f, 0.02f, 0.3f}, {-0.13f, 0.04f, 0}, {0.09f, -0.07f, -0.4f}, {-0.02f, 0.11f, 0}}};
+  const int64_t side = 8, patch = 16, dim = 64, J = 4;
+  auto rest = torch::zeros({2, J, 3});
+  for (int64_t b = 0; b < 2; ++b)
+    for (int64_t j = 0; j < J; ++j)
+      for (int64_t k = 0; k < 3; ++k) rest[b][j][k] = rigs[size_t(b)][size_t(j)][int(k)];
+  const auto place = fit::joint_grid_place(rest, torch::ones({2, J}), side);      // [2, J, 2]
+  const auto joints = place_embedding(place, dim);                                // [2, J, C]
+  const auto patches = grid_position_embedding(side, side, dim, rest.options());  // [P, C]
+  const auto bias = place_bias(place, side, 1.5);
+  for (int64_t b = 0; b < 2; ++b) {
+    const auto& rig = rigs[size_t(b)];
+    const render::Camera camera =
+        render::front_camera(int(side * patch), 2.0f, 0.0f, render::framed_fov_degrees(rig, 2.0f));
+    for (int64_t j = 0; j < J; ++j) {
+      const Eigen::Vector3f& p = rig[size_t(j)];
+      const Eigen::Vector2f u = camera.project({p.x(), p.y(), 0.0f});
+      const int64_t seen = int64_t(u.y()) / patch * side + int64_t(u.x()) / patch;
+      const int64_t nearest = (patches - joints[b][j]).norm(2, -1).argmin().item<int64_t>();
+      CHECK(nearest == seen);
+      CHECK(bias[b][j].argmax().item<int64_t>() == seen);  // the locality prior peaks there too
+    }
+  }
 }
 
 TEST_CASE("a clip's change is each real frame minus their mean, and nothing for a still clip",
@@ -789,83 +821,4 @@ TEST_CASE("model.heading joins the frame tokens and goes with the video, not wit
   const auto code = [&](int64_t c) { return torch::full({sizes.batch}, c, torch::kLong); };
   CHECK(model->without_video(turned, code(kDropVideo)).heading.abs().max().item<float>() == 0.0f);
   CHECK(torch::equal(model->without_video(turned, code(kDropPatches)).heading, turned.heading));
-}
-
-TEST_CASE("silhouette moments: how a body has moved and widened since the window's first frame",
-          "[model]") {
-  // A dark body on a vertical gradient: a 16x8 block (rows x cols) with a 4x4 knob on its
-  // right, moving 3 px right per frame and widening 2 px per frame; frame 3 is empty backdrop,
-  // frame 4 padding.
-  const int64_t L = 5, S = 64;
-  auto video = torch::zeros({1, L, 3, S, S});
-  for (int64_t r = 0; r < S; ++r) video[0].select(2, r).fill_(0.4f + 0.5f * float(r) / S);
-  for (int64_t l = 0; l < 3; ++l) {
-    const int64_t left = 20 + 3 * l, width = 8 + 2 * l;
-    video[0][l].slice(1, 24, 40).slice(2, left, left + width).fill_(0.05f);
-    video[0][l].slice(1, 30, 34).slice(2, left + width, left + width + 4).fill_(0.05f);
-  }
-  auto frames = torch::ones({1, L}, torch::kBool);
-  frames[0][L - 1] = false;
-  const auto m = silhouette_moments(video, frames);
-  REQUIRE(m.sizes() == torch::IntArrayRef({1, L, kSilhouetteFeatures}));
-  // Changes since frame 0, whose block spans columns 20..27 with the knob on 28..31: frame 0
-  // itself has none.
-  CHECK(m[0][0].slice(0, 0, 7).abs().max().item<float>() == 0.0f);
-  CHECK(m[0][0][7].item<float>() == 1.0f);
-  const auto centroid = [](int64_t l) {  // frame l's column centroid, pixels
-    const double block = 16.0 * (8 + 2 * l), knob = 16.0;
-    const double left = 20 + 3 * l, width = 8 + 2 * l;
-    return (block * (left + (width - 1) / 2) + knob * (left + width + 1.5)) / (block + knob);
-  };
-  for (int64_t l = 1; l < 3; ++l) {
-    const double area = 16.0 * (8 + 2 * l) + 16, area0 = 16.0 * 8 + 16;
-    CHECK(m[0][l][1].item<double>() ==
-          Approx(4 * 2 * (centroid(l) - centroid(0)) / S).margin(1e-4));
-    CHECK(m[0][l][0].item<float>() == Approx(0.0f).margin(1e-4));            // rows stay put
-    CHECK(m[0][l][3].item<float>() > m[0][l - 1][3].item<float>() + 0.05f);  // widens
-    CHECK(m[0][l][6].item<double>() == Approx(0.5 * std::log(area / area0)).margin(1e-4));
-    CHECK(m[0][l][7].item<float>() == 1.0f);
-  }
-  CHECK(m[0][3].abs().max().item<float>() == 0.0f);  // nothing but backdrop
-  CHECK(m[0][4].abs().max().item<float>() == 0.0f);  // padded
-  // The skewness of frame 0 says which side the bulk is on: the mirrored body changes it the
-  // other way.
-  const auto mirrored = silhouette_moments(video.flip({4}), frames);
-  CHECK(m[0][1][5].item<float>() * mirrored[0][1][5].item<float>() < 0.0f);
-  // A backdrop whose left and right borders differ is not read, and what changed since a
-  // first frame that was not read is not either.
-  auto textured = video.clone();
-  textured[0][1].slice(2, S / 2, S).mul_(0.5);
-  const auto t = silhouette_moments(textured, frames);
-  CHECK(t[0][1].abs().max().item<float>() == 0.0f);
-  CHECK(t[0][2][7].item<float>() == 1.0f);
-  textured[0][0].slice(2, S / 2, S).mul_(0.5);
-  CHECK(silhouette_moments(textured, frames)[0].abs().max().item<float>() == 0.0f);
-}
-
-TEST_CASE("model.silhouette joins every joint's frame tokens and goes with the video", "[model]") {
-  torch::manual_seed(4);
-  ModelConfig config = tiny_config();
-  config.injection.enabled = false;
-  config.silhouette = true;
-  SkelMoModel model(config);
-  model->eval();
-  SyntheticSizes sizes;
-  sizes.image = 32;
-  const auto in = synthetic_batch(sizes).inputs;
-  torch::NoGradGuard no_grad;
-  const auto cond = model->condition(in);
-  REQUIRE(cond.silhouette.sizes() ==
-          torch::IntArrayRef({sizes.batch, sizes.frames, kSilhouetteFeatures}));
-  const auto x_t = torch::randn({sizes.batch, sizes.frames, sizes.joints, 3});
-  const auto t = torch::full({sizes.batch}, 10, torch::kLong);
-  // silhouette_in starts at zero: a model warm-started from one without it begins as that model.
-  auto moved = cond;
-  moved.silhouette = cond.silhouette + 0.3;
-  CHECK(max_abs(model->forward(x_t, t, in, cond), model->forward(x_t, t, in, moved)) < 1e-6);
-  model->silhouette_in->weight.normal_();
-  CHECK(max_abs(model->forward(x_t, t, in, cond), model->forward(x_t, t, in, moved)) > 1e-4);
-  const auto code = [&](int64_t c) { return torch::full({sizes.batch}, c, torch::kLong); };
-  CHECK(model->without_video(moved, code(kDropVideo)).silhouette.abs().max().item<float>() == 0.0f);
-  CHECK(torch::equal(model->without_video(moved, code(kDropPatches)).silhouette, moved.silhouette));
 }

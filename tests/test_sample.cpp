@@ -58,8 +58,8 @@ namespace {
 // What every test here shares, made once per process: a random ci model saved as a checkpoint
 // (with video dropout, so that guidance is allowed; x0 prediction, so that a random model's
 // joints stay near the character; data.max_joints = 20; one thread, which is fastest for tiny
-// models on a busy machine; the model's motions alone, sample.search_candidate off, unless a test
-// turns it on), a zoo fish of at most 20 joints and a humanoid of more as GLB, and a 12-frame
+// models on a busy machine; the model's motions alone, sample.choose_by_silhouette off, unless a
+// test turns it on), a zoo fish of at most 20 joints and a humanoid of more as GLB, and a 12-frame
 // driving video of it (longer than the window L = 8).
 struct Fixture {
   TempDir dir;
@@ -68,11 +68,11 @@ struct Fixture {
   skelmo::Skeleton skeleton;
   skelmo::render::Video driving;
   Fixture() {
-    config =
-        skelmo::load_config({"configs/ci.yaml"}, {"diffusion.cond_dropout=0.1",
-                                                  "diffusion.prediction=x0", "data.max_joints=20",
-                                                  "run.threads=1", "sample.search_candidate=false"})
-            .config;
+    config = skelmo::load_config(
+                 {"configs/ci.yaml"},
+                 {"diffusion.cond_dropout=0.1", "diffusion.prediction=x0", "data.max_joints=20",
+                  "run.threads=1", "sample.choose_by_silhouette=false"})
+                 .config;
     torch::manual_seed(0);
     skelmo::model::SkelMoModel model(config.model);
     const skelmo::train::TrainState state;
@@ -359,7 +359,8 @@ TEST_CASE("sample.tracks_alone drops the driving video's patches, with guidance 
   CHECK(max_abs_diff(guided, run()) > 1e-5f);
 }
 
-TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not", "[sample]") {
+TEST_CASE("sample.searched_tracks reads a fish turning side-on where the spots do not",
+          "[sample]") {
   // A zoo fish's turn (character and motion seed 3), the protocol's front video at 64 px.
   const skelmo::zoo::Character fish = skelmo::zoo::make_character(skelmo::zoo::Family::fish, 3);
   constexpr int F = 40, S = 64;
@@ -367,8 +368,9 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
       skelmo::zoo::make_motion(fish, skelmo::zoo::MotionKind::turn, 3, F, 24);
   const skelmo::render::Video video = framed_video(fish, motion, S);
   skelmo::Config config =
-      skelmo::load_config({"configs/ci.yaml"}, {"data.image_size=64", "model.tracks=true",
-                                                "data.clip_tracks=true", "sample.fit_tracks=true"})
+      skelmo::load_config({"configs/ci.yaml"},
+                          {"data.image_size=64", "model.tracks=true", "data.clip_tracks=true",
+                           "sample.searched_tracks=true"})
           .config;
   skelmo::Asset asset;
   asset.path = "fish";
@@ -405,7 +407,8 @@ TEST_CASE("sample.fit_tracks reads a fish turning side-on where the spots do not
   CHECK_FALSE(skelmo::fit::search_video(asset, rest.rest, noise, config).has_value());
 }
 
-TEST_CASE("sample.search_candidate keeps the candidate that explains the video best", "[sample]") {
+TEST_CASE("sample.choose_by_silhouette keeps the candidate that explains the video best",
+          "[sample]") {
   const auto& f = fixture();
   auto loaded = skelmo::train::load_model(f.checkpoint);
   // The fixture's fish turning side-on: the random model cannot follow it, the search can.
@@ -418,7 +421,7 @@ TEST_CASE("sample.search_candidate keeps the candidate that explains the video b
   auto options = sample::GenerateOptions::from(config);
   options.diffusion.steps = 2;
   const auto animate = [&](const std::vector<cv::Mat>& frames, bool candidate) {
-    config.sample.search_candidate = candidate;
+    config.sample.choose_by_silhouette = candidate;
     return sample::animate(*loaded.model, diffusion, asset, rest, frames, options, config,
                            torch::kCPU);
   };
@@ -451,7 +454,7 @@ TEST_CASE("sample.search_candidate keeps the candidate that explains the video b
   CHECK(unsearched.costs.empty());
 }
 
-TEST_CASE("model.representation=searched: a model that adds nothing gives the search's motion",
+TEST_CASE("model.representation=search_offset: a model that adds nothing gives the search's motion",
           "[sample]") {
   // The fixture's fish turning side-on, longer than one window; a model whose output layer is
   // zero predicts x0 = 0, which decodes to its origin.
@@ -473,8 +476,8 @@ TEST_CASE("model.representation=searched: a model that adds nothing gives the se
     return sample::animate(*model, diffusion, asset, sample::rest_sample(asset, config), frames,
                            options, config, torch::kCPU);
   };
-  const sample::Animation searched = animate(skelmo::Representation::searched, video.frames);
-  const sample::Animation at_rest = animate(skelmo::Representation::offset, video.frames);
+  const sample::Animation searched = animate(skelmo::Representation::search_offset, video.frames);
+  const sample::Animation at_rest = animate(skelmo::Representation::rest_offset, video.frames);
   REQUIRE(searched.searched);
   CHECK_FALSE(at_rest.searched);  // nothing asks for the search
   REQUIRE(searched.generated.windows.size() > 1);
@@ -495,10 +498,10 @@ TEST_CASE("model.representation=searched: a model that adds nothing gives the se
 
   // Without a plain backdrop there is no search: the rest pose is the origin.
   const std::vector<cv::Mat> noise = noise_like(video.frames);
-  const sample::Animation unsearched = animate(skelmo::Representation::searched, noise);
+  const sample::Animation unsearched = animate(skelmo::Representation::search_offset, noise);
   CHECK_FALSE(unsearched.searched);
   CHECK(unsearched.generated.positions[0].xyz ==
-        animate(skelmo::Representation::offset, noise).generated.positions[0].xyz);
+        animate(skelmo::Representation::rest_offset, noise).generated.positions[0].xyz);
 }
 
 TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads, resumable",
@@ -590,8 +593,7 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
   CHECK(count_lines(file.err) == 1);
 }
 
-TEST_CASE("generation is deterministic, one motion per sample, the same whatever K; averaged draws",
-          "[sample]") {
+TEST_CASE("generation is deterministic, one motion per sample, the same whatever K", "[sample]") {
   const auto& f = fixture();
   auto loaded = skelmo::train::load_model(f.checkpoint);
   const skelmo::Asset asset = skelmo::import_gltf(f.asset, skelmo::import_options(f.config.data));
@@ -622,15 +624,6 @@ TEST_CASE("generation is deterministic, one motion per sample, the same whatever
   CHECK(max_abs_diff(two.positions[0].xyz, guided.positions[0].xyz) < 1e-5f);
   CHECK(max_abs_diff(two.positions[0].xyz, two.positions[1].xyz) > 1e-3f);
   CHECK(max_abs_diff(guided.positions[0].xyz, a.positions[0].xyz) > 1e-4f);  // guidance acts
-  // average = 2: one motion, the mean of the two draws above.
-  options.average = 2;
-  const auto mean = sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
-  REQUIRE(mean.positions.size() == 1);
-  std::vector<float> by_hand = two.positions[0].xyz;
-  for (size_t i = 0; i < by_hand.size(); ++i)
-    by_hand[i] = 0.5f * (by_hand[i] + two.positions[1].xyz[i]);
-  CHECK(max_abs_diff(mean.positions[0].xyz, by_hand) < 1e-5f);
-  options.average = 1;
   options.seed = 1;
   const auto reseeded =
       sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
@@ -642,7 +635,7 @@ TEST_CASE("skelmo sample writes an animated GLB, BVH, joints JSON and preview", 
   TempDir dir;
   const std::string out = dir.path("out");
   const Run r =
-      run_skelmo(f.args(out) + " --set sample.steps=3 --set sample.search_candidate=true");
+      run_skelmo(f.args(out) + " --set sample.steps=3 --set sample.choose_by_silhouette=true");
   INFO(r.err);
   REQUIRE(r.code == 0);
   for (const char* file :

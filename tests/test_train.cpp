@@ -487,7 +487,7 @@ TEST_CASE("a run --from a checkpoint may change all but what fixes the model's m
   const Config run = ci_config();  // train.steps 12
   Config given = run;
   given.train.lr = 0.5;
-  given.data.still_augment = 0.2;
+  given.data.topology_augment = 0.2;
   given.diffusion.cond_dropout = 0.1;  // how training drops the video, not what the net computes
   given.run.seed = 9;
   CHECK(branch_config_mismatch(run, 7, given).empty());
@@ -675,7 +675,7 @@ TEST_CASE("skelmo train --from: a new run from another's checkpoint, refused wit
 
   // Another augmentation is a branch; another model is not, nor an exported one, nor --resume.
   CHECK(test::run_skelmo(
-            train_args(runs.path("still"), "--from " + from + " --set data.still_augment=0.5"))
+            train_args(runs.path("still"), "--from " + from + " --set data.topology_augment=0.5"))
             .code == 0);
   const test::Run model =
       test::run_skelmo(train_args(runs.path("m"), "--from " + from + " --set model.dim=64"));
@@ -811,10 +811,10 @@ TEST_CASE("patch dropout: validation also samples with the tracks alone", "[trai
   CHECK(lines.back()["mpjpe_by"]["unseen_family"].contains("tracks_alone"));
 }
 
-TEST_CASE("model.representation=searched: validation holds the searched root, swaps it too",
+TEST_CASE("model.representation=search_offset: validation holds the searched root, swaps it too",
           "[train]") {
   Config config = ci_config();
-  config.model.representation = Representation::searched;
+  config.model.representation = Representation::search_offset;
   config.diffusion.prediction = Prediction::x0;
   const data::Batch batch = synthetic_batch(synthetic_options(config), 0);
   const int64_t B = batch.size(), L = batch.motion.size(1);
@@ -857,7 +857,7 @@ TEST_CASE("model.representation=searched: validation holds the searched root, sw
   for (const auto& [reason, g] : v.by_reason) CHECK(g.origin);
   CHECK(v.to_json(3)["mpjpe_origin"] == *v.all.origin);
   // Other representations report no origin.
-  config.model.representation = Representation::offset;
+  config.model.representation = Representation::rest_offset;
   model::SkelMoModel offset(config.model);
   CHECK_FALSE(validate(*offset, diffusion, validation, config, alone, torch::kCPU).all.origin);
 }

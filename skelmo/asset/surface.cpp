@@ -1,5 +1,6 @@
 #include "skelmo/asset/surface.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <random>

@@ -2,7 +2,6 @@
 // Points on a mesh's surface, drawn by area: what the surface metrics compare (eval/metrics.h)
 // and what the fit skins and projects (fit/rig.h). torch-free.
 #include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 

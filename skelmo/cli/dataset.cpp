@@ -4,7 +4,7 @@
 //     interrupted build resumes where it stopped (finished shards are kept).
 //   skelmo dataset tracks DIR -c CONFIG --out DIR2 [--train N] [--val M] [--shard i/n]
 //     the first N train and M val samples of DIR, each with the clip tracks the sampler reads
-//     with sample.fit_tracks (sample/dataset_tracks.h); resumes like build
+//     with sample.searched_tracks (sample/dataset_tracks.h); resumes like build
 //   skelmo dataset stats DIR --out REPORT_DIR
 //     counts per category and motion (stats.md), joints.png, frames.png, characters.png,
 //     videos.png
@@ -102,7 +102,8 @@ void add_dataset_command(CLI::App& app) {
   build->callback([b] { run_build(*b); });
 
   auto* tracks = dataset->add_subcommand(
-      "tracks", "samples of a dataset, with the clip tracks the sampler reads (sample.fit_tracks)");
+      "tracks",
+      "samples of a dataset, with the clip tracks the sampler reads (sample.searched_tracks)");
   auto t = std::make_shared<TracksArgs>();
   t->config.add_to(tracks);
   tracks->add_option("dir", t->dir, "source dataset folder")->required();

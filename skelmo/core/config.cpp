@@ -45,10 +45,6 @@ std::vector<ConfigProblem> validate(const Config& c) {
           std::to_string(c.data.view_size) + " must be a multiple of model.video.patch (" +
               std::to_string(m.video.patch) + ")");
 
-  require(c.data.mirror_augment == 0.0 || c.data.views % 2 == 0, "data.mirror_augment",
-          "needs an even data.views (a mirrored orbit view is another view only then), not " +
-              std::to_string(c.data.views));
-
   const auto& d = c.diffusion;
   if (d.schedule == Schedule::linear) {
     require(d.beta_start < d.beta_end, "diffusion.beta_start",
@@ -66,7 +62,7 @@ std::vector<ConfigProblem> validate(const Config& c) {
           "needs model.tracks: the samples it drops the patches of keep only their tracks");
   require(!c.sample.tracks_alone || d.patch_dropout > 0.0, "sample.tracks_alone",
           "needs a model trained with diffusion.patch_dropout > 0");
-  require(!c.sample.fit_tracks || c.data.clip_tracks, "sample.fit_tracks",
+  require(!c.sample.searched_tracks || c.data.clip_tracks, "sample.searched_tracks",
           "needs data.clip_tracks: it replaces the tracks of the whole clip");
   require(!c.data.clip_tracks || c.model.tracks, "data.clip_tracks",
           "needs model.tracks: it says where the point tracks start");

@@ -19,7 +19,7 @@ using Names = std::vector<std::string>;
 
 SKELMO_ENUM(Device, cpu, cuda, auto_)
 SKELMO_ENUM(LogLevel, trace, debug, info, warn, error)
-SKELMO_ENUM(Representation, global, relative, offset, searched)
+SKELMO_ENUM(Representation, global, relative, rest_offset, search_offset)
 SKELMO_ENUM(TopologyBias, embedding, scalar)
 SKELMO_ENUM(Backbone, conv, dinov2)
 SKELMO_ENUM(FusionMode, bidirectional, one_way, none)
@@ -73,7 +73,7 @@ struct DataConfig {
   int64_t zoo_count, shard_size, jpeg_quality, workers;
   int64_t fps, frames, image_size, views, view_size, vertex_samples, max_joints, max_vertices,
       max_render_size;
-  double topology_augment, still_augment, mirror_augment;
+  double topology_augment;
   bool clip_tracks;
   SKELMO_SECTION_DEFAULTS(DataConfig)
   template <class V>
@@ -112,18 +112,10 @@ struct DataConfig {
     v("topology_augment", topology_augment, 0.0,
       "probability that a training sample's skeleton is augmented (joints removed or inserted)",
       in_range(0.0, 1.0));
-    v("still_augment", still_augment, 0.0,
-      "probability that a training window holds its first frame, video and motion: a still video "
-      "means a still motion",
-      in_range(0.0, 1.0));
-    v("mirror_augment", mirror_augment, 0.0,
-      "probability that a training sample is mirrored left-right (character, motion, video and "
-      "views together: the world a mirror shows is as valid as this one); needs even data.views",
-      in_range(0.0, 1.0));
     v("clip_tracks", clip_tracks, false,
       "point tracks (model.tracks) follow the whole clip from its first frame and a window takes "
-      "its rows of them: a window that starts mid-clip sees how far each spot has moved since the "
-      "clip began (where a turn has got to), not only within the window; needs model.tracks");
+      "its rows of them (how far each spot has moved since the clip began), rather than starting "
+      "at the window's first frame; needs model.tracks");
   }
 };
 
@@ -174,7 +166,7 @@ struct ModelConfig {
   double mlp_ratio, dropout;
   TopologyBias topology_bias;
   Representation representation;
-  bool tracks, heading, silhouette;
+  bool tracks, heading;
   VideoEncoderConfig video;
   FusionConfig fusion;
   InjectionConfig injection;
@@ -193,10 +185,11 @@ struct ModelConfig {
     v("topology_bias", topology_bias, TopologyBias::embedding,
       "skeletal attention topology term: embedding (AnyTop q/k embeddings) or scalar (per head)");
     v("representation", representation, Representation::global,
-      "motion as global xyz (paper), parent-relative offsets (ablation, Sec. 5.3), offset: "
-      "global xyz minus the rest pose (zero = the rest pose held), or searched: global xyz minus "
-      "the rest pose moved per frame by the root searched against the video (zero = the "
-      "search's motion; the rest pose where there is none: a backdrop that is not plain)");
+      "the motion the model works in: global xyz (paper), relative: parent-relative offsets "
+      "(ablation, Sec. 5.3), rest_offset: global xyz minus the rest pose (zero = the rest pose "
+      "held), or search_offset: global xyz minus the rest pose moved per frame by the root "
+      "searched against the video (zero = the search's motion; the rest pose where the video "
+      "has no plain backdrop to search against)");
     v("tracks", tracks, false,
       "each joint also follows the spot under its framed rest place through the driving video "
       "(Lucas-Kanade optical flow): the displacement joins its frame tokens and moves its "
@@ -205,10 +198,6 @@ struct ModelConfig {
       "each frame also gets the rest pose turned about the vertical axis by the heading fitted to "
       "its point tracks (least squares over the held tracks, whatever the character is), which "
       "joins its frame tokens; needs model.tracks");
-    v("silhouette", silhouette, false,
-      "each frame also gets how its foreground (against the backdrop read from the frame's "
-      "borders) has changed since the window's first frame: centroid, spread, lean, skew, size; "
-      "it joins all its joint tokens and shows a turn or travel in depth that point tracks miss");
     v.section("video", video, "video encoder (paper Sec. 4.3)");
     v.section("fusion", fusion, "bidirectional video-skeleton fusion (paper Sec. 4.3)");
     v.section("injection", injection, "skinning-aware texture-semantic injection (paper Sec. 4.2)");
@@ -237,8 +226,8 @@ struct DiffusionConfig {
       in_range(0.0, 1.0));
     v("patch_dropout", patch_dropout, 0.0,
       "probability that a training sample keeps only its point tracks of the video (its patches "
-      "dropped): the model also learns to read motion from the tracks alone, a cue that does not "
-      "depend on the family; needs model.tracks",
+      "dropped), so that the model also learns to read motion from the tracks alone; needs "
+      "model.tracks",
       in_range(0.0, 1.0));
   }
 };
@@ -296,9 +285,9 @@ struct EvalConfig {
 
 struct SampleConfig {
   Sampler sampler;
-  int64_t steps, samples, average, fit_iterations, ik_iterations;
+  int64_t steps, samples, ik_iterations;
   double eta, guidance, window_overlap, ik_tolerance;
-  bool tracks_alone, fit_tracks, search_candidate, ik;
+  bool tracks_alone, searched_tracks, choose_by_silhouette, ik;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
   template <class V>
   void visit(V& v) {
@@ -309,10 +298,6 @@ struct SampleConfig {
       in_range(0.0, 100.0));
     v("samples", samples, 1,
       "motions sampled per video (different noise); the first is the main output", in_range(1, 64));
-    v("average", average, 1,
-      "draws (different noise) averaged into each motion, joint positions before IK; > 1 "
-      "estimates the mean of what the video allows: a lower MPJPE, a smoother motion",
-      in_range(1, 64));
     v("window_overlap", window_overlap, 0.5,
       "share of the window (data.frames) that consecutive windows of a longer video overlap "
       "and cross-fade over",
@@ -320,20 +305,14 @@ struct SampleConfig {
     v("tracks_alone", tracks_alone, false,
       "read only the point tracks of the driving video, its patches dropped as "
       "diffusion.patch_dropout does in training");
-    v("fit_tracks", fit_tracks, false,
-      "read the clip tracks (data.clip_tracks) off the asset's root found per frame by a search "
-      "over headings and depths against the video's silhouette, not off spots followed in the "
-      "video (those miss a body seen end-on that turns); videos whose backdrop is not plain are "
-      "tracked as before");
-    v("fit_iterations", fit_iterations, 0,
-      "steps of the gradient fit (silhouette and flow) that refines that search; 0: the search "
-      "alone",
-      in_range(0, 100000));
-    v("search_candidate", search_candidate, true,
-      "output, for each sampled motion, whichever explains the video's silhouette best: it, it "
-      "slid onto the silhouette, or that search's motion (the rest pose turned and moved per "
-      "frame to the silhouette); on characters unlike the training data the model's own pose "
-      "is worse than the rest pose. Videos whose backdrop is not plain keep the model's");
+    v("searched_tracks", searched_tracks, false,
+      "the clip tracks (data.clip_tracks) are the joints of the asset's root searched per frame "
+      "against the video's silhouette (over headings and depths), projected, not spots followed "
+      "by optical flow; videos without a plain backdrop are tracked by flow");
+    v("choose_by_silhouette", choose_by_silhouette, true,
+      "output, for each sampled motion, whichever of three explains the video's silhouette best: "
+      "the model's motion, the same slid onto the silhouette, or the root search's motion (the "
+      "rest pose turned and moved per frame); videos without a plain backdrop keep the model's");
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("ik_tolerance", ik_tolerance, 1e-5, "IK stops when the mean joint error falls below this",

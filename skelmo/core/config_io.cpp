@@ -11,6 +11,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "skelmo/core/config_retired.h"
 #include "skelmo/core/error.h"
 
 namespace skelmo {
@@ -218,6 +219,7 @@ void apply_layer(Config& config, const YAML::Node& root, const Layer& layer, Ori
   if (!root.IsMap())
     throw ConfigError(layer.where(root) +
                       ": expected a mapping of sections (known: " + join(keys_of(config)) + ")");
+  upgrade_retired_keys(root, [&](const YAML::Node& node) { return layer.where(node); });
   Reader reader(root, "", layer, origins);
   config.visit(reader);
   reader.allow("extends");

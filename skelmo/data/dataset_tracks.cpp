@@ -81,7 +81,7 @@ TrackedDatasetReport write_tracked_dataset(const data::Dataset& source, const Co
       {"source", source.dir()},
       {"train", options.train},
       {"val", options.val},
-      {"by", "sample.fit_tracks: fit::search_root on the stored frames, through their camera"},
+      {"by", "sample.searched_tracks: fit::search_root on the stored frames, through their camera"},
       {"roots", true}};
   create_directories_or_throw((fs::path(options.out) / "shards").string(), "--out");
   const std::string info_path = (fs::path(options.out) / "dataset.json").string();

@@ -1,10 +1,10 @@
 #pragma once
 // `skelmo dataset tracks`: a dataset whose samples carry the clip tracks the sampler reads with
-// sample.fit_tracks (root_search.h: the rest mesh turned and moved per frame to match the
+// sample.searched_tracks (root_search.h: the rest mesh turned and moved per frame to match the
 // video's silhouette, its joints projected), so that a model trains on the tracks it is given
 // when sampling rather than on the spots collate follows (fit::point_tracks), which a body
 // seen end-on turns away from; and the searched root itself (searched_roots), the origin of
-// model.representation = searched.
+// model.representation = search_offset.
 #include <cstdint>
 #include <string>
 

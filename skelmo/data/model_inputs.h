@@ -25,7 +25,7 @@ struct ModelInputs {
   // `video`), made by the loader over the whole clip (data.clip_tracks); undefined: the model
   // tracks the window's own frames.
   torch::Tensor tracks;
-  // Optional root searched against the video (model.representation = searched), [B, L, 3, 4]:
+  // Optional root searched against the video (model.representation = search_offset), [B, L, 3, 4]:
   // per frame the rigid transform (R | t) taking the rest joints to the search's, identity where
   // a sample has none; undefined: the rest pose for all.
   torch::Tensor roots;

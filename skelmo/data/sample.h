@@ -52,12 +52,12 @@ struct Sample {
   nlohmann::json camera;                    // the video camera (render::Camera::to_json)
   nlohmann::json render;                    // randomized render choices (background, light, ...)
   // [L, J, 3] clip tracks (row, col, held) in pixels of the stored frames, the ones the sampler
-  // reads with sample.fit_tracks (`skelmo dataset tracks`); empty: collate tracks the video
+  // reads with sample.searched_tracks (`skelmo dataset tracks`); empty: collate tracks the video
   // itself (fit::point_tracks).
   std::vector<float> tracks;
   // [L, 3, 4] the root searched against the stored frames (`skelmo dataset tracks`), per frame
   // the rigid transform (R | t, x -> R x + t, normalized space) taking the rest joints to the
-  // search's: the `searched` representation's origin; empty: none (the rest pose).
+  // search's: the `search_offset` representation's origin; empty: none (the rest pose).
   std::vector<float> roots;
 
   int num_joints() const { return int(parents.size()); }

@@ -331,7 +331,6 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                          {"model_image_size", config.data.image_size},
                          {"camera", "front, 2 m, framed on the character (render/framing.h)"},
                          {"samples", config.eval.samples},
-                         {"average", config.sample.average},
                          {"ddim_steps", config.eval.steps},
                          {"optimize_iterations", options.optimize_iterations}};
   if (options.truth_tracks != TruthTracks::off)
@@ -371,11 +370,7 @@ std::string results_table(const nlohmann::json& results) {
   out << "Protocol: " << protocol.at("cases") << " " << protocol.at("split").get<std::string>()
       << " cases, " << protocol.at("frames") << " frames, "
       << protocol.at("camera").get<std::string>() << "; " << protocol.at("samples")
-      << " sample(s) per case"
-      << (protocol.value("average", 1) > 1
-              ? " (each the mean of " + std::to_string(protocol.value("average", 1)) + " draws)"
-              : std::string())
-      << ", mean over cases of the per-case mean (best of k in brackets when "
+      << " sample(s) per case, mean over cases of the per-case mean (best of k in brackets when "
          "k > 1), +- the spread over cases. Lower is better.\n";
   const bool best = protocol.at("samples").get<int>() > 1;
   for (const std::string group : {"unseen_family", "unseen_motion", "overall"}) {

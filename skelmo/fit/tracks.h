@@ -2,7 +2,7 @@
 // Cues read from a driving video by classical vision (OpenCV), the same for any character, so a
 // family never seen in training shows them as plainly as any other: point tracks (where the
 // spot under each joint's framed rest place goes, by pyramidal Lucas-Kanade optical flow), the
-// heading fitted to them, and the silhouette's moments.
+// and the heading fitted to them.
 #include <torch/torch.h>
 
 namespace skelmo::fit {
@@ -35,22 +35,5 @@ torch::Tensor track_heading(const torch::Tensor& tracks, const torch::Tensor& st
 // [B, L], minus the rest -> [B, L, J, 3], zero on padded joints.
 torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor& heading,
                                   const torch::Tensor& joint_mask);
-
-// Silhouette moments of every frame (model.silhouette), a cue that holds for any character and
-// shows what point tracks cannot: a body seen end-on that turns side-on grows wide, one that
-// travels in depth grows or shrinks, one that travels sideways moves its centroid (a track's
-// spot on the surface turns out of view or slides along the body instead). video [B, L, 3, H, W]
-// in [0, 1], frame_mask [B, L] -> [B, L, kSilhouetteFeatures]: how foreground_mask of
-// frame l has changed since the window's first frame, so that the cue says what changed, not
-// what shape the character has (a fish's outline is not a quadruped's): the centroid's move
-// (row, col; x4 the frame's half side), the log ratios of the standard deviations (row, col),
-// the change of the row-col correlation and of the columns' skewness / 3 (clamped to [-1, 1]:
-// which side a turned body's bulk is on), half the log ratio of the pixel counts, and 1 where
-// the frame is read. Zero on padded frames and where a frame, or the window's first, is not
-// read: fewer than 4 pixels of foreground, or a backdrop that is not plain (its left and right
-// borders differ: texture or clutter, against which the mask would be half backdrop). Runs on
-// the CPU, no autograd.
-inline constexpr int64_t kSilhouetteFeatures = 8;
-torch::Tensor silhouette_moments(const torch::Tensor& video, const torch::Tensor& frame_mask);
 
 }  // namespace skelmo::fit

@@ -65,12 +65,10 @@ std::vector<float> spots_heading(const std::vector<float>& rest,
   return {heading.data_ptr<float>(), heading.data_ptr<float>() + F};
 }
 
-// The search's terms: eval's defaults (masks by foreground_mask, right for the flat or
-// graded backdrops the zoo renders), the config's fit steps and seed.
+// The search's terms: the optimization's defaults (masks by foreground_mask, right for the flat
+// or graded backdrops the zoo renders) and the config's seed.
 OptimizeOptions search_terms(const Config& config) {
   OptimizeOptions terms;
-  terms.iterations = int(config.sample.fit_iterations);
-  terms.root_only_fraction = 1.0f;  // the root alone: turn and travel, no pose
   terms.seed = uint64_t(config.run.seed);
   return terms;
 }
@@ -93,10 +91,6 @@ std::optional<RootSearch> search_video(const Asset& asset, const std::vector<flo
   const float fps = float(config.data.fps);
   search.motion = search_root(asset.skeleton, asset.mesh, search.cameras, frames, fps, {}, terms,
                               spots_heading(rest, frames));
-  if (terms.iterations > 0)
-    search.motion = optimize_motion(asset.skeleton, asset.mesh, search.cameras, frames, fps, terms,
-                                    {}, &search.motion)
-                        .motion;
   search.seconds = seconds_since(start);
   return search;
 }

@@ -1,16 +1,18 @@
 #pragma once
 // The asset's root found in the driving video by search rather than by a model: per frame the
 // rest mesh turned and moved to match the video's silhouette (search_root, through the
-// protocol's front camera framed on the asset, the spots' heading as its prior; then
-// sample.fit_iterations steps of eval/optimize.h's gradient fit, if any). It moves the whole
-// skeleton, hidden joints too, and serves twice:
-//  - sample.fit_tracks: the clip tracks the model reads are that root motion's (searched_tracks).
+// protocol's front camera framed on the asset, the spots' heading as its prior). It moves the
+// whole skeleton, hidden joints too, and serves three ways:
+//  - sample.searched_tracks: the clip tracks the model reads are that root motion's
+//    (searched_tracks);
 //    point_tracks follows the spot under each joint's framed rest place; on a body seen
 //    end-on most joints lie behind its nearest end, so their spots follow that end's surface or
 //    the backdrop, and a turn that swings the body side-on is lost (a fish's turn: the tracks
 //    miss its joints by more than the joints move);
-//  - sample.search_candidate: the motion itself competes with the model's (animate.h), in
-//    video_costs through the same cameras.
+//  - sample.choose_by_silhouette: the motion itself competes with the model's (animate.h), in
+//    video_costs through the same cameras;
+//  - model.representation = search_offset: the model's motion is an offset from it
+//    (searched_roots).
 #include <torch/torch.h>
 
 #include <opencv2/core.hpp>
@@ -53,7 +55,7 @@ torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
 
 // The search's motion as the rest pose moved per frame: [F, 3, 4], the rigid transform
 // (R | t, x -> R x + t, normalized space) of the root's global from the rest's to frame l's,
-// which moves every joint alike (the search turns and moves the root alone). The `searched`
+// which moves every joint alike (the search turns and moves the root alone). The `search_offset`
 // representation's origin (data::Sample::roots).
 torch::Tensor searched_roots(const RootSearch& search, const Asset& asset);
 

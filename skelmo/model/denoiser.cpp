@@ -38,7 +38,7 @@ void check_inputs(const data::ModelInputs& in) {
               "model: roots ", in.roots.sizes(), " must be [B, L, 3, 4]");
 }
 
-// The offset representations' origin: per frame when searched, else the rest pose.
+// The offset representations' origin: per frame with search_offset, else the rest pose.
 const torch::Tensor& origin(const Condition& condition) {
   return condition.origin.defined() ? condition.origin : condition.rest;
 }
@@ -197,13 +197,6 @@ SkelMoModelImpl::SkelMoModelImpl(const ModelConfig& config) : config_(config) {
     heading_in->weight.zero_();
     heading_in->bias.zero_();
   }
-  if (config.silhouette) {  // zero at first too
-    silhouette_in =
-        register_module("silhouette_in", torch::nn::Linear(fit::kSilhouetteFeatures, dim));
-    torch::NoGradGuard no_grad;
-    silhouette_in->weight.zero_();
-    silhouette_in->bias.zero_();
-  }
   norm_out = register_module("norm_out", layer_norm(dim));
   out = register_module("out", torch::nn::Linear(dim, 3));
   {
@@ -240,15 +233,9 @@ void SkelMoModelImpl::window_condition(const data::ModelInputs& in, Condition& c
   cond.video = video_condition(in);
   const int64_t side = patch_side(cond.video);
   cond.place = fit::joint_grid_place(in.rest, in.joint_mask, side);
-  cond.origin = config_.representation == Representation::searched && in.roots.defined()
+  cond.origin = config_.representation == Representation::search_offset && in.roots.defined()
                     ? moved_rest(in.roots, in.rest, in.joint_mask)
                     : torch::Tensor();
-  if (config_.silhouette) {
-    TORCH_CHECK(in.video.defined(),
-                "model: model.silhouette reads the video frames, which are missing (precomputed "
-                "video features only)");
-    cond.silhouette = fit::silhouette_moments(in.video, in.frame_mask).to(in.rest.dtype());
-  }
   if (!config_.tracks) return;
   TORCH_CHECK(in.video.defined(),
               "model: model.tracks follows the video frames, which are "
@@ -330,8 +317,6 @@ torch::Tensor SkelMoModelImpl::embed(const torch::Tensor& x_t, const torch::Tens
   auto frames_in = motion_in->forward(x_t) + rest_embedding;  // [B, L, J, C]
   if (track_in) frames_in = frames_in + track_in->forward(condition.tracks);
   if (heading_in) frames_in = frames_in + heading_in->forward(condition.heading);
-  if (silhouette_in)  // [B, L, C], the same for every joint of the frame
-    frames_in = frames_in + silhouette_in->forward(condition.silhouette).unsqueeze(2);
   auto h = torch::cat({rest_embedding, frames_in}, 1) + place;
   const auto time = time_embed->forward(sinusoidal_embedding(t, config_.dim).to(h.dtype()));
   const auto frames = torch::arange(L + 1, t.options().dtype(torch::kLong));
@@ -385,9 +370,6 @@ Condition SkelMoModelImpl::without_video(const Condition& condition,
   if (condition.heading.defined())
     out.heading =
         torch::where(code == kDropVideo, torch::zeros_like(condition.heading), condition.heading);
-  if (condition.silhouette.defined())
-    out.silhouette = torch::where(code.view({-1, 1, 1}) == kDropVideo,
-                                  torch::zeros_like(condition.silhouette), condition.silhouette);
   return out;
 }
 

@@ -36,7 +36,7 @@ struct Condition {
   torch::Tensor injection_mask;  // [B, J, J] bool
   torch::Tensor parents;         // [B, J] int64, -1 for roots and padding
   torch::Tensor rest;            // [B, J, 3] rest pose (the `offset` representation's origin)
-  // [B, L, J, 3] the `searched` representation's origin, the rest pose moved by the window's
+  // [B, L, J, 3] the `search_offset` representation's origin, the rest pose moved by the window's
   // roots (moved_rest); undefined: the rest pose.
   torch::Tensor origin;
   torch::Tensor place;  // [B, J, 2] where each joint is seen in the patch grid (joint_grid_place)
@@ -46,8 +46,6 @@ struct Condition {
   // [B, L, J, 3] (model.heading; else undefined): the rest pose turned about the vertical axis by
   // frame l's heading fitted to the tracks, minus the rest pose (track_heading).
   torch::Tensor heading;
-  // [B, L, kSilhouetteFeatures] (model.silhouette; else undefined): silhouette_moments.
-  torch::Tensor silhouette;
 };
 
 struct DenoiserBlockOptions {
@@ -107,7 +105,7 @@ class DenoiserBlockImpl : public torch::nn::Module {
 TORCH_MODULE(DenoiserBlock);
 
 // What a sample's video loses in a forward pass (drop_video codes; a bool true is kDropVideo):
-// nothing; all of it, video tokens, tracks, heading and silhouette, for classifier-free guidance
+// nothing; all of it, video tokens, tracks and heading, for classifier-free guidance
 // (diffusion.cond_dropout); or its patch tokens alone, the cues read by classical vision kept
 // (diffusion.patch_dropout).
 constexpr int64_t kKeepVideo = 0, kDropVideo = 1, kDropPatches = 2;
@@ -154,14 +152,14 @@ class SkelMoModelImpl : public torch::nn::Module {
                       const Condition& condition);
   BlockContext context(const data::ModelInputs& in, const Condition& condition, int64_t frames);
   // `condition` with what drop_video [B] (optional, codes as in forward) takes away: the video
-  // tokens replaced by the learned null token, and the tracks, heading and silhouette by none
+  // tokens replaced by the learned null token, and the tracks and heading by none
   // unless only the patches go.
   Condition without_video(const Condition& condition, const torch::Tensor& drop_video);
 
   const ModelConfig& config() const { return config_; }
 
   torch::nn::Linear motion_in{nullptr}, rest_in{nullptr}, video_in{nullptr}, view_in{nullptr},
-      track_in{nullptr}, heading_in{nullptr}, silhouette_in{nullptr}, out{nullptr};
+      track_in{nullptr}, heading_in{nullptr}, out{nullptr};
   torch::nn::Sequential time_embed{nullptr};
   TopologyEmbedding topology{nullptr};
   ConvBackbone backbone{nullptr};  // model.video.backbone = conv

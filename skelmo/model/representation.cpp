@@ -70,8 +70,8 @@ torch::Tensor to_representation(Representation representation, const torch::Tens
   switch (representation) {
     case Representation::relative:
       return to_relative(global, parents);
-    case Representation::offset:
-    case Representation::searched:
+    case Representation::rest_offset:
+    case Representation::search_offset:
       return global - per_frame(origin);
     case Representation::global:
       break;
@@ -84,8 +84,8 @@ torch::Tensor from_representation(Representation representation, const torch::Te
   switch (representation) {
     case Representation::relative:
       return to_global(motion, parents);
-    case Representation::offset:
-    case Representation::searched:
+    case Representation::rest_offset:
+    case Representation::search_offset:
       return motion + per_frame(origin);
     case Representation::global:
       break;

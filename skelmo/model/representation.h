@@ -23,8 +23,8 @@ torch::Tensor to_relative(const torch::Tensor& global, const torch::Tensor& pare
 // The inverse: offsets summed along the tree. x [B, L, J, 3] or [B, J, 3].
 torch::Tensor to_global(const torch::Tensor& relative, const torch::Tensor& parents);
 
-// Either direction for a representation switch; `global` is the identity, `offset` and
-// `searched` subtract their origin from motion [B, L, J, 3]: the rest pose [B, J, 3] in every
+// Either direction for a representation switch; `global` is the identity, `rest_offset` and
+// `search_offset` subtract their origin from motion [B, L, J, 3]: the rest pose [B, J, 3] in every
 // frame, or one pose per frame [B, L, J, 3] (the rest pose moved by the searched root,
 // moved_rest).
 torch::Tensor to_representation(Representation representation, const torch::Tensor& global,

@@ -10,17 +10,18 @@ namespace skelmo::sample {
 Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
                   const Asset& asset, const data::Sample& rest, const std::vector<cv::Mat>& frames,
                   GenerateOptions options, const Config& config, c10::Device device) {
-  const bool fit_tracks = config.sample.fit_tracks && !options.given_tracks.defined();
-  const bool candidate = config.sample.search_candidate;
-  const bool origin = config.model.representation == Representation::searched;
+  const bool searched_tracks = config.sample.searched_tracks && !options.given_tracks.defined();
+  const bool candidate = config.sample.choose_by_silhouette;
+  const bool origin = config.model.representation == Representation::search_offset;
   Animation a;
   std::optional<fit::RootSearch> search;
-  if (fit_tracks || candidate || origin)
+  if (searched_tracks || candidate || origin)
     search = fit::search_video(asset, rest.rest, frames, config);
   a.searched = search.has_value();
   if (search) {
     a.search_seconds = search->seconds;
-    if (fit_tracks) options.given_tracks = fit::searched_tracks(*search, asset, rest.rest, config);
+    if (searched_tracks)
+      options.given_tracks = fit::searched_tracks(*search, asset, rest.rest, config);
     if (origin) options.given_roots = fit::searched_roots(*search, asset);
   }
 

@@ -32,7 +32,6 @@ GenerateOptions GenerateOptions::from(const Config& config) {
   o.diffusion.eta = config.sample.eta;
   o.diffusion.guidance = config.sample.guidance;
   o.samples = int(config.sample.samples);
-  o.average = int(config.sample.average);
   o.seed = uint64_t(config.run.seed);
   o.window = int(config.data.frames);
   o.image_size = int(config.data.image_size);
@@ -67,7 +66,7 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   if (frames.empty()) throw InputError("sample: the driving video has no frames");
   torch::NoGradGuard no_grad;
   const int F = int(frames.size()), J = rest.num_joints(), L = options.window;
-  const int64_t K = int64_t(options.samples) * options.average;  // draws
+  const int64_t K = options.samples;
   Generated out;
   out.windows = plan_windows(F, L, options.overlap);
 
@@ -162,14 +161,7 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   }
   progress.finish();
   for (int64_t k = 0; k < options.samples; ++k) {
-    JointPositions motion = blend_windows(out.windows, parts[size_t(k * options.average)], F);
-    for (int a = 1; a < options.average; ++a) {
-      const JointPositions draw =
-          blend_windows(out.windows, parts[size_t(k * options.average + a)], F);
-      for (size_t i = 0; i < motion.xyz.size(); ++i) motion.xyz[i] += draw.xyz[i];
-    }
-    for (float& x : motion.xyz) x /= float(options.average);
-    out.positions.push_back(std::move(motion));
+    out.positions.push_back(blend_windows(out.windows, parts[size_t(k)], F));
   }
   return out;
 }

@@ -24,7 +24,6 @@ namespace skelmo::sample {
 struct GenerateOptions {
   diffusion::SampleOptions diffusion;     // sampler, steps, eta, guidance
   int samples = 1;                        // K
-  int average = 1;                        // A: draws averaged into each of the K motions
   uint64_t seed = 0;                      // run.seed
   int window = 40;                        // L = data.frames
   int image_size = 128, view_size = 128;  // data.image_size, data.view_size
@@ -36,7 +35,7 @@ struct GenerateOptions {
   // clip_tracks); undefined: tracked.
   torch::Tensor given_tracks;
   // [F, 3, 4] the root searched against the video (searched_roots), the origin of
-  // model.representation = searched; undefined: the rest pose.
+  // model.representation = search_offset; undefined: the rest pose.
   torch::Tensor given_roots;
   static GenerateOptions from(const Config& config);
 };

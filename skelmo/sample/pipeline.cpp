@@ -99,27 +99,27 @@ Animation run_job(SampleJob& job) {
   const GenerateOptions options = GenerateOptions::from(config);
   const diffusion::GaussianDiffusion diffusion(config.diffusion);
   logger->info(
-      "{} {} steps (eta {}, guidance {}), {} sample(s) of {} draw(s) each, seed {}, window {} "
-      "frames, overlap {}, on {}",
+      "{} {} steps (eta {}, guidance {}), {} sample(s), seed {}, window {} frames, overlap {}, "
+      "on {}",
       to_string(options.diffusion.sampler), options.diffusion.steps, options.diffusion.eta,
-      options.diffusion.guidance, options.samples, options.average, options.seed, options.window,
-      options.overlap, job.device.str());
+      options.diffusion.guidance, options.samples, options.seed, options.window, options.overlap,
+      job.device.str());
   Animation a = animate(*job.model, diffusion, job.asset, rest, job.video.frames, options, config,
                         job.device);
   job.seconds.views_features += a.generated.condition_seconds;
   job.seconds.search += a.search_seconds;
   job.seconds.sampling += a.generated.sampling_seconds;
   job.seconds.ik += a.ik_seconds;
-  const bool origin = config.model.representation == Representation::searched;
-  const bool search = config.sample.fit_tracks || config.sample.search_candidate || origin;
+  const bool origin = config.model.representation == Representation::search_offset;
+  const bool search = config.sample.searched_tracks || config.sample.choose_by_silhouette || origin;
   if (search && !a.searched)
     logger->warn(
         "the video's backdrop is not plain (no silhouette to search against): its clip tracks "
         "follow spots, the model's motion starts from the rest pose and the outputs are the "
-        "model's (sample.fit_tracks, model.representation = searched, sample.search_candidate)");
-  if (a.searched && config.sample.fit_tracks)
-    logger->info("clip tracks of the root searched against the video ({} fit steps)",
-                 config.sample.fit_iterations);
+        "model's (sample.searched_tracks, model.representation = search_offset, "
+        "sample.choose_by_silhouette)");
+  if (a.searched && config.sample.searched_tracks)
+    logger->info("clip tracks of the root searched against the video");
   if (a.searched && origin)
     logger->info("the model's motion is an offset from the root searched against the video");
   for (size_t k = 0; k < a.costs.size(); ++k)
@@ -188,7 +188,6 @@ nlohmann::json write_job(SampleJob& job, const Animation& result) {
       {"eta", options.diffusion.eta},
       {"guidance", options.diffusion.guidance},
       {"samples", options.samples},
-      {"average", options.average},
       {"seed", options.seed},
       {"window", options.window},
       {"overlap", options.overlap},
@@ -201,7 +200,7 @@ nlohmann::json write_job(SampleJob& job, const Animation& result) {
         {"max_iterations", ik_iterations}}},
       {"outputs",
        {{"sources", result.sources},
-        {"search_candidate", config.sample.search_candidate},
+        {"choose_by_silhouette", config.sample.choose_by_silhouette},
         {"searched", result.searched},
         {"video_costs", costs}}},
       {"joints_json", ik ? "ik: the exported motion's joints (exact bone lengths)"

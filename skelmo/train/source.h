@@ -62,7 +62,7 @@ struct ValidationSet {
   // swapped-video MPJPE: [B, L, 3, H, W], and the partner's video_features when defined.
   torch::Tensor swapped_video, swapped_video_features;
   // The partner's searched roots [B, L, 3, 4] (undefined when it has none): its video's root
-  // motion, moving this sample's rest pose (model.representation = searched).
+  // motion, moving this sample's rest pose (model.representation = search_offset).
   torch::Tensor swapped_roots;
   std::vector<std::string> reasons;  // split_reason of the whole subset, sorted, unique
   int64_t total = 0;                 // samples in the whole subset

@@ -47,7 +47,7 @@ bool tracks_alone(const Config& config) {
 }
 
 bool searched(const Config& config) {
-  return config.model.representation == Representation::searched;
+  return config.model.representation == Representation::search_offset;
 }
 
 // Adds the figures of `batch` (a chunk of the subset) to `s`, laid out as in validate(). The

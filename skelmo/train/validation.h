@@ -23,7 +23,7 @@ namespace skelmo::train {
 struct MpjpeGroup {
   double mpjpe = 0, rest = 0, swapped = 0;  // mean over samples, normalized units
   std::optional<double> tracks_alone;       // the video's patches dropped (patch_dropout > 0)
-  std::optional<double> origin;  // the searched root's motion held (representation = searched)
+  std::optional<double> origin;  // the searched root's motion held (representation = search_offset)
   int64_t count = 0;
 };
 
