@@ -8,7 +8,8 @@ Table 2: each variant's difference from the reference, paired over the same test
 (variant - reference; positive = the variant is worse), with a 95% bootstrap interval over
 cases: the cases vary far more between each other than the variants do, so only the paired
 difference says whether a variant is really better or worse. Seeded: the same JSONs give the
-same intervals. Plain Python (no numpy), as sweep.sh runs it.
+same intervals; the bootstrap is scripts/paired.py's, the one every table in experiments/ uses.
+Plain Python (no numpy), as sweep.sh runs it.
 """
 import argparse
 import glob
@@ -16,8 +17,9 @@ import json
 import os
 import random
 
+from paired import RESAMPLES, difference_cell
+
 GROUPS = [("unseen_family", "unseen family"), ("unseen_motion", "unseen motion"), ("overall", "all")]
-RESAMPLES = 10000
 
 
 def load(path):
@@ -53,12 +55,7 @@ def paired_cell(reference, variant, group, metric, rng):
     ids = sorted(i for i in ref if i in var and (group == "overall" or ref[i][0] == group))
     if not ids:
         return "-"
-    diffs = [var[i][1] - ref[i][1] for i in ids]
-    n = len(diffs)
-    means = sorted(sum(rng.choices(diffs, k=n)) / n for _ in range(RESAMPLES))
-    low, high = means[int(0.025 * RESAMPLES)], means[int(0.975 * RESAMPLES) - 1]
-    mark = " (worse)" if low > 0 else " (better)" if high < 0 else ""
-    return f"{sum(diffs) / n:+.4f} [{low:+.4f}, {high:+.4f}]{mark}"
+    return difference_cell([var[i][1] - ref[i][1] for i in ids], rng, mark=True)
 
 
 def main():
