@@ -1,12 +1,13 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """How far the searched root held is from the truth, against the rest pose held, over whole clips.
+
+  /usr/bin/python3 scripts/searched_root_error.py DATASET [--split train|val] [--by reason|family|motion]
 
 Reads a dataset made by `skelmo dataset tracks` (shards with `roots`, datasets/README.md) with the
 standard library alone and prints, per group of samples that have a search, the mean joint error
-of the rest pose and of the rest pose moved by the searched root (model.representation=searched's
-origin), in normalized units.
-
-  searched_roots.py DATASET [--split train|val] [--by reason|family|motion]
+of the rest pose and of the rest pose moved by the searched root (model.representation=
+search_offset's origin), in normalized units. Samples without a search (no plain backdrop) are
+left out: their origin is the rest pose. experiments/representation cites it.
 """
 import argparse
 import json
@@ -29,10 +30,11 @@ def shard_reader(path):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("dataset")
-    parser.add_argument("--split", default="val")
-    parser.add_argument("--by", default="reason", choices=["reason", "family", "motion"])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("dataset", help="a dataset made by skelmo dataset tracks")
+    parser.add_argument("--split", default="val", help="the split to read (default val)")
+    parser.add_argument("--by", default="reason", choices=["reason", "family", "motion"],
+                        help="group by split reason, family or family and motion")
     args = parser.parse_args()
     manifest = json.load(open(args.dataset + "/manifest.json"))["samples"]
     groups = {}
