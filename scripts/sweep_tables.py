@@ -16,8 +16,10 @@ import glob
 import json
 import os
 import random
+import sys
 
-from paired import RESAMPLES, difference_cell
+sys.dont_write_bytecode = True  # importing paired.py leaves no scripts/__pycache__ in the tree
+from paired import RESAMPLES, difference_cell  # noqa: E402 (scripts/paired.py, beside this file)
 
 GROUPS = [("unseen_family", "unseen family"), ("unseen_motion", "unseen motion"), ("overall", "all")]
 
