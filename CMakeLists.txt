@@ -215,6 +215,7 @@ set(SKELMO_TEST_TORCH_SOURCES
   tests/test_data.cpp
   tests/test_diffusion.cpp
   tests/test_model.cpp
+  tests/test_model_dinov2.cpp
   tests/test_sample.cpp
   tests/test_train.cpp
 )

@@ -61,13 +61,29 @@ DinoV2Impl::DinoV2Impl(const DinoV2Options& options) : options_(options) {
 torch::Tensor DinoV2Impl::positions(int64_t h, int64_t w) const {
   const int64_t grid = options_.position_grid(), dim = options_.dim();
   if (h == grid && w == grid) return pos_embed;
-  const auto patches = pos_embed.slice(1, 1).reshape({1, grid, grid, dim}).permute({0, 3, 1, 2});
+  // As the official interpolate_pos_encoding (facebookresearch/dinov2, vision_transformer.py):
+  // bicubic by scale factor (h + 0.1) / grid, (w + 0.1) / grid (interpolate_offset 0.1, no
+  // antialias), in float32. The kernel maps output to input coordinates with this scale, not with
+  // h / grid as resizing by output size does, which moves every interpolated position (38% of the
+  // patch tokens' scale on 224 px). recompute_scale_factor(false) keeps the given scale (PyTorch's
+  // default, None, does the same; LibTorch 1.13 also warns then).
+  // pos_embed [1, 1 + grid^2, C] -> patches [1, C, grid, grid] -> resized [1, C, h, w].
+  const auto patches =
+      pos_embed.slice(1, 1).to(torch::kFloat).reshape({1, grid, grid, dim}).permute({0, 3, 1, 2});
+  const auto scale =
+      std::vector<double>{(double(h) + 0.1) / double(grid), (double(w) + 0.1) / double(grid)};
   const auto resized = F::interpolate(patches, F::InterpolateFuncOptions()
-                                                   .size(std::vector<int64_t>{h, w})
+                                                   .scale_factor(scale)
                                                    .mode(torch::kBicubic)
-                                                   .align_corners(false));
+                                                   .align_corners(false)
+                                                   .recompute_scale_factor(false));
+  TORCH_CHECK(resized.size(2) == h && resized.size(3) == w, "dinov2: position grid ", grid, " x ",
+              grid, " scaled by ", torch::ArrayRef<double>(scale), " gave ", resized.sizes(),
+              ", expected [1, ", dim, ", ", h, ", ", w, "]");
   return torch::cat(
-      {pos_embed.slice(1, 0, 1), resized.permute({0, 2, 3, 1}).reshape({1, h * w, dim})}, 1);
+      {pos_embed.slice(1, 0, 1),
+       resized.permute({0, 2, 3, 1}).reshape({1, h * w, dim}).to(pos_embed.scalar_type())},
+      1);
 }
 
 torch::Tensor DinoV2Impl::forward(const torch::Tensor& images) {

@@ -68,14 +68,17 @@ class DinoV2Impl : public torch::nn::Module {
   int64_t dim() const { return options_.dim(); }
   bool frozen() const { return frozen_; }
 
+  // Position embeddings for an h x w patch grid -> [1, 1 + h w, C]: pos_embed itself for the
+  // stored grid, else its patch part resized bicubically as the official DINOv2 code does (scale
+  // factors (h + 0.1) / grid, (w + 0.1) / grid, not resizing to h x w). Public for its test.
+  torch::Tensor positions(int64_t h, int64_t w) const;
+
   PatchEmbed patch_embed{nullptr};
   torch::Tensor cls_token, pos_embed;  // [1, 1, C], [1, 1 + grid^2, C]
   torch::nn::ModuleList blocks{nullptr};
   torch::nn::LayerNorm norm{nullptr};
 
  private:
-  // Position embeddings for an h x w patch grid (bicubic, as DINOv2): -> [1, 1 + h w, C].
-  torch::Tensor positions(int64_t h, int64_t w) const;
   DinoV2Options options_;
   bool frozen_ = false;
 };
