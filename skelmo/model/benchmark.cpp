@@ -25,14 +25,7 @@ torch::Tensor leaf(torch::IntArrayRef shape) {
   return torch::randn(shape).requires_grad_(true);
 }
 
-}  // namespace
-
-ModelBenchmark benchmark_model(const Config& config, const BenchmarkOptions& options) {
-  torch::manual_seed(config.run.seed);
-  const CostDims& d = options.dims;
-  SkelMoModel model(config.model);
-  model->train();
-  const diffusion::GaussianDiffusion diffusion(config.diffusion);
+SyntheticSizes synthetic_sizes(const CostDims& d) {
   SyntheticSizes sizes;
   sizes.batch = d.batch;
   sizes.frames = d.frames;
@@ -41,17 +34,17 @@ ModelBenchmark benchmark_model(const Config& config, const BenchmarkOptions& opt
   sizes.views = d.views;
   sizes.view_size = d.view_size;
   sizes.vertices = d.vertices;
-  const auto batch = synthetic_batch(sizes);
+  return sizes;
+}
+
+// The whole training step, warmup + steps times: result's forward, backward and optimizer
+// seconds are those of the fastest step after warmup, as for the parts.
+void time_steps(SkelMoModel& model, const diffusion::GaussianDiffusion& diffusion,
+                const SyntheticBatch& batch, const BenchmarkOptions& options,
+                ModelBenchmark& result) {
   const auto& in = batch.inputs;
   const auto mask = SkelMoModelImpl::motion_mask(in);
   torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(1e-4));
-
-  ModelBenchmark result;
-  result.parameters = count_parameters(*model).total;
-  const ModelCost cost = forward_flops(*model, d);
-  result.step_flops = 3.0 * cost.total();
-
-  // The whole step.
   for (int64_t i = 0; i < options.warmup + options.steps; ++i) {
     const auto t0 = Clock::now();
     const auto cond = model->condition(in);
@@ -70,87 +63,151 @@ ModelBenchmark benchmark_model(const Config& config, const BenchmarkOptions& opt
     const double step = seconds_since(t2);
     if (i >= options.warmup &&
         (result.forward_seconds == 0 || forward + backward + step < result.step_seconds())) {
-      result.forward_seconds = forward;  // the fastest step, as for the parts
+      result.forward_seconds = forward;
       result.backward_seconds = backward;
       result.optimizer_seconds = step;
     }
   }
+}
 
-  // Each part alone, on inputs of the shapes it sees inside the step.
-  const int64_t B = d.batch, L = d.frames, J = d.joints, C = config.model.dim;
-  BlockContext ctx;
+// What the parts run alone are fed: the step's own condition and block context (made without
+// gradients, as fixed inputs), and fresh leaves of the shapes each part sees inside the step.
+struct PartInputs {
   Condition cond;
-  torch::Tensor video_tokens;
+  BlockContext ctx;
+  torch::Tensor video_tokens;  // [B, L, P, C] the video encoder's input
+  torch::Tensor h;             // [B, L+1, J, C] the joint stream with the rest token
+  torch::Tensor frames;        // [B, L, J, C] the joint stream's frames
+  torch::Tensor video;         // [B, L, P, C] the video stream
+  torch::Tensor x_t;           // [B, L, J, 3] noisy motion
+  torch::Tensor t;             // [B] int64 diffusion steps
+};
+
+PartInputs part_inputs(SkelMoModel& model, const Config& config, const CostDims& d,
+                       const ModelInputs& in) {
+  const int64_t B = d.batch, L = d.frames, J = d.joints, C = config.model.dim;
+  PartInputs p;
   {
     torch::NoGradGuard no_grad;
-    cond = model->condition(in);
-    ctx = model->context(in, cond, L);
-    video_tokens = cond.video;
+    p.cond = model->condition(in);
+    p.ctx = model->context(in, p.cond, L);
+    p.video_tokens = p.cond.video;
   }
-  const int64_t P = video_tokens.size(2);
-  const auto h = leaf({B, L + 1, J, C});
-  const auto frames = leaf({B, L, J, C});
-  const auto video = leaf({B, L, P, C});
-  const auto x_t = torch::randn({B, L, J, 3});
-  const auto t = torch::randint(0, config.diffusion.steps, {B}, torch::kLong);
-  std::vector<std::function<torch::Tensor()>> runs;
-  const auto add = [&](const std::string& name, const std::function<torch::Tensor()>& part) {
-    result.parts.push_back({name, 0.0, 3.0 * cost.part(name)});
-    runs.push_back(part);
+  const int64_t P = p.video_tokens.size(2);
+  p.h = leaf({B, L + 1, J, C});
+  p.frames = leaf({B, L, J, C});
+  p.video = leaf({B, L, P, C});
+  p.x_t = torch::randn({B, L, J, 3});
+  p.t = torch::randint(0, config.diffusion.steps, {B}, torch::kLong);
+  return p;
+}
+
+using PartRun = std::function<torch::Tensor()>;
+
+struct Part {
+  std::string name;  // as cost.h names it
+  PartRun run;
+};
+
+// `part` over every block, summed to one scalar so that one backward covers them all.
+PartRun over_blocks(SkelMoModel& model,
+                    const std::function<torch::Tensor(DenoiserBlockImpl&)>& part) {
+  return [&model, part] {
+    torch::Tensor sum;
+    for (const auto& block : *model->blocks) {
+      const auto y = part(*block->as<DenoiserBlockImpl>()).sum();
+      sum = sum.defined() ? sum + y : y;
+    }
+    return sum;
   };
-  const auto blocks = [&](const std::function<torch::Tensor(DenoiserBlockImpl&)>& part) {
-    return [&, part] {
-      torch::Tensor sum;
-      for (const auto& block : *model->blocks) {
-        const auto y = part(*block->as<DenoiserBlockImpl>()).sum();
-        sum = sum.defined() ? sum + y : y;
-      }
-      return sum;
-    };
-  };
-  add("embed_out", [&] {
-    const auto e = model->embed(x_t, t, in, cond);
-    return model->out->forward(model->norm_out->forward(e.slice(1, 1)));
-  });
-  add("video_backbone", [&] { return model->backbone_features(in.video.flatten(0, 1)); });
-  add("video_encoder",
-      [&] { return model->video_encoder->forward(leaf(video_tokens.sizes()), in.frame_mask); });
-  if (config.model.injection.enabled)
-    add("injection_features", [&] { return model->texture_condition(in).joint_features; });
-  add("skeletal_attention", blocks([&](DenoiserBlockImpl& b) {
-        const auto fresh = model->context(in, cond, L);  // the topology terms are learned
-        return b.skeletal_update(h, fresh);
-      }));
-  add("temporal_attention",
-      blocks([&](DenoiserBlockImpl& b) { return b.temporal_update(h, ctx); }));
-  if (config.model.fusion.mode == FusionMode::none) {
-    add("s_from_x",
-        blocks([&](DenoiserBlockImpl& b) { return b.video_pool->forward(video.mean(2, true)); }));
+}
+
+// The parts of cost.h that config.model has, in its order; each reads `in` and `p`, which must
+// outlive the runs.
+std::vector<Part> model_parts(SkelMoModel& model, const ModelConfig& config, const ModelInputs& in,
+                              const PartInputs& p) {
+  const int64_t L = p.frames.size(1);  // frames
+  std::vector<Part> parts;
+  parts.push_back({"embed_out", [&model, &in, &p] {
+                     const auto e = model->embed(p.x_t, p.t, in, p.cond);
+                     return model->out->forward(model->norm_out->forward(e.slice(1, 1)));
+                   }});
+  parts.push_back({"video_backbone",
+                   [&model, &in] { return model->backbone_features(in.video.flatten(0, 1)); }});
+  parts.push_back({"video_encoder", [&model, &in, &p] {
+                     return model->video_encoder->forward(leaf(p.video_tokens.sizes()),
+                                                          in.frame_mask);
+                   }});
+  if (config.injection.enabled)
+    parts.push_back({"injection_features",
+                     [&model, &in] { return model->texture_condition(in).joint_features; }});
+  parts.push_back(
+      {"skeletal_attention", over_blocks(model, [&model, &in, &p, L](DenoiserBlockImpl& b) {
+         // A fresh context: the topology terms are learned, so they take part.
+         return b.skeletal_update(p.h, model->context(in, p.cond, L));
+       })});
+  parts.push_back({"temporal_attention", over_blocks(model, [&p](DenoiserBlockImpl& b) {
+                     return b.temporal_update(p.h, p.ctx);
+                   })});
+  if (config.fusion.mode == FusionMode::none) {
+    parts.push_back({"s_from_x", over_blocks(model, [&p](DenoiserBlockImpl& b) {
+                       return b.video_pool->forward(p.video.mean(2, true));
+                     })});
   } else {
-    add("s_from_x",
-        blocks([&](DenoiserBlockImpl& b) { return b.s_from_x->cross(frames, video, 2); }));
-    if (config.model.fusion.mode == FusionMode::bidirectional)
-      add("x_from_s", blocks([&](DenoiserBlockImpl& b) {
-            return b.x_from_s->cross(video, frames, 2, ctx.joint_keys);
-          }));
+    parts.push_back({"s_from_x", over_blocks(model, [&p](DenoiserBlockImpl& b) {
+                       return b.s_from_x->cross(p.frames, p.video, 2);
+                     })});
+    if (config.fusion.mode == FusionMode::bidirectional)
+      parts.push_back({"x_from_s", over_blocks(model, [&p](DenoiserBlockImpl& b) {
+                         return b.x_from_s->cross(p.video, p.frames, 2, p.ctx.joint_keys);
+                       })});
   }
-  if (config.model.injection.enabled)
-    add("injection_attention",
-        blocks([&](DenoiserBlockImpl& b) { return b.injection_update(h, ctx); }));
-  add("mlp", blocks([&](DenoiserBlockImpl& b) {
-        auto y = b.mlp_update(h).sum();
-        if (!b.video_mlp.is_empty()) y = y + b.video_mlp->forward(video).sum();
-        return y;
-      }));
-  // Round-robin over the parts, keeping each part's fastest run: other processes on these shared
-  // cores only ever add time, and spreading the runs keeps one busy moment from hitting one part.
-  for (auto& run : runs) run_once(run);  // warmup
-  for (int64_t round = 0; round < options.steps; ++round)
-    for (size_t i = 0; i < runs.size(); ++i) {
-      const double seconds = run_once(runs[i]);
-      auto& best = result.parts[i].seconds;
+  if (config.injection.enabled)
+    parts.push_back({"injection_attention", over_blocks(model, [&p](DenoiserBlockImpl& b) {
+                       return b.injection_update(p.h, p.ctx);
+                     })});
+  parts.push_back({"mlp", over_blocks(model, [&p](DenoiserBlockImpl& b) {
+                     auto y = b.mlp_update(p.h).sum();
+                     if (!b.video_mlp.is_empty()) y = y + b.video_mlp->forward(p.video).sum();
+                     return y;
+                   })});
+  return parts;
+}
+
+// Round-robin over the parts, keeping each part's fastest run in timings[i].seconds: other
+// processes on these shared cores only ever add time, and spreading the runs keeps one busy
+// moment from hitting one part.
+void time_parts(const std::vector<Part>& parts, int64_t rounds, std::vector<PartTiming>& timings) {
+  for (const auto& part : parts) run_once(part.run);  // warmup
+  for (int64_t round = 0; round < rounds; ++round)
+    for (size_t i = 0; i < parts.size(); ++i) {
+      const double seconds = run_once(parts[i].run);
+      auto& best = timings[i].seconds;
       best = (round == 0) ? seconds : std::min(best, seconds);
     }
+}
+
+}  // namespace
+
+ModelBenchmark benchmark_model(const Config& config, const BenchmarkOptions& options) {
+  torch::manual_seed(config.run.seed);
+  SkelMoModel model(config.model);
+  model->train();
+  const diffusion::GaussianDiffusion diffusion(config.diffusion);
+  const SyntheticBatch batch = synthetic_batch(synthetic_sizes(options.dims));
+
+  ModelBenchmark result;
+  result.parameters = count_parameters(*model).total;
+  const ModelCost cost = forward_flops(*model, options.dims);
+  result.step_flops = 3.0 * cost.total();
+  time_steps(model, diffusion, batch, options, result);
+
+  // Each part alone, on inputs of the shapes it sees inside the step.
+  const PartInputs inputs = part_inputs(model, config, options.dims, batch.inputs);
+  const std::vector<Part> parts = model_parts(model, config.model, batch.inputs, inputs);
+  for (const auto& part : parts)
+    result.parts.push_back({part.name, 0.0, 3.0 * cost.part(part.name)});
+  time_parts(parts, options.steps, result.parts);
   return result;
 }
 
