@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "helpers.h"
+#include "skelmo/core/build_info.h"
 #include "skelmo/core/config_io.h"
 
 using Catch::Matchers::Contains;
@@ -74,6 +75,33 @@ TEST_CASE("skelmo bench matmul writes its figures into a run directory", "[cli]"
                  " --set run.name=b");
   CHECK(again.code == 2);  // a named run is not overwritten
   CHECK(run_skelmo("bench matmul --sizes 0 --set run.dir=" + dir.path("runs")).code == 2);
+}
+
+TEST_CASE("skelmo bench render writes its figures into a run directory", "[cli]") {
+  TempDir dir;
+  const Run r = run_skelmo(
+      "bench render -c configs/ci.yaml --sizes 16 --frames 2 --triangles 200 --seconds 0 "
+      "--set run.dir=" +
+      dir.path("runs") + " --set run.name=r");
+  REQUIRE(r.code == 0);
+  const auto results = nlohmann::json::parse(read_file(dir.path("runs/r/results.json")));
+  CHECK(results["frames"] == 2);
+  CHECK(results["views"] == 2);  // data.views of ci.yaml
+  REQUIRE(results["rows"].size() == 1);
+  const auto& row = results["rows"][0];
+  CHECK(row["size"] == 16);
+  CHECK(row["frames_timed"].get<int>() >= 2);  // every frame at least once
+  CHECK((row.contains("blender_ms_per_frame") || row.contains("blender_note")));
+  CHECK_THAT(r.out, Contains("| size | skin ms/frame |"));
+  CHECK_THAT(r.out, Contains("multi-view + visibility: 2 views at 32x32"));
+  // The Blender script it runs is the repository's own.
+  CHECK(
+      std::filesystem::is_regular_file(skelmo::source_dir() + "/scripts/blender_bench_render.py"));
+  const Run bad = run_skelmo("bench render --sizes 16,0 --set run.dir=" + dir.path("runs") +
+                             " --set run.name=bad");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Contains("--sizes: 0 must be in [1, data.max_render_size]"));
+  CHECK_FALSE(std::filesystem::exists(dir.path("runs/bad")));  // refused before any timing
 }
 
 TEST_CASE("skelmo zoo sample and skelmo render write a character and its videos", "[cli]") {

@@ -1,13 +1,14 @@
 // skelmo bench render [--asset FILE.glb]: renderer speed on one core. A textured, skinned mesh
 // of about 10k triangles (the procedural worm, written as GLB, or the first clip of the given
-// asset) is skinned and
-// rendered frame by frame at each size; the multi-view + visibility pass is timed per mesh; and
-// Blender (Workbench, headless) renders the same frames of the same file at the same size in the
-// same run, when it is installed, for a per-frame ratio.
+// asset) is skinned and rendered frame by frame at each size; the multi-view + visibility pass is
+// timed per mesh; and Blender (Workbench, headless, scripts/blender_bench_render.py) renders the
+// same frames of the same file at the same size in the same run, when it is installed, for a
+// per-frame ratio.
 #include <opencv2/core.hpp>
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -17,6 +18,7 @@
 #include "skelmo/asset/gltf_export.h"
 #include "skelmo/asset/gltf_import.h"
 #include "skelmo/cli/commands.h"
+#include "skelmo/core/build_info.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
@@ -39,46 +41,77 @@ struct RenderBenchArgs {
   bool blender = true;
 };
 
-// Blender renders frames 0..frames-1 of the file's first clip with Workbench at `size`, from the
-// front camera of the protocol, after the same normalization SkelMo applies.
-const char* kBlenderScript = R"PY(
-import bpy, sys, time, math
-import numpy
-if not hasattr(numpy, "bool"):
-    numpy.bool = bool  # Debian 12: Blender 3.4's glTF importer still uses numpy.bool
-glb, out, size, frames, scale, tx, ty, tz = sys.argv[sys.argv.index("--") + 1:]
-size, frames, scale = int(size), int(frames), float(scale)
-bpy.ops.wm.read_factory_settings(use_empty=True)
-t0 = time.time()
-bpy.ops.import_scene.gltf(filepath=glb)
-scene = bpy.context.scene
-roots = [o for o in scene.objects if o.parent is None]
-pivot = bpy.data.objects.new("normalization", None)
-scene.collection.objects.link(pivot)
-for o in roots:
-    o.parent = pivot
-pivot.scale = (scale, scale, scale)
-pivot.location = (float(tx), -float(tz), float(ty))  # glTF (x, y, z) -> Blender (x, -z, y)
-scene.render.engine = "BLENDER_WORKBENCH"
-scene.display.shading.color_type = "TEXTURE"  # textured, as SkelMo renders it
-scene.render.resolution_x = scene.render.resolution_y = size
-scene.render.resolution_percentage = 100
-scene.render.image_settings.file_format = "PNG"
-camera = bpy.data.cameras.new("front")
-camera.sensor_fit = "VERTICAL"
-camera.angle_y = math.radians(50)
-cam = bpy.data.objects.new("front", camera)
-scene.collection.objects.link(cam)
-scene.camera = cam
-cam.location = (0, -2, 0)  # glTF (0, 0, 2)
-cam.rotation_euler = (math.pi / 2, 0, 0)
-t1 = time.time()
-for f in range(frames):
-    scene.frame_set(scene.frame_start + f)
-    scene.render.filepath = "%s/%04d.png" % (out, f)
-    bpy.ops.render.render(write_still=True)
-print("SKELMO_BLENDER load_s=%.4f render_s=%.4f frames=%d" % (t1 - t0, time.time() - t1, frames))
-)PY";
+// Joint globals of each frame, [L] of [J] 4x4.
+using ClipGlobals = std::vector<std::vector<Eigen::Matrix4f>>;
+
+// The clip both renderers draw: the given asset's first clip, or the procedural worm's wave,
+// written as GLB so that Blender reads the same file.
+struct BenchClip {
+  Asset asset;
+  Motion motion;
+  std::string glb;  // the file Blender opens
+  int frames = 0;   // min(--frames, the clip's frames)
+};
+
+BenchClip load_clip(const RenderBenchArgs& args, const Config& config, const RunDir& dir) {
+  BenchClip clip;
+  clip.glb = args.asset;
+  if (!args.asset.empty()) {
+    clip.asset = import_gltf(args.asset, import_options(config.data));
+    if (clip.asset.clips.empty()) throw InputError(args.asset + ": has no clip to render");
+    clip.motion = sample_clip(clip.asset, 0, float(config.data.fps));
+  } else {
+    const zoo::Character worm = zoo::worm(8, args.triangles);
+    clip.asset = make_asset("procedural worm", worm.skeleton, worm.mesh);
+    clip.motion = zoo::wave_motion(clip.asset.skeleton, args.frames, float(config.data.fps));
+    clip.glb = dir.file("worm.glb");
+    export_glb(clip.asset, clip.motion, clip.glb);
+  }
+  clip.frames = std::min(args.frames, clip.motion.frames);
+  return clip;
+}
+
+// SkelMo's time per frame at one size, skinning and rasterizing apart.
+struct SkelmoTiming {
+  int frames_timed = 0;
+  double skin_ms = 0, raster_ms = 0;
+  double frame_ms() const { return skin_ms + raster_ms; }
+};
+
+// Poses `posed` from `mesh` with each frame's globals ([L] of [J]) and rasterizes it, cycling
+// through the clip until `seconds` have passed and every frame was drawn at least once.
+SkelmoTiming time_skelmo(render::RenderMesh& posed, const SkinnedMesh& mesh,
+                         const ClipGlobals& globals, int size, double seconds) {
+  const int frames = int(globals.size());
+  const render::Camera camera = render::front_camera(size);
+  render::Rasterizer rasterizer;
+  double skin_s = 0, raster_s = 0;
+  int rendered = 0;
+  const auto start = Clock::now();
+  while (seconds_since(start) < seconds || rendered < frames) {
+    const int l = rendered % frames;
+    auto t0 = Clock::now();
+    render::pose(posed, mesh, globals[l]);
+    auto t1 = Clock::now();
+    rasterizer.render(posed, camera);
+    skin_s += std::chrono::duration<double>(t1 - t0).count();
+    raster_s += seconds_since(t1);
+    ++rendered;
+  }
+  return {rendered, 1e3 * skin_s / rendered, 1e3 * raster_s / rendered};
+}
+
+// The Blender script, run from the source tree this binary was built from. Resolved only when
+// Blender is there to run it; a missing file is refused rather than reported as a skipped
+// comparison, since it means a broken checkout, not a machine without Blender.
+std::string blender_script() {
+  const std::string path = source_dir() + "/scripts/blender_bench_render.py";
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(path +
+                     ": no such file (the Blender render script of `skelmo bench render`, read "
+                     "from the source tree this binary was built from; --no-blender skips it)");
+  return path;
+}
 
 struct BlenderTiming {
   bool ran = false;
@@ -86,6 +119,9 @@ struct BlenderTiming {
   double ms_per_frame = 0, load_s = 0;
 };
 
+// Blender renders frames 0..frames-1 of the file's first clip with Workbench at `size`, from the
+// front camera of the protocol, after the same normalization SkelMo applies; its frames go to
+// dir/frames.
 BlenderTiming time_blender(const std::string& glb, const std::string& dir, int size, int frames,
                            const Normalization& n) {
   BlenderTiming t;
@@ -93,9 +129,8 @@ BlenderTiming time_blender(const std::string& glb, const std::string& dir, int s
     t.note = "blender or xvfb-run not installed (scripts/setup.sh --bench installs them)";
     return t;
   }
-  const std::string script = dir + "/blender_render.py", out = dir + "/frames";
+  const std::string script = blender_script(), out = dir + "/frames";
   create_directories_or_throw(out, "blender frames");
-  write_file_atomic(script, kBlenderScript);
   char command[2048];
   std::snprintf(
       command, sizeof command,
@@ -118,125 +153,118 @@ BlenderTiming time_blender(const std::string& glb, const std::string& dir, int s
   return t;
 }
 
+constexpr const char* kTableHeader =
+    "| size | skin ms/frame | raster ms/frame | frames/s (raster) | frames/s (skin + raster) | "
+    "Blender ms/frame | Blender / SkelMo |\n|---|---|---|---|---|---|---|\n";
+
+// One size's row of results.json and of the table: SkelMo's figures, then Blender's (timed here
+// on the same file) or why there are none.
+struct SizeRow {
+  nlohmann::json json;
+  std::string markdown;  // one line
+};
+
+SizeRow size_row(const RenderBenchArgs& args, const BenchClip& clip, const RunDir& dir, int size,
+                 const SkelmoTiming& s) {
+  SizeRow row;
+  row.json = {{"size", size},
+              {"frames_timed", s.frames_timed},
+              {"skin_ms_per_frame", s.skin_ms},
+              {"raster_ms_per_frame", s.raster_ms},
+              {"raster_fps", 1e3 / s.raster_ms},
+              {"skin_raster_fps", 1e3 / s.frame_ms()}};
+  std::string blender_cells = "| - | - |";
+  if (args.blender) {
+    const BlenderTiming b = time_blender(clip.glb, dir.path() + "/blender-" + std::to_string(size),
+                                         size, clip.frames, clip.asset.normalization);
+    if (b.ran) {
+      const double ratio = b.ms_per_frame / s.frame_ms();
+      row.json["blender_ms_per_frame"] = b.ms_per_frame;
+      row.json["blender_load_s"] = b.load_s;
+      row.json["blender_over_skelmo"] = ratio;
+      char cells[64];
+      std::snprintf(cells, sizeof cells, "| %.1f | %.0fx |", b.ms_per_frame, ratio);
+      blender_cells = cells;
+    } else {
+      row.json["blender_note"] = b.note;
+      log::get("bench")->warn("Blender comparison skipped: {}", b.note);
+    }
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "| %d | %.3f | %.3f | %.0f | %.0f ", size, s.skin_ms,
+                s.raster_ms, 1e3 / s.raster_ms, 1e3 / s.frame_ms());
+  row.markdown = line + blender_cells + "\n";
+  return row;
+}
+
+// Multi-view + visibility of the rest mesh from `cameras`: ms per mesh, the mean over at least
+// `seconds` and one pass.
+double time_views(const SkinnedMesh& mesh, const std::vector<render::Camera>& cameras,
+                  double seconds) {
+  const render::RenderMesh rest = render::to_render_mesh(mesh);
+  int passes = 0;
+  const auto start = Clock::now();
+  while (seconds_since(start) < seconds || passes < 1) {
+    render::render_views(rest, cameras);
+    ++passes;
+  }
+  return 1e3 * seconds_since(start) / passes;
+}
+
 void run_bench_render(const RenderBenchArgs& args) {
   const ResolvedConfig resolved = args.config.resolve();
+  const DataConfig& data = resolved.config.data;
   start_program(resolved.config);
   configure_threads(1);
   cv::setNumThreads(1);  // one core: the rasterizer is single-threaded, keep OpenCV so too
   auto logger = log::get("bench");
+  for (int size : args.sizes)  // before any timing, so a bad size costs nothing
+    if (size < 1 || size > data.max_render_size)
+      throw InputError("--sizes: " + std::to_string(size) +
+                       " must be in [1, data.max_render_size]");
 
-  // The same file is rendered by SkelMo and by Blender: the given asset, or the worm written as
-  // GLB.
-  Asset asset;
-  Motion motion;
-  std::string glb = args.asset;
   const RunDir dir = RunDir::create(resolved, "bench-render", command_line());
-  if (!args.asset.empty()) {
-    asset = import_gltf(args.asset, import_options(resolved.config.data));
-    if (asset.clips.empty()) throw InputError(args.asset + ": has no clip to render");
-    motion = sample_clip(asset, 0, float(resolved.config.data.fps));
-  } else {
-    const zoo::Character worm = zoo::worm(8, args.triangles);
-    asset = make_asset("procedural worm", worm.skeleton, worm.mesh);
-    motion = zoo::wave_motion(asset.skeleton, args.frames, float(resolved.config.data.fps));
-    glb = dir.file("worm.glb");
-    export_glb(asset, motion, glb);
-  }
-  const Skeleton& skeleton = asset.skeleton;
-  const SkinnedMesh& mesh = asset.mesh;
-  const std::string& source = asset.path;
-  const int frames = std::min(args.frames, motion.frames);
+  const BenchClip clip = load_clip(args, resolved.config, dir);
+  const SkinnedMesh& mesh = clip.asset.mesh;
+  const std::string& source = clip.asset.path;
   logger->info("{}: {} triangles, {} vertices, {} joints, {} frames, 1 thread", source,
-               mesh.faces.size(), mesh.num_vertices(), skeleton.num_joints(), frames);
+               mesh.faces.size(), mesh.num_vertices(), clip.asset.skeleton.num_joints(),
+               clip.frames);
 
   // Joint globals per frame are the same for every size: computed once, outside the timing.
-  std::vector<std::vector<Eigen::Matrix4f>> globals;
-  for (int l = 0; l < frames; ++l) globals.push_back(global_transforms(skeleton, motion, l));
+  ClipGlobals globals;
+  for (int l = 0; l < clip.frames; ++l)
+    globals.push_back(global_transforms(clip.asset.skeleton, clip.motion, l));
   render::RenderMesh posed = render::to_render_mesh(mesh);
   render::check_mesh(posed, source);
 
   nlohmann::json rows = nlohmann::json::array();
   std::ostringstream table;
-  table << "| size | skin ms/frame | raster ms/frame | frames/s (raster) | frames/s (skin + "
-           "raster) | "
-           "Blender ms/frame | Blender / SkelMo |\n|---|---|---|---|---|---|---|\n";
+  table << kTableHeader;
   for (int size : args.sizes) {
-    if (size < 1 || size > resolved.config.data.max_render_size)
-      throw InputError("--sizes: " + std::to_string(size) +
-                       " must be in [1, data.max_render_size]");
-    const render::Camera camera = render::front_camera(size);
-    render::Rasterizer rasterizer;
-    double skin_s = 0, raster_s = 0;
-    int rendered = 0;
-    const auto start = Clock::now();
-    while (seconds_since(start) < args.seconds || rendered < frames) {
-      const int l = rendered % frames;
-      auto t0 = Clock::now();
-      render::pose(posed, mesh, globals[l]);
-      auto t1 = Clock::now();
-      rasterizer.render(posed, camera);
-      skin_s += std::chrono::duration<double>(t1 - t0).count();
-      raster_s += seconds_since(t1);
-      ++rendered;
-    }
-    const double skin_ms = 1e3 * skin_s / rendered, raster_ms = 1e3 * raster_s / rendered;
-    nlohmann::json row = {{"size", size},
-                          {"frames_timed", rendered},
-                          {"skin_ms_per_frame", skin_ms},
-                          {"raster_ms_per_frame", raster_ms},
-                          {"raster_fps", 1e3 / raster_ms},
-                          {"skin_raster_fps", 1e3 / (skin_ms + raster_ms)}};
-    std::string blender_cells = "| - | - |";
-    if (args.blender) {
-      const BlenderTiming b = time_blender(glb, dir.path() + "/blender-" + std::to_string(size),
-                                           size, frames, asset.normalization);
-      if (b.ran) {
-        const double ratio = b.ms_per_frame / (skin_ms + raster_ms);
-        row["blender_ms_per_frame"] = b.ms_per_frame;
-        row["blender_load_s"] = b.load_s;
-        row["blender_over_skelmo"] = ratio;
-        char cells[64];
-        std::snprintf(cells, sizeof cells, "| %.1f | %.0fx |", b.ms_per_frame, ratio);
-        blender_cells = cells;
-      } else {
-        row["blender_note"] = b.note;
-        logger->warn("Blender comparison skipped: {}", b.note);
-      }
-    }
-    rows.push_back(row);
-    char line[256];
-    std::snprintf(line, sizeof line, "| %d | %.3f | %.3f | %.0f | %.0f ", size, skin_ms, raster_ms,
-                  1e3 / raster_ms, 1e3 / (skin_ms + raster_ms));
-    table << line << blender_cells << "\n";
+    const SizeRow row =
+        size_row(args, clip, dir, size, time_skelmo(posed, mesh, globals, size, args.seconds));
+    rows.push_back(row.json);
+    table << row.markdown;
   }
 
-  // Multi-view + visibility of the rest mesh: data.views views at data.view_size.
-  const render::RenderMesh rest = render::to_render_mesh(mesh);
-  const auto cameras =
-      render::orbit_cameras(int(resolved.config.data.views), int(resolved.config.data.view_size));
-  int passes = 0;
-  const auto start = Clock::now();
-  while (seconds_since(start) < args.seconds || passes < 1) {
-    render::render_views(rest, cameras);
-    ++passes;
-  }
-  const double views_ms = 1e3 * seconds_since(start) / passes;
+  const auto cameras = render::orbit_cameras(int(data.views), int(data.view_size));
+  const double views_ms = time_views(mesh, cameras, args.seconds);
   char line[256];
   std::snprintf(line, sizeof line,
                 "\nmulti-view + visibility: %zu views at %ldx%ld, %.2f ms per mesh\n",
-                cameras.size(), long(resolved.config.data.view_size),
-                long(resolved.config.data.view_size), views_ms);
+                cameras.size(), long(data.view_size), long(data.view_size), views_ms);
   table << line;
 
   const nlohmann::json results = {{"benchmark", "render"},
                                   {"asset", source},
                                   {"triangles", mesh.faces.size()},
                                   {"vertices", mesh.num_vertices()},
-                                  {"frames", frames},
+                                  {"frames", clip.frames},
                                   {"threads", 1},
                                   {"rows", rows},
                                   {"views", cameras.size()},
-                                  {"view_size", resolved.config.data.view_size},
+                                  {"view_size", data.view_size},
                                   {"views_ms_per_mesh", views_ms}};
   write_file_atomic(dir.file("results.json"), results.dump(2) + "\n");
   write_file_atomic(dir.file("results.md"), table.str());

@@ -37,4 +37,8 @@ const BuildInfo& build_info() {
   return info;
 }
 
+std::string source_dir() {
+  return SKELMO_SOURCE_DIR;
+}
+
 }  // namespace skelmo

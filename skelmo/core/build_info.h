@@ -13,4 +13,8 @@ struct BuildInfo {
 
 const BuildInfo& build_info();
 
+// The source tree this binary was built from (CMake's source directory), where the programs find
+// the repository's own files, such as the scripts they run (scripts/*.py).
+std::string source_dir();
+
 }  // namespace skelmo
