@@ -505,7 +505,7 @@ TEST_CASE("model.representation=search_offset: a model that adds nothing gives t
 }
 
 TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads, resumable",
-          "[sample]") {
+          "[sample][slow]") {
   TempDir dir;
   skelmo::Config config = fixture().config;
   config.data.shard_size = 4;

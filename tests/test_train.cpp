@@ -600,7 +600,7 @@ TEST_CASE("validation windows: fixed, anywhere in the clip, partners' videos the
 }
 
 TEST_CASE("skelmo train: configs/ci.yaml end to end, and what a run directory refuses",
-          "[train][cli]") {
+          "[train][cli][slow]") {
   test::TempDir runs;
   const std::string a = runs.path("a");
   const test::Run r = test::run_skelmo(train_args(a));
@@ -636,7 +636,8 @@ TEST_CASE("skelmo train: configs/ci.yaml end to end, and what a run directory re
   CHECK_FALSE(fs::exists(runs.path("c")));
 }
 
-TEST_CASE("skelmo train --resume ends with the weights of an uninterrupted run", "[train][cli]") {
+TEST_CASE("skelmo train --resume ends with the weights of an uninterrupted run",
+          "[train][cli][slow]") {
   test::TempDir runs;
   const std::string whole = runs.path("whole"), parts = runs.path("parts");
   REQUIRE(test::run_skelmo(train_args(whole)).code == 0);
@@ -655,7 +656,7 @@ TEST_CASE("skelmo train --resume ends with the weights of an uninterrupted run",
 }
 
 TEST_CASE("skelmo train --from: a new run from another's checkpoint, refused with nothing written",
-          "[train][cli]") {
+          "[train][cli][slow]") {
   test::TempDir runs;
   const std::string whole = runs.path("whole"), first = runs.path("first");
   const std::string branch = runs.path("branch");

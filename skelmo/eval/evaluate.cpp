@@ -235,6 +235,29 @@ std::map<std::string, std::vector<double>> rerigged_metrics(ModelMethod& model, 
   return m;
 }
 
+// What results.json says of how the cases were made and scored.
+nlohmann::json protocol_record(const Config& config, const EvalOptions& options, size_t cases,
+                               const ModelMethod* model) {
+  nlohmann::json protocol = {{"split", to_string(config.eval.split)},
+                             {"cases", cases},
+                             {"zoo_plan", config.data.zoo_count},
+                             {"seed", config.run.seed},
+                             {"frames", options.frames},
+                             {"video_size", options.video_size},
+                             {"model_image_size", config.data.image_size},
+                             {"camera", "front, 2 m, framed on the character (render/framing.h)"},
+                             {"samples", config.eval.samples},
+                             {"ddim_steps", config.eval.steps},
+                             {"optimize_iterations", options.optimize_iterations}};
+  if (options.truth_tracks != TruthTracks::off)
+    protocol["truth_tracks"] = to_string(options.truth_tracks);
+  if (model) {
+    protocol["checkpoint"] = model->loaded().path;
+    protocol["checkpoint_step"] = model->loaded().step;
+  }
+  return protocol;
+}
+
 }  // namespace
 
 std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int64_t limit) {
@@ -322,23 +345,7 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
   progress.finish();
 
   nlohmann::json results;
-  results["protocol"] = {{"split", to_string(config.eval.split)},
-                         {"cases", infos.size()},
-                         {"zoo_plan", config.data.zoo_count},
-                         {"seed", config.run.seed},
-                         {"frames", options.frames},
-                         {"video_size", options.video_size},
-                         {"model_image_size", config.data.image_size},
-                         {"camera", "front, 2 m, framed on the character (render/framing.h)"},
-                         {"samples", config.eval.samples},
-                         {"ddim_steps", config.eval.steps},
-                         {"optimize_iterations", options.optimize_iterations}};
-  if (options.truth_tracks != TruthTracks::off)
-    results["protocol"]["truth_tracks"] = to_string(options.truth_tracks);
-  if (model) {
-    results["protocol"]["checkpoint"] = model->loaded().path;
-    results["protocol"]["checkpoint_step"] = model->loaded().step;
-  }
+  results["protocol"] = protocol_record(config, options, infos.size(), model ? &*model : nullptr);
   for (const auto& [method, aggregate] : by_split) {
     auto& r = results["methods"][method];
     r["by_split"] = aggregate.to_json();

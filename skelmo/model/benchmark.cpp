@@ -84,7 +84,7 @@ struct PartInputs {
 };
 
 PartInputs part_inputs(SkelMoModel& model, const Config& config, const CostDims& d,
-                       const ModelInputs& in) {
+                       const data::ModelInputs& in) {
   const int64_t B = d.batch, L = d.frames, J = d.joints, C = config.model.dim;
   PartInputs p;
   {
@@ -124,8 +124,8 @@ PartRun over_blocks(SkelMoModel& model,
 
 // The parts of cost.h that config.model has, in its order; each reads `in` and `p`, which must
 // outlive the runs.
-std::vector<Part> model_parts(SkelMoModel& model, const ModelConfig& config, const ModelInputs& in,
-                              const PartInputs& p) {
+std::vector<Part> model_parts(SkelMoModel& model, const ModelConfig& config,
+                              const data::ModelInputs& in, const PartInputs& p) {
   const int64_t L = p.frames.size(1);  // frames
   std::vector<Part> parts;
   parts.push_back({"embed_out", [&model, &in, &p] {

@@ -60,6 +60,77 @@ data::Sample rest_sample(const Asset& asset, const Config& config) {
   return sample;
 }
 
+namespace {
+
+// Noise over the whole video per sample [K, max(F, L), J, 3], seeded per sample; padded to L when
+// the video is shorter.
+torch::Tensor video_noise(const GenerateOptions& options, int64_t K, int64_t timeline, int J) {
+  auto noise = torch::empty({K, timeline, J, 3});
+  for (int64_t k = 0; k < K; ++k) {
+    auto gen = at::detail::createCPUGenerator(
+        train::mix_seed(options.seed, train::hash_text("noise") + uint64_t(k)));
+    noise[k].copy_(torch::randn({timeline, J, 3}, gen, torch::kFloat));
+  }
+  return noise;
+}
+
+// The rest sample with the whole video (and the given roots), and the video's clip tracks
+// [F, J, 3] (given, or tracked once; undefined without data.clip_tracks): each window takes its
+// rows, as collate would give them.
+struct WholeVideo {
+  data::Sample sample;
+  torch::Tensor tracks;
+};
+
+WholeVideo whole_video(const data::Sample& rest, const std::vector<cv::Mat>& frames,
+                       const GenerateOptions& options) {
+  const int F = int(frames.size()), J = rest.num_joints();
+  WholeVideo v{rest, {}};
+  data::add_video(v.sample, frames, options.jpeg_quality);
+  v.tracks = !options.clip_tracks             ? torch::Tensor()
+             : options.given_tracks.defined() ? options.given_tracks
+                                              : data::video_tracks(v.sample, options.image_size);
+  TORCH_CHECK(
+      !v.tracks.defined() || v.tracks.sizes() == torch::IntArrayRef({int64_t(F), int64_t(J), 3}),
+      "generate: clip tracks ", v.tracks.sizes(), " must be [", F, ", ", J, ", 3]");
+  TORCH_CHECK(!options.given_roots.defined() ||
+                  options.given_roots.sizes() == torch::IntArrayRef({int64_t(F), 3, 4}),
+              "generate: roots ", options.given_roots.sizes(), " must be [", F, ", 3, 4]");
+  if (options.given_roots.defined()) {
+    const auto roots = options.given_roots.to(torch::kFloat).contiguous();
+    v.sample.roots.assign(roots.data_ptr<float>(), roots.data_ptr<float>() + roots.numel());
+  }
+  return v;
+}
+
+// Window w's inputs, repeated for the K samples on `device`: collated from the frames up to the
+// window's end, as the trainer's windows are from their clips.
+data::ModelInputs window_inputs(const WholeVideo& video, const Window& win, size_t w, int64_t K,
+                                const GenerateOptions& options, c10::Device device) {
+  const int J = video.sample.num_joints(), L = options.window;
+  data::BatchOptions batch_options;  // as BatchOptions::from(config.data): no augmentation
+  batch_options.frames = L;
+  batch_options.image_size = options.image_size;
+  batch_options.view_size = options.view_size;
+  batch_options.window_start = win.start;
+  data::Sample s = video.sample;
+  s.info.id += " window " + std::to_string(w);
+  s.video.resize(size_t(win.start + win.frames));
+  s.positions.assign(s.video.size() * J * 3, 0.0f);  // no motion: collate wants the shape
+  if (!s.roots.empty()) s.roots.resize(s.video.size() * 12);
+  data::Batch batch = data::collate({std::move(s)}, batch_options, {options.seed + w});
+  if (video.tracks.defined()) {
+    batch.inputs.tracks = torch::zeros({1, L, J, 3});
+    batch.inputs.tracks[0]
+        .slice(0, 0, win.frames)
+        .copy_(video.tracks.slice(0, win.start, win.start + win.frames));
+  }
+  return train::map_inputs(batch.inputs,
+                           [&](const torch::Tensor& x) { return repeat_batch(x, K).to(device); });
+}
+
+}  // namespace
+
 Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
                    const data::Sample& rest, const std::vector<cv::Mat>& frames,
                    const GenerateOptions& options, c10::Device device) {
@@ -69,60 +140,15 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   const int64_t K = options.samples;
   Generated out;
   out.windows = plan_windows(F, L, options.overlap);
-
-  // Noise over the whole video per sample; padded to L when the video is shorter.
-  const int64_t timeline = std::max(F, L);
-  auto noise = torch::empty({K, timeline, J, 3});
-  for (int64_t k = 0; k < K; ++k) {
-    auto gen = at::detail::createCPUGenerator(
-        train::mix_seed(options.seed, train::hash_text("noise") + uint64_t(k)));
-    noise[k].copy_(torch::randn({timeline, J, 3}, gen, torch::kFloat));
-  }
-
-  data::BatchOptions batch_options;  // as BatchOptions::from(config.data): no augmentation
-  batch_options.frames = L;
-  batch_options.image_size = options.image_size;
-  batch_options.view_size = options.view_size;
-  // The whole video once; each window is collated from the frames up to its end, as the
-  // trainer's windows are from their clips. Clip tracks (from the video's first frame) are made
-  // once for the whole video and each window takes its rows, as collate would give them.
-  data::Sample video = rest;
-  data::add_video(video, frames, options.jpeg_quality);
-  const torch::Tensor tracks = !options.clip_tracks ? torch::Tensor()
-                               : options.given_tracks.defined()
-                                   ? options.given_tracks
-                                   : data::video_tracks(video, options.image_size);  // [F, J, 3]
-  TORCH_CHECK(
-      !tracks.defined() || tracks.sizes() == torch::IntArrayRef({int64_t(F), int64_t(J), 3}),
-      "generate: clip tracks ", tracks.sizes(), " must be [", F, ", ", J, ", 3]");
-  TORCH_CHECK(!options.given_roots.defined() ||
-                  options.given_roots.sizes() == torch::IntArrayRef({int64_t(F), 3, 4}),
-              "generate: roots ", options.given_roots.sizes(), " must be [", F, ", 3, 4]");
-  if (options.given_roots.defined()) {
-    const auto roots = options.given_roots.to(torch::kFloat).contiguous();
-    video.roots.assign(roots.data_ptr<float>(), roots.data_ptr<float>() + roots.numel());
-  }
+  const torch::Tensor noise = video_noise(options, K, std::max(F, L), J);
+  const WholeVideo video = whole_video(rest, frames, options);
   std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
   model::Condition condition;
   Progress progress("sample", int64_t(out.windows.size()));
   for (size_t w = 0; w < out.windows.size(); ++w) {
     const Window& win = out.windows[w];
     auto start = Clock::now();
-    data::Sample s = video;
-    s.info.id = rest.info.id + " window " + std::to_string(w);
-    s.video.resize(size_t(win.start + win.frames));
-    s.positions.assign(s.video.size() * J * 3, 0.0f);  // no motion: collate wants the shape
-    if (!s.roots.empty()) s.roots.resize(s.video.size() * 12);
-    batch_options.window_start = win.start;
-    data::Batch batch = data::collate({std::move(s)}, batch_options, {options.seed + w});
-    if (tracks.defined()) {
-      batch.inputs.tracks = torch::zeros({1, L, J, 3});
-      batch.inputs.tracks[0]
-          .slice(0, 0, win.frames)
-          .copy_(tracks.slice(0, win.start, win.start + win.frames));
-    }
-    const data::ModelInputs in = train::map_inputs(
-        batch.inputs, [&](const torch::Tensor& x) { return repeat_batch(x, K).to(device); });
+    const data::ModelInputs in = window_inputs(video, win, w, K, options, device);
     // The texture features, injection mask and parents hold for every window; the video tokens,
     // tracks and heading are the window's.
     if (w == 0)
@@ -160,9 +186,8 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
     progress.advance();
   }
   progress.finish();
-  for (int64_t k = 0; k < options.samples; ++k) {
+  for (int64_t k = 0; k < K; ++k)
     out.positions.push_back(blend_windows(out.windows, parts[size_t(k)], F));
-  }
   return out;
 }
 
