@@ -51,6 +51,100 @@ float gait_lowering(const std::vector<LegRig>& rigs, const Plan& plan, const Gai
   return lower;
 }
 
+// Timing per family and kind: the gait's cycle and duty factor, and stride and lift as shares of
+// the leg length (the plan turns them into speed and swing height).
+struct GaitTiming {
+  Gait gait;
+  float stride_f = 0.6f, lift_f = 0.12f;
+};
+
+GaitTiming gait_timing(const Body& b, Rng& r) {
+  const MotionKind kind = b.kind;
+  const Family fam = b.fam;
+  const bool bug = b.bug;
+  GaitTiming timing;
+  Gait& g = timing.gait;
+  if (kind == MotionKind::walk || kind == MotionKind::turn) {
+    g.cycle = bug ? r.range(0.45f, 0.7f) : r.range(0.9f, 1.2f);
+    g.duty = fam == Family::quadruped ? 0.7f : (bug ? 0.55f : 0.62f);
+    timing.stride_f = r.range(0.45f, 0.75f);
+    timing.lift_f = r.range(0.08f, 0.15f);
+  } else if (kind == MotionKind::trot) {
+    g.cycle = r.range(0.55f, 0.75f);
+    g.duty = fam == Family::quadruped ? 0.5f : 0.4f;
+    timing.stride_f = r.range(0.6f, 0.9f);
+    timing.lift_f = r.range(0.15f, 0.22f);
+  } else if (kind == MotionKind::gallop) {
+    g.cycle = r.range(0.42f, 0.55f);
+    g.duty = 0.38f;
+    timing.stride_f = r.range(0.7f, 1.0f);
+    timing.lift_f = r.range(0.18f, 0.28f);
+  } else {  // crawl
+    g.cycle = r.range(0.7f, 1.1f);
+    g.duty = 0.75f;
+    timing.stride_f = r.range(0.3f, 0.5f);
+    timing.lift_f = r.range(0.1f, 0.18f);
+  }
+  return timing;
+}
+
+// Leg l's phase offset in [0, 1): the footfall pattern of the family and kind.
+float leg_phase(const Body& b, const Limb& l) {
+  const MotionKind kind = b.kind;
+  const bool left = l.side > 0;
+  float ph = 0;
+  if (b.fam == Family::quadruped) {
+    const bool front = l.index == 0;
+    if (kind == MotionKind::trot)
+      ph = (front == left) ? 0.0f : 0.5f;
+    else if (kind == MotionKind::gallop)
+      ph = front ? (left ? 0.5f : 0.6f) : (left ? 0.0f : 0.1f);
+    else
+      ph = front ? (left ? 0.25f : 0.75f) : (left ? 0.0f : 0.5f);  // lateral sequence walk
+  } else if (b.bug) {
+    const int pairs = int(b.rigs.size() / 2);
+    if (kind == MotionKind::crawl)  // metachronal: a wave from the back to the front
+      ph = float(pairs - 1 - l.index) / float(pairs) + (left ? 0.0f : 0.5f);
+    else  // tripod (insects) or alternating tetrapod (spiders)
+      ph = ((l.index + (left ? 0 : 1)) % 2) * 0.5f;
+  } else {
+    ph = left ? 0.0f : 0.5f;
+  }
+  return ph - std::floor(ph);
+}
+
+// Arms swing against the legs, the spine sways and pitches, the head nods; draws the swing sizes
+// from r. cyc: the gait cycle (s); pitch: the body's pitch amplitude (radians).
+std::function<void(Pose&, float)> gait_overlay(const Body& b, Rng& r, float cyc, float pitch) {
+  const MotionKind kind = b.kind;
+  const Family fam = b.fam;
+  const auto& arm_l = b.arm_l;
+  const std::vector<int>&spine = b.spine, &neck = b.neck;
+  const float sway = b.sway;
+  auto secondary = [&b](Pose& p, float t, float rate) { b.secondary(p, t, rate); };
+  const float arm_amp = (kind == MotionKind::trot ? 1.6f : 1.0f) * r.range(0.2f, 0.45f);
+  const float elbow = (kind == MotionKind::trot ? 1.8f : 1.0f) * r.range(0.15f, 0.5f);
+  const float nod = r.range(0.02f, 0.08f) * sway;
+  return [=](Pose& p, float t) {
+    const float ph = t / cyc;
+    secondary(p, t, 1.0f / cyc);
+    for (const Limb* l : arm_l) {  // arms swing against the legs on their side
+      const float a = -arm_amp * std::cos(kTau * (ph + (l->side > 0 ? 0.5f : 0.0f)));
+      p.local[l->joints[1]] = turn(a, V3::UnitX()) * p.local[l->joints[1]];
+      p.local[l->joints[2]] = turn(-elbow, V3::UnitX()) * p.local[l->joints[2]];
+    }
+    for (size_t k = 0; k < spine.size(); ++k)
+      p.local[spine[k]] =
+          turn(0.05f * sway * std::sin(kTau * ph) / spine.size(), V3::UnitY()) *
+          turn(pitch * 1.5f * std::sin(kTau * ph + 1.0f) / spine.size(), V3::UnitX());
+    // Birds bob the head, others nod a little (twice per cycle).
+    const float amp = fam == Family::bird ? 3.0f * nod : nod;
+    for (size_t k = 0; k < neck.size(); ++k)
+      p.local[neck[k]] =
+          turn(amp * std::sin(2 * kTau * ph) / neck.size(), V3::UnitX()) * p.local[neck[k]];
+  };
+}
+
 }  // namespace
 
 Body::Body(const Character& character, MotionKind kind_, Rng& r, int frames, float fps)
@@ -92,69 +186,19 @@ void Body::secondary(Pose& p, float t, float rate) const {
 
 Plan gait_plan(const Body& b, Rng& r) {
   const MotionKind kind = b.kind;
-  const Family fam = b.fam;
   const float D = b.D, leg_len = b.leg_len;
   const V3 rest_root = b.rest_root;
   const std::vector<LegRig>& rigs = b.rigs;
   const bool bug = b.bug;
-  const auto& arm_l = b.arm_l;
-  const std::vector<int>&spine = b.spine, &neck = b.neck;
-  const float sway = b.sway;
-  auto secondary = [&b](Pose& p, float t, float rate) { b.secondary(p, t, rate); };
   Plan plan;
-  Gait g;
-  // Timing per family and kind; stride relative to leg length, capped so the character moves
-  // at most ~0.5 units over 40 frames at 24 fps.
-  float stride_f = 0.6f, lift_f = 0.12f;
-  const size_t n = rigs.size();
-  g.phase.assign(n, 0.0f);
-  auto limb_of = [&](size_t i) { return rigs[i].limb; };
-  if (kind == MotionKind::walk || kind == MotionKind::turn) {
-    g.cycle = bug ? r.range(0.45f, 0.7f) : r.range(0.9f, 1.2f);
-    g.duty = fam == Family::quadruped ? 0.7f : (bug ? 0.55f : 0.62f);
-    stride_f = r.range(0.45f, 0.75f);
-    lift_f = r.range(0.08f, 0.15f);
-  } else if (kind == MotionKind::trot) {
-    g.cycle = r.range(0.55f, 0.75f);
-    g.duty = fam == Family::quadruped ? 0.5f : 0.4f;
-    stride_f = r.range(0.6f, 0.9f);
-    lift_f = r.range(0.15f, 0.22f);
-  } else if (kind == MotionKind::gallop) {
-    g.cycle = r.range(0.42f, 0.55f);
-    g.duty = 0.38f;
-    stride_f = r.range(0.7f, 1.0f);
-    lift_f = r.range(0.18f, 0.28f);
-  } else {  // crawl
-    g.cycle = r.range(0.7f, 1.1f);
-    g.duty = 0.75f;
-    stride_f = r.range(0.3f, 0.5f);
-    lift_f = r.range(0.1f, 0.18f);
-  }
-  for (size_t i = 0; i < n; ++i) {
-    const Limb* l = limb_of(i);
-    const bool left = l->side > 0;
-    float ph = 0;
-    if (fam == Family::quadruped) {
-      const bool front = l->index == 0;
-      if (kind == MotionKind::trot)
-        ph = (front == left) ? 0.0f : 0.5f;
-      else if (kind == MotionKind::gallop)
-        ph = front ? (left ? 0.5f : 0.6f) : (left ? 0.0f : 0.1f);
-      else
-        ph = front ? (left ? 0.25f : 0.75f) : (left ? 0.0f : 0.5f);  // lateral sequence walk
-    } else if (bug) {
-      const int pairs = int(n / 2);
-      if (kind == MotionKind::crawl)  // metachronal: a wave from the back to the front
-        ph = float(pairs - 1 - l->index) / float(pairs) + (left ? 0.0f : 0.5f);
-      else  // tripod (insects) or alternating tetrapod (spiders)
-        ph = ((l->index + (left ? 0 : 1)) % 2) * 0.5f;
-    } else {
-      ph = left ? 0.0f : 0.5f;
-    }
-    g.phase[i] = ph - std::floor(ph);
-  }
-  g.lift = lift_f * leg_len;
-  float v = stride_f * leg_len / g.cycle;
+  const GaitTiming timing = gait_timing(b, r);
+  Gait g = timing.gait;
+  g.phase.assign(rigs.size(), 0.0f);
+  for (size_t i = 0; i < rigs.size(); ++i) g.phase[i] = leg_phase(b, *rigs[i].limb);
+  g.lift = timing.lift_f * leg_len;
+  // Speed from the stride, capped so the character moves at most ~0.5 units over 40 frames at
+  // 24 fps.
+  float v = timing.stride_f * leg_len / g.cycle;
   v = std::min(v, 0.5f / (39.0f / 24.0f));
   float omega = 0;
   if (kind == MotionKind::turn) {
@@ -175,27 +219,7 @@ Plan gait_plan(const Body& b, Rng& r) {
     return turn(roll * std::sin(kTau * t / cyc), V3::UnitZ()) *
            turn(pitch * std::sin(kTau * t / cyc), V3::UnitX());
   };
-  const float arm_amp = (kind == MotionKind::trot ? 1.6f : 1.0f) * r.range(0.2f, 0.45f);
-  const float elbow = (kind == MotionKind::trot ? 1.8f : 1.0f) * r.range(0.15f, 0.5f);
-  const float nod = r.range(0.02f, 0.08f) * sway;
-  plan.overlay = [=](Pose& p, float t) {
-    const float ph = t / cyc;
-    secondary(p, t, 1.0f / cyc);
-    for (const Limb* l : arm_l) {  // arms swing against the legs on their side
-      const float a = -arm_amp * std::cos(kTau * (ph + (l->side > 0 ? 0.5f : 0.0f)));
-      p.local[l->joints[1]] = turn(a, V3::UnitX()) * p.local[l->joints[1]];
-      p.local[l->joints[2]] = turn(-elbow, V3::UnitX()) * p.local[l->joints[2]];
-    }
-    for (size_t k = 0; k < spine.size(); ++k)
-      p.local[spine[k]] =
-          turn(0.05f * sway * std::sin(kTau * ph) / spine.size(), V3::UnitY()) *
-          turn(pitch * 1.5f * std::sin(kTau * ph + 1.0f) / spine.size(), V3::UnitX());
-    // Birds bob the head, others nod a little (twice per cycle).
-    const float amp = fam == Family::bird ? 3.0f * nod : nod;
-    for (size_t k = 0; k < neck.size(); ++k)
-      p.local[neck[k]] =
-          turn(amp * std::sin(2 * kTau * ph) / neck.size(), V3::UnitX()) * p.local[neck[k]];
-  };
+  plan.overlay = gait_overlay(b, r, cyc, pitch);
   plan.foot = [=](size_t i, float t) { return gait_foot(plan, rigs[i], g, rest_root, i, t); };
   return plan;
 }
