@@ -101,137 +101,182 @@ void add_tail(Builder& b, int parent, const V3& root, const V3& dir, float lengt
   b.limb(Part::tail, 0, 0, j);
 }
 
-}  // namespace
+// A humanoid's proportions, drawn once: stylized ones have a big head and short limbs,
+// fantastical ones fewer spine joints (room for more arm pairs).
+struct HumanoidShape {
+  float leg, torso, head_r, neck, hip_w, shoulder_w, arm, limb_r, body_r;
+  float arm_angle;  // A-pose: radians from hanging straight down
+  int spine_n, neck_n;
+};
 
-Character make_humanoid(uint64_t seed, Family family) {
-  Builder b(family, seed);
-  Rng& r = b.rng;
-  const bool stylized = family == Family::stylized, fantastic = family == Family::fantastical;
-  const float leg = stylized ? r.range(0.2f, 0.3f) : r.range(0.42f, 0.5f);
-  const float torso = stylized ? r.range(0.2f, 0.28f) : r.range(0.27f, 0.33f);
-  const float head_r = stylized ? r.range(0.15f, 0.22f) : r.range(0.08f, 0.1f);
-  const float neck = stylized ? r.range(0.02f, 0.04f) : r.range(0.05f, 0.08f);
-  const float hip_w = r.range(0.06f, 0.1f), shoulder_w = r.range(0.14f, 0.2f);
-  const float arm = stylized ? r.range(0.2f, 0.3f) : r.range(0.36f, 0.44f);
-  const float limb_r = stylized ? r.range(0.04f, 0.06f) : r.range(0.03f, 0.045f);
-  const float body_r = (stylized ? 1.3f : 1.0f) * r.range(0.09f, 0.13f);
-  const float arm_angle = r.range(0.5f, 0.9f);  // A-pose: radians from hanging straight down
-  const int spine_n = stylized ? r.integer(1, 2) : r.integer(2, fantastic ? 3 : 4);
-  const int neck_n = r.integer(1, 2);
+HumanoidShape draw_humanoid_shape(Rng& r, bool stylized, bool fantastic) {
+  HumanoidShape s;
+  s.leg = stylized ? r.range(0.2f, 0.3f) : r.range(0.42f, 0.5f);
+  s.torso = stylized ? r.range(0.2f, 0.28f) : r.range(0.27f, 0.33f);
+  s.head_r = stylized ? r.range(0.15f, 0.22f) : r.range(0.08f, 0.1f);
+  s.neck = stylized ? r.range(0.02f, 0.04f) : r.range(0.05f, 0.08f);
+  s.hip_w = r.range(0.06f, 0.1f);
+  s.shoulder_w = r.range(0.14f, 0.2f);
+  s.arm = stylized ? r.range(0.2f, 0.3f) : r.range(0.36f, 0.44f);
+  s.limb_r = stylized ? r.range(0.04f, 0.06f) : r.range(0.03f, 0.045f);
+  s.body_r = (stylized ? 1.3f : 1.0f) * r.range(0.09f, 0.13f);
+  s.arm_angle = r.range(0.5f, 0.9f);
+  s.spine_n = stylized ? r.integer(1, 2) : r.integer(2, fantastic ? 3 : 4);
+  s.neck_n = r.integer(1, 2);
+  return s;
+}
 
-  const float hip_y = leg + 0.65f * limb_r;
-  const int pelvis = b.joint("pelvis", -1, V3(0, hip_y + 0.03f, 0), Part::torso);
-  std::vector<int> spine{pelvis};
-  for (int k = 1; k <= spine_n; ++k)
+// What the limbs attach to: the trunk's joints and the head ellipsoid's centre.
+struct HumanoidTrunk {
+  int pelvis = -1, chest = -1, head = -1;
+  std::vector<int> spine;  // pelvis first, chest last
+  V3 chest_p, head_centre;
+};
+
+// Pelvis, spine, neck and head joints with their limbs, body, neck and head meshes (and a nose,
+// so the head shows which way it faces).
+HumanoidTrunk add_humanoid_trunk(Builder& b, const HumanoidShape& s, bool stylized) {
+  HumanoidTrunk t;
+  const float hip_y = s.leg + 0.65f * s.limb_r;
+  t.pelvis = b.joint("pelvis", -1, V3(0, hip_y + 0.03f, 0), Part::torso);
+  std::vector<int>& spine = t.spine;
+  spine.push_back(t.pelvis);
+  for (int k = 1; k <= s.spine_n; ++k)
     spine.push_back(b.joint("spine_" + std::to_string(k), spine.back(),
-                            V3(0, hip_y + 0.03f + torso * float(k) / float(spine_n), 0),
+                            V3(0, hip_y + 0.03f + s.torso * float(k) / float(s.spine_n), 0),
                             Part::torso));
-  const int chest = spine.back();
-  const V3 chest_p = b.position(chest);
-  std::vector<int> neck_chain{chest};
-  for (int k = 1; k <= neck_n; ++k)
+  t.chest = spine.back();
+  t.chest_p = b.position(t.chest);
+  const V3& chest_p = t.chest_p;
+  std::vector<int> neck_chain{t.chest};
+  for (int k = 1; k <= s.neck_n; ++k)
     neck_chain.push_back(b.joint("neck_" + std::to_string(k), neck_chain.back(),
-                                 chest_p + V3(0, neck * float(k) / float(neck_n + 1), 0),
+                                 chest_p + V3(0, s.neck * float(k) / float(s.neck_n + 1), 0),
                                  Part::neck));
-  const int head = b.joint("head", neck_chain.back(), chest_p + V3(0, neck, 0), Part::head);
+  t.head = b.joint("head", neck_chain.back(), chest_p + V3(0, s.neck, 0), Part::head);
   const int head_end =
-      b.joint("head_end", head, chest_p + V3(0, neck + 1.9f * head_r, 0), Part::head);
-  neck_chain.push_back(head);
+      b.joint("head_end", t.head, chest_p + V3(0, s.neck + 1.9f * s.head_r, 0), Part::head);
+  neck_chain.push_back(t.head);
   b.limb(Part::torso, 0, 0, spine);
   b.limb(Part::neck, 0, 0, std::vector<int>(neck_chain.begin() + 1, neck_chain.end()));
-  b.limb(Part::head, 0, 0, {head, head_end});
+  b.limb(Part::head, 0, 0, {t.head, head_end});
 
   TubeOptions body;
-  for (int k = 0; k <= spine_n; ++k) {
-    const float t = float(k) / float(spine_n);
-    body.radii.push_back(body_r * (0.95f - 0.25f * std::sin(float(M_PI) * t) + 0.1f * t));
+  for (int k = 0; k <= s.spine_n; ++k) {
+    const float x = float(k) / float(s.spine_n);
+    body.radii.push_back(s.body_r * (0.95f - 0.25f * std::sin(float(M_PI) * x) + 0.1f * x));
   }
-  if (spine_n == 1) body.radii = {body_r, 1.05f * body_r};
+  if (s.spine_n == 1) body.radii = {s.body_r, 1.05f * s.body_r};
   body.section = {1.0f, 0.65f};
   body.reference = V3::UnitX();
   body.cap = 0.7f;
   body.segments = 20;
   b.tube(spine, body, Part::torso);
   TubeOptions nt;
-  nt.radius = stylized ? 0.35f * limb_r + 0.2f * head_r : 0.45f * head_r;
+  nt.radius = stylized ? 0.35f * s.limb_r + 0.2f * s.head_r : 0.45f * s.head_r;
   nt.rings_per_bone = 2;
   b.tube(neck_chain, nt, Part::neck);
   EllipsoidOptions he;
-  he.centre = chest_p + V3(0, neck + 0.95f * head_r, 0.1f * head_r);
-  he.radii = stylized ? V3(1.0f, 0.95f, 0.95f) * head_r : V3(0.85f, 1.0f, 0.95f) * head_r;
-  he.joint = head;
+  he.centre = chest_p + V3(0, s.neck + 0.95f * s.head_r, 0.1f * s.head_r);
+  he.radii = stylized ? V3(1.0f, 0.95f, 0.95f) * s.head_r : V3(0.85f, 1.0f, 0.95f) * s.head_r;
+  he.joint = t.head;
   he.segments = 20;
   he.rings = 10;
   b.ellipsoid(he, Part::head);
-  // A nose, so the head shows which way it faces.
+  t.head_centre = he.centre;
   EllipsoidOptions nose;
-  nose.centre = he.centre + V3(0, -0.1f * head_r, 0.9f * he.radii.z());
-  nose.radii = V3(0.18f, 0.2f, 0.25f) * head_r;
-  nose.joint = head;
+  nose.centre = he.centre + V3(0, -0.1f * s.head_r, 0.9f * he.radii.z());
+  nose.radii = V3(0.18f, 0.2f, 0.25f) * s.head_r;
+  nose.joint = t.head;
   nose.segments = 10;
   nose.rings = 5;
   b.ellipsoid(nose, Part::head);
+  return t;
+}
 
-  // Arms: one pair, or two or three for fantastical beings (lower pairs from the spine below).
-  const int pairs = fantastic ? r.integer(2, 3) : 1;
+// `pairs` pairs of arms: the first from the chest, lower pairs from the spine below it.
+void add_humanoid_arms(Builder& b, const HumanoidShape& s, const HumanoidTrunk& t, int pairs) {
   for (int p = 0; p < pairs; ++p) {
-    const int parent = p == 0 ? chest : spine[std::max(1, spine_n - 1)];
+    const int parent = p == 0 ? t.chest : t.spine[std::max(1, s.spine_n - 1)];
     const V3 at = b.position(parent) + V3(0, -0.04f - 0.08f * float(p), 0);
     for (int side : {1, -1}) {
-      const float a = arm_angle + 0.25f * float(p);
+      const float a = s.arm_angle + 0.25f * float(p);
       const V3 dir(float(side) * std::sin(a), -std::cos(a), 0.1f * float(p));
       add_arm(b, side_name(side), p == 0 ? "" : "_" + std::to_string(p + 1), parent,
-              at + V3(float(side) * 0.3f * shoulder_w, 0, 0.3f * body_r * 0.65f),
-              at + V3(float(side) * shoulder_w, 0, 0), dir.normalized(), arm, limb_r, side, p);
+              at + V3(float(side) * 0.3f * s.shoulder_w, 0, 0.3f * s.body_r * 0.65f),
+              at + V3(float(side) * s.shoulder_w, 0, 0), dir.normalized(), s.arm, s.limb_r, side,
+              p);
     }
   }
-  LegShape ls;
-  ls.length = leg;
-  ls.radius = 1.2f * limb_r;
-  ls.foot = stylized ? r.range(0.08f, 0.12f) : r.range(0.09f, 0.12f);
-  for (int side : {1, -1})
-    add_leg(b, side_name(side), pelvis, V3(float(side) * hip_w, hip_y, 0), side, 0, ls);
+}
 
-  if (stylized && r.chance(0.6f)) {  // ears
-    const float ear = r.range(0.3f, 0.8f) * head_r;
+// A stylized humanoid's ears: flat, pointing up and out from the top of the head.
+void add_ears(Builder& b, const HumanoidShape& s, const HumanoidTrunk& t) {
+  Rng& r = b.rng;
+  const float head_r = s.head_r;
+  const float ear = r.range(0.3f, 0.8f) * head_r;
+  for (int side : {1, -1}) {
+    const V3 base = t.head_centre + V3(float(side) * 0.6f * head_r, 0.6f * head_r, 0);
+    const V3 dir = V3(float(side) * 0.5f, 1.0f, -0.1f).normalized();
+    const auto e = b.chain({side_name(side) + "ear_1", side_name(side) + "ear_2"}, t.head,
+                           {base, base + ear * dir}, Part::head);
+    TubeOptions o;
+    o.radii = {0.35f * head_r, 0.1f * head_r};
+    o.section = {1.0f, 0.4f};
+    o.reference = V3::UnitX();
+    o.cap = 0.8f;
+    b.tube(e, o, Part::head);
+  }
+}
+
+// What makes a being fantastical, each drawn by chance: wings, a tail, horns.
+void add_fantastic_parts(Builder& b, const HumanoidShape& s, const HumanoidTrunk& t) {
+  Rng& r = b.rng;
+  const float head_r = s.head_r, body_r = s.body_r;
+  if (r.chance(0.7f)) {
+    const float span = r.range(0.4f, 0.7f), chord = r.range(0.08f, 0.14f);
+    for (int side : {1, -1})
+      add_wing(b, t.chest,
+               t.chest_p + V3(float(side) * 0.4f * s.shoulder_w, -0.05f, -0.6f * body_r), side,
+               span, chord);
+  }
+  if (r.chance(0.6f))
+    add_tail(b, t.pelvis, b.position(t.pelvis) + V3(0, -0.02f, -0.5f * body_r),
+             V3(0, -r.range(0.4f, 1.2f), -1), r.range(0.3f, 0.5f), r.integer(3, 6), 0.5f * body_r);
+  if (r.chance(0.6f))
     for (int side : {1, -1}) {
-      const V3 base = he.centre + V3(float(side) * 0.6f * head_r, 0.6f * head_r, 0);
-      const V3 dir = V3(float(side) * 0.5f, 1.0f, -0.1f).normalized();
-      const auto e = b.chain({side_name(side) + "ear_1", side_name(side) + "ear_2"}, head,
-                             {base, base + ear * dir}, Part::head);
+      const V3 base = t.head_centre + V3(float(side) * 0.45f * head_r, 0.75f * head_r, 0);
+      const V3 dir = V3(float(side) * 0.6f, 1.0f, -0.3f).normalized();
+      const float len = r.range(0.5f, 1.0f) * head_r;
+      const auto h = b.chain({side_name(side) + "horn_1", side_name(side) + "horn_2"}, t.head,
+                             {base, base + len * dir}, Part::head);
       TubeOptions o;
-      o.radii = {0.35f * head_r, 0.1f * head_r};
-      o.section = {1.0f, 0.4f};
-      o.reference = V3::UnitX();
-      o.cap = 0.8f;
-      b.tube(e, o, Part::head);
+      o.radii = {0.22f * head_r, 0.03f * head_r};
+      o.cap = 0.3f;
+      o.segments = 10;
+      b.tube(h, o, Part::head);
     }
-  }
-  if (fantastic) {
-    if (r.chance(0.7f)) {
-      const float span = r.range(0.4f, 0.7f), chord = r.range(0.08f, 0.14f);
-      for (int side : {1, -1})
-        add_wing(b, chest, chest_p + V3(float(side) * 0.4f * shoulder_w, -0.05f, -0.6f * body_r),
-                 side, span, chord);
-    }
-    if (r.chance(0.6f))
-      add_tail(b, pelvis, b.position(pelvis) + V3(0, -0.02f, -0.5f * body_r),
-               V3(0, -r.range(0.4f, 1.2f), -1), r.range(0.3f, 0.5f), r.integer(3, 6),
-               0.5f * body_r);
-    if (r.chance(0.6f))
-      for (int side : {1, -1}) {
-        const V3 base = he.centre + V3(float(side) * 0.45f * head_r, 0.75f * head_r, 0);
-        const V3 dir = V3(float(side) * 0.6f, 1.0f, -0.3f).normalized();
-        const float len = r.range(0.5f, 1.0f) * head_r;
-        const auto h = b.chain({side_name(side) + "horn_1", side_name(side) + "horn_2"}, head,
-                               {base, base + len * dir}, Part::head);
-        TubeOptions o;
-        o.radii = {0.22f * head_r, 0.03f * head_r};
-        o.cap = 0.3f;
-        o.segments = 10;
-        b.tube(h, o, Part::head);
-      }
-  }
+}
+
+}  // namespace
+
+Character make_humanoid(uint64_t seed, Family family) {
+  Builder b(family, seed);
+  Rng& r = b.rng;
+  const bool stylized = family == Family::stylized, fantastic = family == Family::fantastical;
+  const HumanoidShape s = draw_humanoid_shape(r, stylized, fantastic);
+  const HumanoidTrunk t = add_humanoid_trunk(b, s, stylized);
+  // Arms: one pair, or two or three for fantastical beings.
+  add_humanoid_arms(b, s, t, fantastic ? r.integer(2, 3) : 1);
+  LegShape ls;
+  ls.length = s.leg;
+  ls.radius = 1.2f * s.limb_r;
+  ls.foot = stylized ? r.range(0.08f, 0.12f) : r.range(0.09f, 0.12f);
+  const float hip_y = s.leg + 0.65f * s.limb_r;
+  for (int side : {1, -1})
+    add_leg(b, side_name(side), t.pelvis, V3(float(side) * s.hip_w, hip_y, 0), side, 0, ls);
+  if (stylized && r.chance(0.6f)) add_ears(b, s, t);
+  if (fantastic) add_fantastic_parts(b, s, t);
   return b.finish(to_string(family));
 }
 
