@@ -10,27 +10,50 @@ namespace {
 
 using V3 = Eigen::Vector3f;
 
-// Insects (3 leg pairs) and spiders (4): a thorax (the root) with legs, a head in front and an
-// abdomen chain behind.
-Character make_arthropod(uint64_t seed, Family family) {
-  Builder b(family, seed);
-  Rng& r = b.rng;
-  const bool spider = family == Family::spider;
-  const int pairs = spider ? 4 : 3;
-  const float height = r.range(0.1f, 0.18f), thorax = r.range(0.12f, 0.2f);
-  const float body_r = r.range(0.05f, 0.08f), leg_r = r.range(0.012f, 0.02f);
-  const float femur = r.range(0.14f, 0.26f) * (spider ? 1.3f : 1.0f);
-  const float tibia = femur * r.range(1.0f, 1.4f), coxa = r.range(0.02f, 0.05f);
-  const float lift = r.range(0.5f, 0.9f);  // femur elevation, radians
-  const int abdomen_n = spider ? r.integer(1, 2) : r.integer(2, 4);
-  const float abdomen_r = body_r * (spider ? r.range(1.4f, 2.0f) : r.range(0.9f, 1.3f));
+// An arthropod's proportions, drawn once; spiders have longer legs and a bigger abdomen.
+struct ArthropodShape {
+  bool spider = false;
+  int pairs = 3;  // leg pairs
+  float height, thorax, body_r, leg_r, femur, tibia, coxa;
+  float lift;  // femur elevation, radians
+  int abdomen_n;
+  float abdomen_r;
+};
 
-  const int root = b.joint(spider ? "cephalothorax" : "thorax", -1, V3(0, height, 0), Part::torso);
+ArthropodShape draw_arthropod_shape(Rng& r, bool spider) {
+  ArthropodShape s;
+  s.spider = spider;
+  s.pairs = spider ? 4 : 3;
+  s.height = r.range(0.1f, 0.18f);
+  s.thorax = r.range(0.12f, 0.2f);
+  s.body_r = r.range(0.05f, 0.08f);
+  s.leg_r = r.range(0.012f, 0.02f);
+  s.femur = r.range(0.14f, 0.26f) * (spider ? 1.3f : 1.0f);
+  s.tibia = s.femur * r.range(1.0f, 1.4f);
+  s.coxa = r.range(0.02f, 0.05f);
+  s.lift = r.range(0.5f, 0.9f);
+  s.abdomen_n = spider ? r.integer(1, 2) : r.integer(2, 4);
+  s.abdomen_r = s.body_r * (spider ? r.range(1.4f, 2.0f) : r.range(0.9f, 1.3f));
+  return s;
+}
+
+// What the feelers, mouthparts and legs attach to.
+struct ArthropodBody {
+  int root = -1, head = -1;
+  V3 head_centre;  // of the head ellipsoid
+};
+
+// The thorax (the root), the head in front and the abdomen chain behind, with their meshes.
+ArthropodBody add_arthropod_body(Builder& b, const ArthropodShape& s) {
+  const float height = s.height, thorax = s.thorax, body_r = s.body_r;
+  const int abdomen_n = s.abdomen_n;
+  const int root =
+      b.joint(s.spider ? "cephalothorax" : "thorax", -1, V3(0, height, 0), Part::torso);
   const int head = b.joint("head", root, V3(0, height, 0.5f * thorax + 0.3f * body_r), Part::head);
   const int head_end =
       b.joint("head_end", head, V3(0, height, 0.5f * thorax + 1.4f * body_r), Part::head);
   std::vector<int> abdomen{root};
-  const float abdomen_len = abdomen_r * 2.2f;
+  const float abdomen_len = s.abdomen_r * 2.2f;
   for (int k = 1; k <= abdomen_n; ++k)
     abdomen.push_back(b.joint("abdomen_" + std::to_string(k), abdomen.back(),
                               V3(0, height + 0.2f * body_r * float(k),
@@ -53,56 +76,70 @@ Character make_arthropod(uint64_t seed, Family family) {
   b.ellipsoid(he, Part::head);
   TubeOptions at;
   for (int k = 0; k <= abdomen_n; ++k)
-    at.radii.push_back(k == 0 ? 0.6f * body_r : abdomen_r * (k == abdomen_n ? 0.7f : 1.0f));
+    at.radii.push_back(k == 0 ? 0.6f * body_r : s.abdomen_r * (k == abdomen_n ? 0.7f : 1.0f));
   at.section = {1.0f, 0.85f};
   at.reference = V3::UnitX();
   at.cap = 1.0f;
   at.segments = 18;
   b.tube(abdomen, at, Part::tail);
+  return {root, head, he.centre};
+}
 
-  // Feelers: antennae (insects) or pedipalps (spiders), two joints and a tip each side.
+// Feelers: antennae (insects) or pedipalps (spiders), two joints and a tip each side.
+void add_feelers(Builder& b, const ArthropodShape& s, const ArthropodBody& body) {
+  Rng& r = b.rng;
+  const bool spider = s.spider;
+  const float body_r = s.body_r;
   const int feeler_n = spider ? 2 : r.integer(2, 3);
-  const float feeler = spider ? 0.6f * femur : r.range(0.15f, 0.35f);
+  const float feeler = spider ? 0.6f * s.femur : r.range(0.15f, 0.35f);
   for (int side : {1, -1}) {
-    const V3 base = he.centre + V3(float(side) * 0.4f * body_r, 0.3f * body_r, 0.4f * body_r);
+    const V3 base =
+        body.head_centre + V3(float(side) * 0.4f * body_r, 0.3f * body_r, 0.4f * body_r);
     const V3 dir = spider ? V3(float(side) * 0.3f, -0.3f, 1.0f).normalized()
                           : V3(float(side) * 0.5f, 0.8f, 1.0f).normalized();
     const auto f =
-        b.chain(numbered(side_name(side) + (spider ? "pedipalp" : "antenna"), feeler_n + 1), head,
-                line(base, base + feeler * dir, feeler_n), Part::head);
+        b.chain(numbered(side_name(side) + (spider ? "pedipalp" : "antenna"), feeler_n + 1),
+                body.head, line(base, base + feeler * dir, feeler_n), Part::head);
     TubeOptions o;
-    o.radius = spider ? leg_r : 0.5f * leg_r;
+    o.radius = spider ? s.leg_r : 0.5f * s.leg_r;
     o.end_radius = 0.4f * o.radius;
     o.segments = 8;
     o.rings_per_bone = 2;
     b.tube(f, o, Part::head);
   }
+}
 
-  // Mouthparts: fangs (spiders, always) or mandibles (some insects), a joint and a tip each side.
-  if (spider || r.chance(0.5f))
-    for (int side : {1, -1}) {
-      const V3 base = he.centre + V3(float(side) * 0.3f * body_r, -0.3f * body_r, 0.6f * body_r);
-      const V3 dir = V3(-float(side) * 0.3f, -0.6f, 1.0f).normalized();
-      const std::string n = side_name(side) + (spider ? "fang" : "mandible");
-      const auto m =
-          b.chain({n + "_1", n + "_2"}, head, {base, base + 0.7f * body_r * dir}, Part::head);
-      TubeOptions o;
-      o.radii = {0.25f * body_r, 0.06f * body_r};
-      o.segments = 8;
-      o.rings_per_bone = 2;
-      o.cap = 0.5f;
-      b.tube(m, o, Part::head);
-    }
+// Mouthparts: fangs (spiders) or mandibles (insects), a joint and a tip each side.
+void add_mouthparts(Builder& b, const ArthropodShape& s, const ArthropodBody& body) {
+  const float body_r = s.body_r;
+  for (int side : {1, -1}) {
+    const V3 base =
+        body.head_centre + V3(float(side) * 0.3f * body_r, -0.3f * body_r, 0.6f * body_r);
+    const V3 dir = V3(-float(side) * 0.3f, -0.6f, 1.0f).normalized();
+    const std::string n = side_name(side) + (s.spider ? "fang" : "mandible");
+    const auto m =
+        b.chain({n + "_1", n + "_2"}, body.head, {base, base + 0.7f * body_r * dir}, Part::head);
+    TubeOptions o;
+    o.radii = {0.25f * body_r, 0.06f * body_r};
+    o.segments = 8;
+    o.rings_per_bone = 2;
+    o.cap = 0.5f;
+    b.tube(m, o, Part::head);
+  }
+}
 
-  // Legs: a coxa out of the thorax's side, the femur rising, the tibia down to the ground.
+// Legs: a coxa out of the thorax's side, the femur rising, the tibia down to the ground.
+void add_arthropod_legs(Builder& b, const ArthropodShape& s, int root) {
+  const int pairs = s.pairs;
+  const float leg_r = s.leg_r, tibia = s.tibia;
   for (int i = 0; i < pairs; ++i) {
     const float along = pairs == 1 ? 0 : 0.5f - float(i) / float(pairs - 1);  // front +0.5
-    const float sweep = along * (spider ? 1.8f : 1.4f);
+    const float sweep = along * (s.spider ? 1.8f : 1.4f);
     for (int side : {1, -1}) {
       const V3 out(float(side) * std::cos(sweep), 0, std::sin(sweep));
-      const V3 c0(float(side) * 0.8f * body_r, height - 0.2f * body_r, along * thorax);
-      const V3 c1 = c0 + coxa * out;
-      const V3 c2 = c1 + femur * (std::cos(lift) * out + V3(0, std::sin(lift), 0));
+      const V3 c0(float(side) * 0.8f * s.body_r, s.height - 0.2f * s.body_r, along * s.thorax);
+      const V3 c1 = c0 + s.coxa * out;
+      const V3 c2 = c1 + s.femur * (std::cos(s.lift) * out + V3(0, std::sin(s.lift), 0));
       const float drop = c2.y() - 0.6f * leg_r;
       const float reach = std::sqrt(std::max(1e-4f, tibia * tibia - drop * drop));
       const V3 c3(c2.x() + reach * out.x(), 0.6f * leg_r, c2.z() + reach * out.z());
@@ -118,6 +155,19 @@ Character make_arthropod(uint64_t seed, Family family) {
       b.limb(Part::leg, side, i, j, 3);
     }
   }
+}
+
+// Insects (3 leg pairs) and spiders (4): a thorax (the root) with legs, a head in front and an
+// abdomen chain behind.
+Character make_arthropod(uint64_t seed, Family family) {
+  Builder b(family, seed);
+  Rng& r = b.rng;
+  const bool spider = family == Family::spider;
+  const ArthropodShape s = draw_arthropod_shape(r, spider);
+  const ArthropodBody body = add_arthropod_body(b, s);
+  add_feelers(b, s, body);
+  if (spider || r.chance(0.5f)) add_mouthparts(b, s, body);  // spiders always have fangs
+  add_arthropod_legs(b, s, body.root);
   return b.finish(to_string(family));
 }
 
