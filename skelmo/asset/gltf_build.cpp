@@ -80,20 +80,9 @@ void check_rig(const std::string& name, const Skeleton& skeleton, const SkinnedM
       throw InputError(name + ": vertex " + std::to_string(v) + " has no skin influence");
 }
 
-}  // namespace
-
-std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& skeleton,
-                                     const SkinnedMesh& mesh) {
-  check_rig(name, skeleton, mesh);
+// Joint nodes 0..J-1 (the skeleton's order), then the mesh node J, both at the scene root.
+void add_nodes(const std::string& name, const Skeleton& skeleton, tinygltf::Model& model) {
   const int J = skeleton.num_joints();
-  const size_t V = mesh.bind_vertices.size();
-  tinygltf::Model model;
-  model.asset.version = "2.0";
-  model.asset.generator = "SkelMo";
-  model.buffers.resize(1);
-  ModelWriter w{model, model.buffers[0].data};
-
-  // Joint nodes 0..J-1 (the skeleton's order), then the mesh node J, both at the scene root.
   for (int j = 0; j < J; ++j) {
     tinygltf::Node node;
     node.name = skeleton.names[j];
@@ -113,7 +102,10 @@ std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& sk
   scene.nodes = {0, J};
   model.scenes.push_back(scene);
   model.defaultScene = 0;
+}
 
+// The skin over joint nodes 0..J-1, with the mesh's inverse bind matrices [J].
+void add_skin(const SkinnedMesh& mesh, int J, ModelWriter& w) {
   tinygltf::Skin skin;
   skin.skeleton = 0;
   for (int j = 0; j < J; ++j) skin.joints.push_back(j);
@@ -122,9 +114,12 @@ std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& sk
     ibm.insert(ibm.end(), m.data(), m.data() + 16);  // column-major
   skin.inverseBindMatrices =
       w.accessor(ibm, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, 16, 0);
-  model.skins.push_back(skin);
+  w.model.skins.push_back(skin);
+}
 
-  // Vertex attributes, shared by every primitive.
+// Vertex attributes [V], shared by every primitive: name -> accessor.
+std::map<std::string, int> add_vertex_attributes(const SkinnedMesh& mesh, ModelWriter& w) {
+  const size_t V = mesh.bind_vertices.size();
   std::map<std::string, int> attributes;
   attributes["POSITION"] = w.accessor(flat(mesh.bind_vertices), TINYGLTF_COMPONENT_TYPE_FLOAT,
                                       TINYGLTF_TYPE_VEC3, 3, kArrayBuffer, true);
@@ -163,8 +158,48 @@ std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& sk
     attributes["WEIGHTS_" + std::to_string(k)] =
         w.accessor(weights, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 4, kArrayBuffer);
   }
+  return attributes;
+}
 
-  // One primitive per material that has faces.
+// Appends a glTF material for `source`: its base colour, and its texture as an embedded PNG
+// (with the one linear, mipmapped sampler).
+void add_material(const Material& source, ModelWriter& w) {
+  tinygltf::Model& model = w.model;
+  tinygltf::Material material;
+  material.name = source.name;
+  const Eigen::Vector4f c = source.base_color;
+  material.pbrMetallicRoughness.baseColorFactor = {c.x(), c.y(), c.z(), c.w()};
+  material.pbrMetallicRoughness.metallicFactor = 0.0;
+  material.pbrMetallicRoughness.roughnessFactor = 1.0;
+  if (source.has_texture()) {
+    cv::Mat bgr;
+    cv::cvtColor(source.texture, bgr,
+                 source.texture.channels() == 4 ? cv::COLOR_RGBA2BGRA : cv::COLOR_RGB2BGR);
+    std::vector<uchar> png;
+    cv::imencode(".png", bgr, png);
+    tinygltf::Image image;
+    image.name = source.name;
+    image.mimeType = "image/png";
+    image.bufferView = w.view(png.data(), png.size(), 0);
+    model.images.push_back(image);
+    if (model.samplers.empty()) {
+      tinygltf::Sampler sampler;
+      sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+      sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+      model.samplers.push_back(sampler);
+    }
+    tinygltf::Texture texture;
+    texture.source = int(model.images.size()) - 1;
+    texture.sampler = 0;
+    model.textures.push_back(texture);
+    material.pbrMetallicRoughness.baseColorTexture.index = int(model.textures.size()) - 1;
+  }
+  model.materials.push_back(material);
+}
+
+// The mesh: one primitive per material that has faces, each with its own material.
+void add_mesh(const std::string& name, const SkinnedMesh& mesh,
+              const std::map<std::string, int>& attributes, ModelWriter& w) {
   tinygltf::Mesh gltf_mesh;
   gltf_mesh.name = name;
   const int M = int(std::max<size_t>(1, mesh.materials.size()));
@@ -179,43 +214,28 @@ std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& sk
     p.attributes = attributes;
     p.indices = w.accessor(indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 1,
                            kElementArrayBuffer);
-    p.material = int(model.materials.size());
+    p.material = int(w.model.materials.size());
     p.mode = TINYGLTF_MODE_TRIANGLES;
     gltf_mesh.primitives.push_back(p);
-
-    tinygltf::Material material;
-    const Material source = m < int(mesh.materials.size()) ? mesh.materials[m] : Material{};
-    material.name = source.name;
-    const Eigen::Vector4f c = source.base_color;
-    material.pbrMetallicRoughness.baseColorFactor = {c.x(), c.y(), c.z(), c.w()};
-    material.pbrMetallicRoughness.metallicFactor = 0.0;
-    material.pbrMetallicRoughness.roughnessFactor = 1.0;
-    if (source.has_texture()) {
-      cv::Mat bgr;
-      cv::cvtColor(source.texture, bgr,
-                   source.texture.channels() == 4 ? cv::COLOR_RGBA2BGRA : cv::COLOR_RGB2BGR);
-      std::vector<uchar> png;
-      cv::imencode(".png", bgr, png);
-      tinygltf::Image image;
-      image.name = source.name;
-      image.mimeType = "image/png";
-      image.bufferView = w.view(png.data(), png.size(), 0);
-      model.images.push_back(image);
-      if (model.samplers.empty()) {
-        tinygltf::Sampler sampler;
-        sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-        sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
-        model.samplers.push_back(sampler);
-      }
-      tinygltf::Texture texture;
-      texture.source = int(model.images.size()) - 1;
-      texture.sampler = 0;
-      model.textures.push_back(texture);
-      material.pbrMetallicRoughness.baseColorTexture.index = int(model.textures.size()) - 1;
-    }
-    model.materials.push_back(material);
+    add_material(m < int(mesh.materials.size()) ? mesh.materials[m] : Material{}, w);
   }
-  model.meshes.push_back(gltf_mesh);
+  w.model.meshes.push_back(gltf_mesh);
+}
+
+}  // namespace
+
+std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& skeleton,
+                                     const SkinnedMesh& mesh) {
+  check_rig(name, skeleton, mesh);
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "SkelMo";
+  model.buffers.resize(1);
+  ModelWriter w{model, model.buffers[0].data};
+  add_nodes(name, skeleton, model);
+  add_skin(mesh, skeleton.num_joints(), w);
+  const auto attributes = add_vertex_attributes(mesh, w);
+  add_mesh(name, mesh, attributes, w);
   model.buffers[0].data.resize((model.buffers[0].data.size() + 3) / 4 * 4, 0);
 
   tinygltf::TinyGLTF writer;
