@@ -154,14 +154,9 @@ int add_accessor(tinygltf::Model& model, std::vector<unsigned char>& data, int v
   return int(model.accessors.size()) - 1;
 }
 
-}  // namespace
-
-void export_glb(const Asset& asset, const Motion& motion, const std::string& path,
-                const GlbExportOptions& options) {
-  if (!asset.source) throw Error(asset.path + ": asset has no glTF source to export from");
-  const GltfSource& s = *asset.source;
-  const Skeleton& sk = asset.skeleton;
-  const int J = sk.num_joints(), L = motion.frames;
+// Throws unless the motion fits the asset's skeleton and every frame is finite.
+void check_motion(const Asset& asset, const Motion& motion, const std::string& path) {
+  const int J = asset.skeleton.num_joints(), L = motion.frames;
   if (motion.joints != J || int(motion.rotations.size()) != L * J ||
       int(motion.root_translations.size()) != L)
     throw Error(path + ": motion has " + std::to_string(motion.joints) + " joints and " +
@@ -174,67 +169,79 @@ void export_glb(const Asset& asset, const Motion& motion, const std::string& pat
     for (int j = 0; j < J; ++j) finite = finite && motion.rotation(f, j).coeffs().allFinite();
     if (!finite) throw Error(path + ": motion frame " + std::to_string(f) + " is not finite");
   }
+}
 
-  tinygltf::Model model = s.model;
-  if (!options.keep_clips) model.animations.clear();
-  merge_buffers(model);
-  std::vector<int> node_parent = s.node_parent, node_order = s.node_order;
-  std::vector<Transform> node_rest = s.node_rest;
-  std::vector<int> joint_nodes = asset.joint_nodes;
-  if (joint_nodes[0] < 0) {
-    // The importer added a root joint above trees with no common node; the validator requires
-    // a skin's joints to share a root, so the export adds that node, above the trees' top nodes.
-    const int added = int(model.nodes.size());
-    tinygltf::Node root;
-    root.name = sk.names[0];
-    const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
-    if (model.scenes.empty()) model.scenes.emplace_back();
-    auto& roots = model.scenes[scene].nodes;
-    for (int j = 1; j < J; ++j) {
-      if (sk.parents[j] != 0) continue;
-      int top = joint_nodes[j];
-      while (node_parent[top] >= 0) top = node_parent[top];
-      if (std::find(root.children.begin(), root.children.end(), top) != root.children.end())
-        continue;
-      root.children.push_back(top);
-      roots.erase(std::remove(roots.begin(), roots.end(), top), roots.end());
-      node_parent[top] = added;
-    }
-    roots.push_back(added);
-    model.nodes.push_back(root);
-    node_parent.push_back(-1);
-    node_order.insert(node_order.begin(), added);
-    node_rest.emplace_back();
-    joint_nodes[0] = added;
+// The exported file's node tree: the source's, plus the root joint's node when the export adds
+// one. node_parent, node_order, node_rest per node; joint_nodes [J].
+struct NodeTree {
+  std::vector<int> node_parent, node_order;
+  std::vector<Transform> node_rest;
+  std::vector<int> joint_nodes;
+};
+
+// The importer added a root joint above trees with no common node; the validator requires a
+// skin's joints to share a root, so the export adds that node, above the trees' top nodes.
+void add_root_node(const Skeleton& sk, tinygltf::Model& model, NodeTree& tree) {
+  auto& node_parent = tree.node_parent;
+  const int J = sk.num_joints();
+  const int added = int(model.nodes.size());
+  tinygltf::Node root;
+  root.name = sk.names[0];
+  const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
+  if (model.scenes.empty()) model.scenes.emplace_back();
+  auto& roots = model.scenes[scene].nodes;
+  for (int j = 1; j < J; ++j) {
+    if (sk.parents[j] != 0) continue;
+    int top = tree.joint_nodes[j];
+    while (node_parent[top] >= 0) top = node_parent[top];
+    if (std::find(root.children.begin(), root.children.end(), top) != root.children.end()) continue;
+    root.children.push_back(top);
+    roots.erase(std::remove(roots.begin(), roots.end(), top), roots.end());
+    node_parent[top] = added;
   }
-  skinned_meshes_to_root(model, node_parent);
-  matrices_to_trs(model, joint_nodes, node_rest);
-  clear_unused_joint_indices(model);
+  roots.push_back(added);
+  model.nodes.push_back(root);
+  node_parent.push_back(-1);
+  tree.node_order.insert(tree.node_order.begin(), added);
+  tree.node_rest.emplace_back();
+  tree.joint_nodes[0] = added;
+}
 
-  // Each joint node's local TRS per frame, in the asset's space. Node globals are rebuilt from
-  // FK (joint nodes) and rest transforms (other nodes), so that non-joint nodes between joints
-  // are accounted for.
-  const int N = int(model.nodes.size());
+// Each joint node's local TRS per frame [J][L], in the asset's space. Node globals are rebuilt
+// from FK (joint nodes) and rest transforms (other nodes), so that non-joint nodes between joints
+// are accounted for.
+std::vector<std::vector<Transform>> joint_node_tracks(const Asset& asset, const Motion& motion,
+                                                      const NodeTree& tree, int N) {
+  const Skeleton& sk = asset.skeleton;
+  const int J = sk.num_joints(), L = motion.frames;
   std::vector<int> joint_of_node(N, -1);
-  for (int j = 0; j < J; ++j) joint_of_node[joint_nodes[j]] = j;
+  for (int j = 0; j < J; ++j) joint_of_node[tree.joint_nodes[j]] = j;
   const Eigen::Matrix4f to_asset = asset.normalization.inverse();
   std::vector<std::vector<Transform>> node_track(J);  // [J][L]
   for (int f = 0; f < L; ++f) {
     const auto g = global_transforms(sk, motion, f);
     std::vector<Eigen::Matrix4f> node_global(N);
-    for (int n : node_order) {
-      const int p = node_parent[n];
+    for (int n : tree.node_order) {
+      const int p = tree.node_parent[n];
       const Eigen::Matrix4f parent = p < 0 ? Eigen::Matrix4f::Identity() : node_global[p];
       const int j = joint_of_node[n];
       if (j < 0) {
-        node_global[n] = parent * node_rest[n].matrix();
+        node_global[n] = parent * tree.node_rest[n].matrix();
         continue;
       }
       node_global[n] = to_asset * g[j];
       node_track[j].push_back(Transform::from_matrix(parent.inverse() * node_global[n]));
     }
   }
+  return node_track;
+}
 
+// Adds the clip, first of the file's animations: every joint node's rotation per frame, and its
+// translation where it moves (always for the root), in one new buffer view.
+void add_clip(const Skeleton& sk, const Motion& motion, const NodeTree& tree,
+              const std::vector<std::vector<Transform>>& node_track, const std::string& clip_name,
+              tinygltf::Model& model) {
+  const int J = sk.num_joints(), L = motion.frames;
   std::vector<unsigned char>& data = model.buffers[0].data;
   tinygltf::BufferView view;  // animation data: no target, no stride
   view.buffer = 0;
@@ -244,7 +251,7 @@ void export_glb(const Asset& asset, const Motion& motion, const std::string& pat
   std::vector<float> times(L);
   for (int f = 0; f < L; ++f) times[f] = f / motion.fps;
   tinygltf::Animation clip;
-  clip.name = options.clip_name;
+  clip.name = clip_name;
   const int input = add_accessor(model, anim, view_index, times, TINYGLTF_TYPE_SCALAR, true);
   auto add_channel = [&](int node, const char* target, const std::vector<float>& values, int type) {
     tinygltf::AnimationSampler sampler;
@@ -259,8 +266,8 @@ void export_glb(const Asset& asset, const Motion& motion, const std::string& pat
     clip.channels.push_back(channel);
   };
   for (int j = 0; j < J; ++j) {
-    const int n = joint_nodes[j];
-    const Transform& rest = node_rest[n];
+    const int n = tree.joint_nodes[j];
+    const Transform& rest = tree.node_rest[n];
     std::vector<float> rotations, translations;
     float moved = 0;
     Eigen::Quaternionf previous = rest.rotation;
@@ -283,6 +290,26 @@ void export_glb(const Asset& asset, const Motion& motion, const std::string& pat
   pad4(data);
   model.bufferViews.push_back(view);
   model.animations.insert(model.animations.begin(), clip);
+}
+
+}  // namespace
+
+void export_glb(const Asset& asset, const Motion& motion, const std::string& path,
+                const GlbExportOptions& options) {
+  if (!asset.source) throw Error(asset.path + ": asset has no glTF source to export from");
+  const GltfSource& s = *asset.source;
+  check_motion(asset, motion, path);
+
+  tinygltf::Model model = s.model;
+  if (!options.keep_clips) model.animations.clear();
+  merge_buffers(model);
+  NodeTree tree{s.node_parent, s.node_order, s.node_rest, asset.joint_nodes};
+  if (tree.joint_nodes[0] < 0) add_root_node(asset.skeleton, model, tree);
+  skinned_meshes_to_root(model, tree.node_parent);
+  matrices_to_trs(model, tree.joint_nodes, tree.node_rest);
+  clear_unused_joint_indices(model);
+  const auto node_track = joint_node_tracks(asset, motion, tree, int(model.nodes.size()));
+  add_clip(asset.skeleton, motion, tree, node_track, options.clip_name, model);
   model.asset.generator = "SkelMo";
   if (model.asset.version.empty()) model.asset.version = "2.0";
 
