@@ -158,53 +158,38 @@ int choose_skin(const GltfSource& s) {
   return int(std::max_element(score.begin(), score.end()) - score.begin());
 }
 
-}  // namespace
-
-ImportOptions import_options(const DataConfig& data) {
-  ImportOptions o;
-  o.max_joints = int(data.max_joints);
-  o.max_vertices = int(data.max_vertices);
-  o.fps = float(data.fps);
-  return o;
-}
-
-Asset import_gltf(const std::string& path, const ImportOptions& options) {
-  auto source = std::make_shared<GltfSource>();
-  GltfSource& s = *source;
-  s.file = path;
-  load_model(path, s.model);
-  const auto& model = s.model;
+void check_extensions(const tinygltf::Model& model, const std::string& path) {
   for (const auto& ext : model.extensionsRequired)
     if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression" ||
         ext == "KHR_texture_basisu")
       throw InputError(path + ": requires extension " + ext +
                        ", which SkelMo does not decode (re-export the asset without it)");
-  check_nodes(s);
-  if (model.skins.empty())
-    throw InputError(
-        path + ": no skin" +
-        (model.animations.empty() ? std::string() : " (a plain node animation is not a rig)") +
-        ": SkelMo needs a mesh skinned to joints");
-  check_skins(s);
-  s.skin = choose_skin(s);
-  const auto& skin = model.skins[s.skin];
-  const std::string skin_where = path + ": skin " + std::to_string(s.skin);
-  const int N = int(model.nodes.size());
+}
 
-  // Joint tree: each skin joint's nearest joint ancestor; non-joint nodes between collapse.
-  std::vector<int> skin_joint_of_node(N, -1);
-  for (size_t k = 0; k < skin.joints.size(); ++k) skin_joint_of_node[skin.joints[k]] = int(k);
-  std::vector<int> up(skin.joints.size(), -1);  // ancestor joint node, -1 for tree roots
+// The chosen skin's joint tree: each skin joint's nearest joint ancestor (non-joint nodes
+// between collapse), and the node at its root.
+struct JointTree {
+  std::vector<int> skin_joint_of_node;  // [nodes] index in skin.joints, -1 for other nodes
+  std::vector<int> up;                  // [skin joints] ancestor joint node, -1 for tree roots
+  int root_node = -1;  // the one tree root, the nearest node above all, or -1: an added origin
+};
+
+JointTree joint_tree(const GltfSource& s) {
+  const auto& skin = s.model.skins[s.skin];
+  JointTree tree;
+  tree.skin_joint_of_node.assign(s.model.nodes.size(), -1);
+  for (size_t k = 0; k < skin.joints.size(); ++k) tree.skin_joint_of_node[skin.joints[k]] = int(k);
+  tree.up.assign(skin.joints.size(), -1);
   std::vector<int> roots;
   for (size_t k = 0; k < skin.joints.size(); ++k) {
     int p = s.node_parent[skin.joints[k]];
-    while (p >= 0 && skin_joint_of_node[p] < 0) p = s.node_parent[p];
-    up[k] = p;
+    while (p >= 0 && tree.skin_joint_of_node[p] < 0) p = s.node_parent[p];
+    tree.up[k] = p;
     if (p < 0) roots.push_back(skin.joints[k]);
   }
-  int root_node = roots.size() == 1 ? roots[0] : -1;
-  bool added_root = roots.size() > 1;
-  if (added_root) {
+  int& root_node = tree.root_node;
+  root_node = roots.size() == 1 ? roots[0] : -1;
+  if (roots.size() > 1) {
     // The nearest node above every tree root, if they share one.
     for (int a = s.node_parent[roots[0]]; a >= 0 && root_node < 0; a = s.node_parent[a]) {
       bool above_all = true;
@@ -216,15 +201,22 @@ Asset import_gltf(const std::string& path, const ImportOptions& options) {
       if (above_all) root_node = a;
     }
   }
-  // Depth-first order from the root, children in skin order: parents before children.
+  return tree;
+}
+
+// The skeleton's joints (names, parents) and asset.joint_nodes, depth-first from the root with
+// children in skin order: parents before children. Returns each node's joint [nodes] (-1: none).
+std::vector<int> add_joints(const GltfSource& s, const JointTree& tree, Asset& asset) {
+  const auto& model = s.model;
+  const auto& skin = model.skins[s.skin];
+  const int root_node = tree.root_node;
   std::map<int, std::vector<int>> kids;  // node (-1: the added origin root) -> joint nodes
   for (size_t k = 0; k < skin.joints.size(); ++k)
-    if (skin.joints[k] != root_node) kids[up[k] < 0 ? root_node : up[k]].push_back(skin.joints[k]);
-  Asset asset;
-  asset.path = path;
+    if (skin.joints[k] != root_node)
+      kids[tree.up[k] < 0 ? root_node : tree.up[k]].push_back(skin.joints[k]);
   Skeleton& sk = asset.skeleton;
   std::vector<int> stack{root_node}, stack_parent{-1};
-  std::vector<int> joint_of_node(N, -1);
+  std::vector<int> joint_of_node(model.nodes.size(), -1);
   while (!stack.empty()) {
     const int n = stack.back(), parent = stack_parent.back();
     stack.pop_back();
@@ -244,13 +236,15 @@ Asset import_gltf(const std::string& path, const ImportOptions& options) {
       stack_parent.push_back(j);
     }
   }
-  const int J = sk.num_joints();
-  if (J > options.max_joints)
-    throw InputError(skin_where + ": " + std::to_string(J) +
-                     " joints, more than data.max_joints = " + std::to_string(options.max_joints));
+  return joint_of_node;
+}
 
-  // Rest pose in the asset's space: every node transform applied.
-  const auto node_global = s.node_globals(s.node_rest);
+// Rest pose in the asset's space, every node transform applied: the joints' rest globals [J]
+// from the nodes' [nodes]; sets the skeleton's rest locals.
+std::vector<Eigen::Matrix4f> rest_pose(const std::vector<Eigen::Matrix4f>& node_global,
+                                       Asset& asset) {
+  Skeleton& sk = asset.skeleton;
+  const int J = sk.num_joints();
   std::vector<Eigen::Matrix4f> rest_global(J);
   for (int j = 0; j < J; ++j) {
     const int n = asset.joint_nodes[j];
@@ -260,24 +254,74 @@ Asset import_gltf(const std::string& path, const ImportOptions& options) {
         p < 0 ? rest_global[j] : Eigen::Matrix4f(rest_global[p].inverse() * rest_global[j]);
     sk.rest_local.push_back(Transform::from_matrix(local));
   }
+  return rest_global;
+}
 
-  // Inverse bind matrices per joint; joints outside the skin are bound at rest.
-  SkinnedMesh& mesh = asset.mesh;
-  mesh.inverse_bind.resize(J);
+// Inverse bind matrices per joint [J]; joints outside the skin are bound at rest.
+std::vector<Eigen::Matrix4f> inverse_binds(const GltfSource& s, const JointTree& tree,
+                                           const std::vector<int>& joint_nodes,
+                                           const std::vector<Eigen::Matrix4f>& rest_global,
+                                           const std::string& skin_where) {
+  const auto& skin = s.model.skins[s.skin];
+  const int J = int(joint_nodes.size());
+  std::vector<Eigen::Matrix4f> inverse_bind(J);
   std::vector<float> ibm;
   if (skin.inverseBindMatrices >= 0)
-    ibm = read_floats(model, skin.inverseBindMatrices, TINYGLTF_TYPE_MAT4,
+    ibm = read_floats(s.model, skin.inverseBindMatrices, TINYGLTF_TYPE_MAT4,
                       skin_where + " inverseBindMatrices");
   for (int j = 0; j < J; ++j) {
-    const int n = asset.joint_nodes[j];
-    const int k = n < 0 ? -1 : skin_joint_of_node[n];
+    const int n = joint_nodes[j];
+    const int k = n < 0 ? -1 : tree.skin_joint_of_node[n];
     if (k < 0)
-      mesh.inverse_bind[j] = rest_global[j].inverse();
+      inverse_bind[j] = rest_global[j].inverse();
     else if (ibm.empty())
-      mesh.inverse_bind[j] = Eigen::Matrix4f::Identity();
+      inverse_bind[j] = Eigen::Matrix4f::Identity();
     else
-      mesh.inverse_bind[j] = Eigen::Map<const Eigen::Matrix4f>(&ibm[size_t(k) * 16]);
+      inverse_bind[j] = Eigen::Map<const Eigen::Matrix4f>(&ibm[size_t(k) * 16]);
   }
+  return inverse_bind;
+}
+
+}  // namespace
+
+ImportOptions import_options(const DataConfig& data) {
+  ImportOptions o;
+  o.max_joints = int(data.max_joints);
+  o.max_vertices = int(data.max_vertices);
+  o.fps = float(data.fps);
+  return o;
+}
+
+Asset import_gltf(const std::string& path, const ImportOptions& options) {
+  auto source = std::make_shared<GltfSource>();
+  GltfSource& s = *source;
+  s.file = path;
+  load_model(path, s.model);
+  const auto& model = s.model;
+  check_extensions(model, path);
+  check_nodes(s);
+  if (model.skins.empty())
+    throw InputError(
+        path + ": no skin" +
+        (model.animations.empty() ? std::string() : " (a plain node animation is not a rig)") +
+        ": SkelMo needs a mesh skinned to joints");
+  check_skins(s);
+  s.skin = choose_skin(s);
+  const std::string skin_where = path + ": skin " + std::to_string(s.skin);
+
+  const JointTree tree = joint_tree(s);
+  Asset asset;
+  asset.path = path;
+  Skeleton& sk = asset.skeleton;
+  const std::vector<int> joint_of_node = add_joints(s, tree, asset);
+  const int J = sk.num_joints();
+  if (J > options.max_joints)
+    throw InputError(skin_where + ": " + std::to_string(J) +
+                     " joints, more than data.max_joints = " + std::to_string(options.max_joints));
+  const auto node_global = s.node_globals(s.node_rest);
+  const auto rest_global = rest_pose(node_global, asset);
+  SkinnedMesh& mesh = asset.mesh;
+  mesh.inverse_bind = inverse_binds(s, tree, asset.joint_nodes, rest_global, skin_where);
 
   // Geometry: every mesh node of the scene, merged (gltf_mesh.cpp).
   merge_meshes(s, joint_of_node, rest_global, node_global, options.max_vertices, mesh);
