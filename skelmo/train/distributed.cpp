@@ -8,6 +8,7 @@
 #endif
 
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 
 #include "skelmo/core/error.h"
@@ -108,6 +109,9 @@ Distributed::Distributed(const DistributedEnv& env, double timeout_s, c10::Devic
       device_(device.is_cuda() ? c10::Device(c10::kCUDA, c10::DeviceIndex(env.local_rank))
                                : device) {
   if (env.world_size == 1) return;
+  // A write to the socket of a peer that died would otherwise end this process by SIGPIPE
+  // (exit 141, no message); ignored, the write fails and Gloo throws, which says what happened.
+  std::signal(SIGPIPE, SIG_IGN);
   impl_ = std::make_unique<Impl>();
   impl_->timeout = std::chrono::milliseconds(int64_t(timeout_s * 1000.0));
   const std::string where = env.master_addr + ":" + std::to_string(env.master_port);
