@@ -251,7 +251,8 @@ void write_roots(Batch& batch, int64_t b, const Sample& s, const Window& w) {
   auto roots = batch.inputs.roots.accessor<float, 4>();
   for (int64_t l = 0; l < w.frames; ++l)
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) roots[b][l][r][c] = s.roots[size_t((w.start + l) * 12 + r * 4 + c)];
+      for (int c = 0; c < 4; ++c)
+        roots[b][l][r][c] = s.roots[size_t((w.start + l) * 12 + r * 4 + c)];
 }
 
 }  // namespace
