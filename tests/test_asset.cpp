@@ -1,6 +1,7 @@
 // Rigged assets: skeleton topology, FK and skinning, keyframe interpolation, glTF import (with
 // every bad-input path), GLB export checked by the Khronos validator, BVH and joints JSON, and
 // `skelmo info`. Fixtures are built in code (gltf_builder.h).
+#include <sys/stat.h>
 #include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -741,6 +742,43 @@ TEST_CASE("bad input: a missing external buffer", "[asset]") {
   std::filesystem::remove(dir.path("ext.bin"));
   CHECK_THAT(import_error(file), Contains("ext.gltf: cannot read glTF JSON"));
   CHECK_THAT(import_error(file), Contains("ext.bin"));
+}
+
+TEST_CASE("bad input: a .gltf reads files from its own folder only, never runs its uris",
+          "[asset]") {
+  TempDir dir;
+  const auto rig = chain_rig();
+  std::filesystem::create_directories(dir.path("asset/sub"));
+  rig.write(dir.path("asset/ext.gltf"), true);
+  std::filesystem::copy_file(dir.path("asset/ext.bin"), dir.path("asset/sub/ext.bin"));
+  std::filesystem::rename(dir.path("asset/ext.bin"), dir.path("secret.bin"));
+  const auto with_uri = [&](const std::string& name, const std::string& uri) {
+    return dir.write("asset/" + name, rig.gltf_text(uri));
+  };
+  // A file below the asset's folder is its own.
+  CHECK(import_gltf(with_uri("below.gltf", "sub/ext.bin")).skeleton.num_joints() == 3);
+  // Outside it: a parent folder, percent-encoded or not, a link out.
+  std::filesystem::create_symlink(dir.path("secret.bin"), dir.path("asset/link.bin"));
+  for (const std::string uri : {"../secret.bin", "%2E%2E/secret.bin", "link.bin"}) {
+    INFO(uri);
+    CHECK_THAT(import_error(with_uri("out.gltf", uri)),
+               Contains("out.gltf: cannot read glTF JSON") &&
+                   Contains("outside the asset's folder") && Contains("refused"));
+  }
+  // An absolute path is looked up below the asset's folder, where it is not.
+  CHECK_THAT(import_error(with_uri("abs.gltf", dir.path("secret.bin"))),
+             Contains("abs.gltf: cannot read glTF JSON") && Contains("not found"));
+  // Not a regular file: a folder, a FIFO (reading it would block).
+  REQUIRE(mkfifo(dir.path("asset/fifo.bin").c_str(), 0600) == 0);
+  for (const std::string uri : {"sub", "fifo.bin"}) {
+    INFO(uri);
+    CHECK_THAT(import_error(with_uri("special.gltf", uri)), Contains("not a regular file"));
+  }
+  // The uri is a name, not a shell word: nothing in it is expanded or run.
+  const std::string ran = dir.path("ran");
+  CHECK_FALSE(import_error(with_uri("shell.gltf", "$(touch " + ran + ")")).empty());
+  CHECK_FALSE(std::filesystem::exists(ran));
+  CHECK_THAT(import_error(with_uri("home.gltf", "~/secret.bin")), Contains("home.gltf"));
 }
 
 TEST_CASE("bad input: accessor indices and counts out of range", "[asset]") {

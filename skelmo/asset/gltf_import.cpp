@@ -30,6 +30,59 @@ bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::stri
   return true;
 }
 
+// The files a .gltf may read (its buffers' and images' uris): tinygltf's callbacks, confined to
+// the asset's own folder. tinygltf's defaults would read any path a shared asset names (`..`,
+// percent-encoded or absolute) into the model, and so into what `skelmo sample` writes; they
+// would block on a FIFO; and they pass the path through wordexp(3) (`~`, `$VAR`).
+struct AssetFolder {
+  std::filesystem::path root;  // canonical
+};
+
+constexpr uintmax_t kMaxReferencedFile = uintmax_t(2) << 30;  // 2 GiB, as a GLB's own limit
+
+bool referenced_file_exists(const std::string& path, void*) {
+  std::error_code ec;
+  return std::filesystem::exists(path, ec);
+}
+
+std::string unexpanded(const std::string& path, void*) {
+  return path;
+}
+
+bool read_referenced_file(std::vector<unsigned char>* out, std::string* err,
+                          const std::string& path, void* user) {
+  namespace fs = std::filesystem;
+  const fs::path& root = static_cast<const AssetFolder*>(user)->root;
+  std::error_code ec;
+  const fs::path file = fs::weakly_canonical(path, ec);
+  const auto [end, _] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
+  if (ec || end != root.end()) {
+    *err = "outside the asset's folder " + root.string() + ": refused";
+    return false;
+  }
+  if (!fs::is_regular_file(file, ec)) {
+    *err = "not a regular file: refused";
+    return false;
+  }
+  const uintmax_t size = fs::file_size(file, ec);
+  if (ec || size > kMaxReferencedFile) {
+    *err = "larger than 2 GiB: refused";
+    return false;
+  }
+  std::ifstream in(file, std::ios::binary);
+  out->resize(size_t(size));
+  if (!in.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
+    *err = "cannot read it";
+    return false;
+  }
+  return true;
+}
+
+bool no_writes(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  *err = "the importer writes no files";
+  return false;
+}
+
 void load_model(const std::string& path, tinygltf::Model& model) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
@@ -41,6 +94,10 @@ void load_model(const std::string& path, tinygltf::Model& model) {
   loader.SetImageLoader(keep_image_bytes, nullptr);
   std::string err, warn;
   const std::string dir = std::filesystem::path(path).parent_path().string();
+  AssetFolder folder{
+      std::filesystem::weakly_canonical(std::filesystem::absolute(path)).parent_path()};
+  loader.SetFsCallbacks(
+      {referenced_file_exists, unexpanded, read_referenced_file, no_writes, &folder});
   const bool binary = bytes.size() >= 4 && std::equal(bytes.begin(), bytes.begin() + 4, "glTF");
   bool ok;
   if (binary) {
