@@ -781,6 +781,28 @@ TEST_CASE("bad input: a .gltf reads files from its own folder only, never runs i
   CHECK_THAT(import_error(with_uri("home.gltf", "~/secret.bin")), Contains("home.gltf"));
 }
 
+TEST_CASE("bad input: a glTF of another major version, node fields of the wrong length",
+          "[asset]") {
+  TempDir dir;
+  for (const char* version : {"1.0", "3.0"}) {
+    auto b = chain_rig();
+    b.doc["asset"]["version"] = version;
+    CHECK_THAT(import_error(b.write(dir.path("v.glb"))),
+               Contains("v.glb: asset.version is '" + std::string(version) + "'"));
+  }
+  auto minor = chain_rig();
+  minor.doc["asset"]["version"] = "2.1";
+  CHECK(import_gltf(minor.write(dir.path("minor.glb"))).skeleton.num_joints() == 3);
+  auto matrix = chain_rig();
+  matrix.doc["nodes"][1]["matrix"] = std::vector<double>(15, 0.0);
+  CHECK_THAT(import_error(matrix.write(dir.path("m.glb"))),
+             Contains("matrix has 15 numbers; it must have 16"));
+  auto translation = chain_rig();
+  translation.doc["nodes"][1]["translation"] = {0.0, 1.0};
+  CHECK_THAT(import_error(translation.write(dir.path("t.glb"))),
+             Contains("translation has 2 numbers; it must have 3"));
+}
+
 TEST_CASE("bad input: accessor indices and counts out of range", "[asset]") {
   TempDir dir;
   auto b = chain_rig();

@@ -163,11 +163,14 @@ TEST_CASE("skelmo dataset build and stats, and their bad-input exits", "[cli]") 
       run_skelmo("dataset build -c configs/ci.yaml --set data.test_families=[spidr] --out " + ds);
   const Run changed =
       run_skelmo("dataset build -c configs/ci.yaml --count 10 --set data.fps=30 --out " + ds);
+  const Run none = run_skelmo("dataset build -c configs/ci.yaml --count 0 --out " + dir.path("n"));
   CHECK_THAT(missing.err, Contains("not a dataset"));
+  CHECK_THAT(none.err, Contains("--count"));
+  CHECK_FALSE(std::filesystem::exists(dir.path("n")));
   CHECK_THAT(shard.err, Contains("--shard 3/2"));
   CHECK_THAT(family.err, Contains("data.test_families: 'spidr' is not a zoo family"));
   CHECK_THAT(changed.err, Contains("dataset.json: fps: the dataset was built with 24"));
-  for (const Run* r : {&missing, &shard, &family, &changed}) {
+  for (const Run* r : {&missing, &shard, &family, &changed, &none}) {
     CHECK(r->code == 2);
     CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
   }

@@ -772,6 +772,8 @@ TEST_CASE("skelmo sample refuses bad input with exit 2, one line, and no output"
       {"sample --checkpoint " + f.checkpoint + " --asset " + f.humanoid + args,
        "more than data.max_joints = 20"},
       {"sample --asset " + f.asset + args, "exactly one of --run DIR and --checkpoint FILE"},
+      {f.args(out) + " --yaw nan", "'nan' is not an angle in [-3600, 3600] degrees"},
+      {f.args(out) + " --yaw 1e9", "'1e9' is not an angle"},
   };
   for (const Case& c : cases) {
     const Run r = run_skelmo(c.args);

@@ -187,6 +187,17 @@ Transform node_transform(const tinygltf::Node& node, const std::string& where) {
     for (double x : v)
       if (!std::isfinite(x)) throw InputError(where + ": " + what + " is not finite (NaN or Inf)");
   };
+  // The spec's lengths (glTF 2.0, node): a field of another length would be dropped and the
+  // rest pose would move.
+  auto length = [&](const std::vector<double>& v, size_t n, const char* what) {
+    if (!v.empty() && v.size() != n)
+      throw InputError(where + ": " + what + " has " + std::to_string(v.size()) +
+                       " numbers; it must have " + std::to_string(n));
+  };
+  length(node.matrix, 16, "matrix");
+  length(node.translation, 3, "translation");
+  length(node.rotation, 4, "rotation");
+  length(node.scale, 3, "scale");
   finite(node.matrix, "matrix");
   finite(node.translation, "translation");
   finite(node.rotation, "rotation");

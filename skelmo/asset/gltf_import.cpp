@@ -113,6 +113,10 @@ void load_model(const std::string& path, tinygltf::Model& model) {
                      (err.empty() ? "unknown error" : first_line(err)));
   }
   if (!warn.empty()) log::get("asset")->warn("{}: {}", path, first_line(warn));
+  // glTF 2.x only: another major version is another format (the spec says to refuse it).
+  const std::string& version = model.asset.version;
+  if (version.rfind("2.", 0) != 0)
+    throw InputError(path + ": asset.version is '" + version + "'; SkelMo reads glTF 2.x");
 }
 
 // Parents, traversal order and rest transforms of every node; rejects nodes listed twice and

@@ -95,7 +95,7 @@ void add_dataset_command(CLI::App& app) {
   b->config.add_to(build);
   build->add_option("--out", b->options.out, "dataset folder")->required();
   build->add_option("--count", b->options.count, "zoo samples (default: data.zoo_count)")
-      ->check(CLI::Range(int64_t(0), int64_t(100000000)));
+      ->check(CLI::Range(int64_t(1), int64_t(100000000)));
   build->add_option("--assets", b->options.assets,
                     "folder of .glb/.gltf rigged assets to add (every skinned clip)");
   build->add_option("--shard", b->shard, "build only shards s with s % n == i (i/n)");
