@@ -33,12 +33,9 @@ bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::stri
 // The files a .gltf may read (its buffers' and images' uris): tinygltf's callbacks, confined to
 // the asset's own folder. tinygltf's defaults would read any path a shared asset names (`..`,
 // percent-encoded or absolute) into the model, and so into what `skelmo sample` writes; they
-// would block on a FIFO; and they pass the path through wordexp(3) (`~`, `$VAR`).
-struct AssetFolder {
-  std::filesystem::path root;  // canonical
-};
-
-constexpr uintmax_t kMaxReferencedFile = uintmax_t(2) << 30;  // 2 GiB, as a GLB's own limit
+// would block on a FIFO; and they pass the path through wordexp(3) (`~`, `$VAR`). The callbacks'
+// user data is the asset's canonical folder (a std::filesystem::path).
+constexpr uintmax_t kMaxReferencedFile = uintmax_t(2) << 30;  // 2 GiB: far above any rig's data
 
 bool referenced_file_exists(const std::string& path, void*) {
   std::error_code ec;
@@ -52,7 +49,7 @@ std::string unexpanded(const std::string& path, void*) {
 bool read_referenced_file(std::vector<unsigned char>* out, std::string* err,
                           const std::string& path, void* user) {
   namespace fs = std::filesystem;
-  const fs::path& root = static_cast<const AssetFolder*>(user)->root;
+  const fs::path& root = *static_cast<const fs::path*>(user);
   std::error_code ec;
   const fs::path file = fs::weakly_canonical(path, ec);
   const auto [end, _] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
@@ -66,7 +63,7 @@ bool read_referenced_file(std::vector<unsigned char>* out, std::string* err,
   }
   const uintmax_t size = fs::file_size(file, ec);
   if (ec || size > kMaxReferencedFile) {
-    *err = "larger than 2 GiB: refused";
+    *err = ec ? "cannot read its size" : "larger than 2 GiB: refused";
     return false;
   }
   std::ifstream in(file, std::ios::binary);
@@ -94,8 +91,8 @@ void load_model(const std::string& path, tinygltf::Model& model) {
   loader.SetImageLoader(keep_image_bytes, nullptr);
   std::string err, warn;
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  AssetFolder folder{
-      std::filesystem::weakly_canonical(std::filesystem::absolute(path)).parent_path()};
+  std::filesystem::path folder =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(path)).parent_path();
   loader.SetFsCallbacks(
       {referenced_file_exists, unexpanded, read_referenced_file, no_writes, &folder});
   const bool binary = bytes.size() >= 4 && std::equal(bytes.begin(), bytes.begin() + 4, "glTF");

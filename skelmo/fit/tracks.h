@@ -1,8 +1,8 @@
 #pragma once
 // Cues read from a driving video by classical vision (OpenCV), the same for any character, so a
 // family never seen in training shows them as plainly as any other: point tracks (where the
-// spot under each joint's framed rest place goes, by pyramidal Lucas-Kanade optical flow), the
-// and the heading fitted to them.
+// spot under each joint's framed rest place goes, by pyramidal Lucas-Kanade optical flow) and
+// the heading fitted to them.
 #include <torch/torch.h>
 
 namespace skelmo::fit {

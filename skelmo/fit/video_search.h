@@ -4,11 +4,10 @@
 // protocol's front camera framed on the asset, the spots' heading as its prior). It moves the
 // whole skeleton, hidden joints too, and serves three ways:
 //  - sample.searched_tracks: the clip tracks the model reads are that root motion's
-//    (searched_tracks);
-//    point_tracks follows the spot under each joint's framed rest place; on a body seen
-//    end-on most joints lie behind its nearest end, so their spots follow that end's surface or
-//    the backdrop, and a turn that swings the body side-on is lost (a fish's turn: the tracks
-//    miss its joints by more than the joints move);
+//    (searched_tracks), not point_tracks' spots: those follow the spot under each joint's framed
+//    rest place, and on a body seen end-on most joints lie behind its nearest end, so their
+//    spots follow that end's surface or the backdrop, and a turn that swings the body side-on is
+//    lost (a fish's turn: the tracks miss its joints by more than the joints move);
 //  - sample.choose_by_silhouette: the motion itself competes with the model's (animate.h), in
 //    video_costs through the same cameras;
 //  - model.representation = search_offset: the model's motion is an offset from it
