@@ -16,6 +16,13 @@ find_package(CLI11 REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TinyGLTF REQUIRED)
 find_package(Catch2 2 REQUIRED)
+find_package(pugixml REQUIRED)
+# Debian's libzip CMake package requires its command-line tools; pkg-config does not.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# Debian's libsquish.pc names no prefix; the header and library are found directly.
+find_path(SQUISH_INCLUDE_DIR squish.h REQUIRED)
+find_library(SQUISH_LIBRARY squish REQUIRED)
 find_program(SKELMO_CCACHE ccache)
 
 # Flags, compiler launcher and precompiled torch header, set per target.
@@ -67,6 +74,16 @@ set(SKELMO_RENDER_SOURCES
   skelmo/render/skinned.cpp
   skelmo/render/video.cpp
   skelmo/render/views.cpp
+)
+# Real characters from the game 0 A.D.'s art archive: its formats, actors and the import.
+set(SKELMO_ZEROAD_SOURCES
+  skelmo/zeroad/actors.cpp
+  skelmo/zeroad/archive.cpp
+  skelmo/zeroad/dds.cpp
+  skelmo/zeroad/formats.cpp
+  skelmo/zeroad/library.cpp
+  skelmo/zeroad/rig.cpp
+  skelmo/zeroad/skeletons.cpp
 )
 # Fitting a character to a video without learning (classical vision and optimization): the
 # foreground, point tracks, the root search, the per-case optimization. The foreground is torch-free.
@@ -181,6 +198,7 @@ set(SKELMO_PLAIN_SOURCES
   ${SKELMO_ASSET_SOURCES}
   ${SKELMO_RENDER_SOURCES}
   ${SKELMO_ZOO_SOURCES}
+  ${SKELMO_ZEROAD_SOURCES}
   ${SKELMO_FIT_PLAIN_SOURCES}
   ${SKELMO_IK_SOURCES}
   ${SKELMO_DATA_SOURCES}
@@ -195,7 +213,8 @@ skelmo_target_defaults(skelmo)
 target_include_directories(skelmo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skelmo
   PUBLIC torch spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::LIBZIP pugixml::pugixml
+          ${SQUISH_LIBRARY})
 target_precompile_headers(skelmo PRIVATE <torch/torch.h>)
 set_source_files_properties(skelmo/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_VERSION=\"${PROJECT_VERSION}\";SKELMO_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\";SKELMO_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
@@ -212,6 +231,7 @@ add_executable(skelmo_cli
   skelmo/cli/eval.cpp
   skelmo/cli/export.cpp
   skelmo/cli/render.cpp
+  skelmo/cli/import.cpp
   skelmo/cli/info.cpp
   skelmo/cli/sample.cpp
   skelmo/cli/train.cpp

@@ -22,7 +22,7 @@ import sys
 CHAIN = [
     ["core"],
     ["asset"],
-    ["render", "zoo"],
+    ["render", "zoo", "zeroad"],
     ["fit"],
     ["data"],
     ["diffusion", "ik"],

@@ -3,6 +3,8 @@
 # packages already present are skipped, and the BLAS selection is re-applied.
 #   scripts/setup.sh          build, test and run
 #   scripts/setup.sh --bench  also Blender (headless, under Xvfb) for `skelmo bench render`
+#   scripts/setup.sh --real-data  also the game 0 A.D.'s art (0ad-data, 1.4 GB) for
+#                             `skelmo import 0ad`
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,11 +13,16 @@ packages=(
   libtorch-dev libgloo-dev libopenblas0-openmp
   libopencv-dev libyaml-cpp-dev libspdlog-dev catch2 libtinygltf-dev
   nlohmann-json3-dev libcli11-dev libeigen3-dev libbenchmark-dev
+  libzip-dev libpugixml-dev libsquish-dev
   ffmpeg python3 universal-ctags
 )
-if [[ ${1:-} == --bench ]]; then
-  packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy)
-fi
+for option in "$@"; do
+  case $option in
+    --bench) packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy) ;;
+    --real-data) packages+=(0ad-data) ;;
+    *) echo "scripts/setup.sh: unknown option '$option' (known: --bench, --real-data)" >&2; exit 2 ;;
+  esac
+done
 # Node.js may come from another source than Debian (its npm then conflicts with Debian's npm).
 command -v npm >/dev/null || packages+=(nodejs npm)
 

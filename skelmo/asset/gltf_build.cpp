@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -222,10 +223,60 @@ void add_mesh(const std::string& name, const SkinnedMesh& mesh,
   w.model.meshes.push_back(gltf_mesh);
 }
 
+// One animation per clip: every joint node's rotation per frame and the root's translation,
+// linearly interpolated. Throws unless the motion fits the skeleton and is finite.
+void add_clip(const std::string& name, const Skeleton& skeleton, const NamedClip& clip,
+              ModelWriter& w) {
+  const Motion& motion = clip.motion;
+  const int J = skeleton.num_joints(), L = motion.frames;
+  if (motion.joints != J || L < 1 || int(motion.rotations.size()) != L * J ||
+      int(motion.root_translations.size()) != L || !(motion.fps > 0))
+    throw Error(name + ": clip '" + clip.name + "' has " + std::to_string(motion.joints) +
+                " joints and " + std::to_string(L) + " frames for a skeleton of " +
+                std::to_string(J) + " joints");
+  std::vector<float> times(L), root(3 * size_t(L));
+  for (int f = 0; f < L; ++f) {
+    times[f] = f / motion.fps;
+    for (int i = 0; i < 3; ++i) root[3 * f + i] = motion.root_translations[f][i];
+  }
+  tinygltf::Animation animation;
+  animation.name = clip.name;
+  const int input =
+      w.accessor(times, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 1, 0, true);
+  auto channel = [&](int node, const char* path, const std::vector<float>& values, int type,
+                     int width) {
+    for (float v : values)
+      if (!std::isfinite(v)) throw Error(name + ": clip '" + clip.name + "' is not finite");
+    tinygltf::AnimationSampler sampler;
+    sampler.input = input;
+    sampler.output = w.accessor(values, TINYGLTF_COMPONENT_TYPE_FLOAT, type, width, 0);
+    sampler.interpolation = "LINEAR";
+    animation.samplers.push_back(sampler);
+    tinygltf::AnimationChannel c;
+    c.sampler = int(animation.samplers.size()) - 1;
+    c.target_node = node;
+    c.target_path = path;
+    animation.channels.push_back(c);
+  };
+  for (int j = 0; j < J; ++j) {
+    std::vector<float> q;
+    Eigen::Quaternionf previous = skeleton.rest_local[j].rotation;
+    for (int f = 0; f < L; ++f) {
+      Eigen::Quaternionf r = motion.rotation(f, j).normalized();
+      if (r.dot(previous) < 0) r.coeffs() = -r.coeffs();  // one hemisphere: short slerps
+      previous = r;
+      q.insert(q.end(), {r.x(), r.y(), r.z(), r.w()});
+    }
+    channel(j, "rotation", q, TINYGLTF_TYPE_VEC4, 4);
+  }
+  channel(0, "translation", root, TINYGLTF_TYPE_VEC3, 3);
+  w.model.animations.push_back(animation);
+}
+
 }  // namespace
 
 std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& skeleton,
-                                     const SkinnedMesh& mesh) {
+                                     const SkinnedMesh& mesh, const std::vector<NamedClip>& clips) {
   check_rig(name, skeleton, mesh);
   tinygltf::Model model;
   model.asset.version = "2.0";
@@ -236,6 +287,7 @@ std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& sk
   add_skin(mesh, skeleton.num_joints(), w);
   const auto attributes = add_vertex_attributes(mesh, w);
   add_mesh(name, mesh, attributes, w);
+  for (const auto& clip : clips) add_clip(name, skeleton, clip, w);
   model.buffers[0].data.resize((model.buffers[0].data.size() + 3) / 4 * 4, 0);
 
   tinygltf::TinyGLTF writer;

@@ -10,10 +10,17 @@
 
 namespace skelmo {
 
-// The rig as GLB bytes (no animation). The mesh's bind data (bind_vertices, inverse_bind) become
-// POSITION and inverseBindMatrices; UVs, vertex colours and normals are written when present.
+struct NamedClip {
+  std::string name;
+  Motion motion;  // on the rig's skeleton, in its own space
+};
+
+// The rig as GLB bytes, with `clips` as its animations (each joint's rotation, the root's
+// translation). The mesh's bind data (bind_vertices, inverse_bind) become POSITION and
+// inverseBindMatrices; UVs, vertex colours and normals are written when present.
 std::vector<unsigned char> build_glb(const std::string& name, const Skeleton& skeleton,
-                                     const SkinnedMesh& mesh);
+                                     const SkinnedMesh& mesh,
+                                     const std::vector<NamedClip>& clips = {});
 
 // The rig as an imported Asset; `name` becomes its path in messages.
 Asset make_asset(const std::string& name, const Skeleton& skeleton, const SkinnedMesh& mesh,

@@ -44,6 +44,7 @@ void add_bench_data_command(CLI::App& bench);    // under `bench`
 void add_bench_sample_command(CLI::App& bench);  // under `bench`
 void add_eval_command(CLI::App& app);
 void add_export_command(CLI::App& app);
+void add_import_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_sample_command(CLI::App& app);

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   skelmo::cli::add_bench_sample_command(*app.get_subcommand("bench"));
   skelmo::cli::add_eval_command(app);
   skelmo::cli::add_export_command(app);
+  skelmo::cli::add_import_command(app);
   skelmo::cli::add_info_command(app);
   skelmo::cli::add_render_command(app);
   skelmo::cli::add_sample_command(app);
