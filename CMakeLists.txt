@@ -261,12 +261,14 @@ set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_eval.cpp
   tests/test_ik.cpp
   tests/test_render.cpp
+  tests/test_zeroad.cpp
   tests/test_zoo.cpp
 )
 set_source_files_properties(${SKELMO_TEST_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOURCES})
 skelmo_target_defaults(skelmo_tests)
-target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json
+                      PkgConfig::LIBZIP)
 target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
 set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")

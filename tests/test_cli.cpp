@@ -51,6 +51,9 @@ TEST_CASE("bad arguments and bad files exit 2, --help exits 0", "[cli]") {
   CHECK_THAT(missing.err, Contains("/nonexistent.yaml"));
   CHECK(run_skelmo("--help").code == 0);
   CHECK(run_skelmo("config --help").code == 0);
+  const Run no_game = run_skelmo("import 0ad --root /nonexistent --out /tmp/skelmo-unused");
+  CHECK(no_game.code == 2);
+  CHECK_THAT(no_game.err, Contains("/nonexistent/mods/public/public.zip: no such file"));
 }
 
 TEST_CASE("skelmo version names the build and LibTorch", "[cli]") {

@@ -182,9 +182,16 @@ SkinnedMesh make_mesh(const std::string& where, const Pmd& pmd, const JointMap& 
     mesh.normals.push_back(mirrored(v.normal));
     mesh.uvs.emplace_back(v.uv.x(), 1 - v.uv.y());  // the game's V points up, glTF's down
     std::vector<std::pair<int, float>> influences;
-    for (int k = 0; k < 4; ++k)
-      if (v.bones[k] != kNoBone && v.weights[k] > 0)
-        influences.emplace_back(m.joint_of_bone[v.bones[k]], v.weights[k]);
+    for (int k = 0; k < 4; ++k) {
+      if (v.bones[k] == kNoBone || v.weights[k] <= 0) continue;
+      const int joint = m.joint_of_bone[v.bones[k]];
+      auto same = std::find_if(influences.begin(), influences.end(),
+                               [&](const auto& x) { return x.first == joint; });
+      if (same != influences.end())  // some meshes name a bone in two slots: one influence
+        same->second += v.weights[k];
+      else
+        influences.emplace_back(joint, v.weights[k]);
+    }
     if (influences.empty()) influences.emplace_back(0, 1.0f);  // follows the root
     mesh.add_influences(influences);
   }
