@@ -59,6 +59,16 @@ data:
   topology_augment: 0.0
   # point tracks (model.tracks) follow the whole clip from its first frame and a window takes its rows of them (how far each spot has moved since the clip began), rather than starting at the window's first frame; needs model.tracks
   clip_tracks: false
+  # folder written by `skelmo import` (index.json and GLBs) whose characters' clips join the dataset beside the zoo; empty: none
+  real_root: ""
+  # windows drawn from the imported characters, species-balanced (a species, then one of its characters, a clip and a start, each uniformly); 0: every window of every clip; must be in [0, 1e+08]
+  real_count: 0
+  # imported species held out for the test split (unseen species)
+  real_test_species: ["fox", "tiger", "zebra", "camel", "seagull"]
+  # imported species held out for the val split
+  real_val_species: ["wolf", "goat", "hawk"]
+  # share of the other imported characters held out for test (paper Sec. 5.1: unseen characters of seen families); data.val_fraction more go to val; must be in [0, 0.5]
+  real_test_fraction: 0.1
 
 # the denoiser (paper Sec. 4)
 model:
@@ -169,6 +179,10 @@ train:
 
 # benchmark protocol (paper Sec. 5.1)
 eval:
+  # zoo: cases from the zoo plan; real: windows of the imported characters of data.real_root (every window, or data.real_count species-balanced draws); one of zoo|real
+  source: zoo
+  # the imported characters (`skelmo import`) that eval.source=real evaluates; their split follows data.real_*
+  real_root: "datasets/0ad"
   # dataset split to evaluate; one of train|val|test
   split: test
   # test cases, a fixed seeded list (paper Sec. 5.1: 100); must be in [1, 1e+06]

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <set>
 
+#include "fixtures.h"
 #include "helpers.h"
 #include "skelmo/asset/gltf_build.h"
 #include "skelmo/asset/gltf_export.h"
@@ -14,6 +15,7 @@
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/build.h"
 #include "skelmo/data/loader.h"
+#include "skelmo/data/real_source.h"
 #include "skelmo/fit/tracks.h"
 #include "skelmo/model/representation.h"
 #include "skelmo/model/video.h"
@@ -205,6 +207,56 @@ TEST_CASE("dataset build adds real assets and skips files without a rig", "[data
         30 / int(config.data.frames) + (30 % config.data.frames >= config.data.frames / 2));
   CHECK_THROWS_WITH(build_dataset(config, zoo_build(dir.path("ds2"), 4, dir.path("missing"))),
                     Catch::Contains("not a folder"));
+}
+
+TEST_CASE("dataset build: imported characters join the zoo, split by species; reserved unread",
+          "[data]") {
+  test::TempDir dir;
+  test::write_import(
+      dir, {{"adder", "adder"}, {"boa", "boa"}, {"cobra", "cobra"}, {"giraffe_a", "giraffe"}});
+  Config config = small_data_config();
+  config.data.real_root = dir.path("import");
+  config.data.real_test_species = {"boa"};
+  config.data.real_val_species = {"cobra"};
+  config.data.real_test_fraction = 0;
+  config.data.val_fraction = 0;
+  const RealSource every = plan_real(config, config.data.real_root);
+  CHECK(every.skipped == 1);  // the giraffe: a reserved species
+  REQUIRE(every.assets.size() == 3);
+  const int per_clip =
+      30 / int(config.data.frames) + (30 % config.data.frames >= config.data.frames / 2);
+  REQUIRE(int(every.windows.size()) == 3 * per_clip);
+  for (const RealWindow& w : every.windows) {
+    CHECK(w.info.category == "0ad-snakelike");
+    CHECK(w.info.motion == "walk");
+    CHECK(w.info.clip == 0);
+    const Split expected = w.info.species == "boa"     ? Split::test
+                           : w.info.species == "cobra" ? Split::val
+                                                       : Split::train;
+    CHECK(w.info.split == expected);
+    CHECK(w.info.split_reason == (w.info.species == "adder" ? "seen" : "unseen_species"));
+  }
+  // Species-balanced draws: each of the three species about a third of 300.
+  config.data.real_count = 300;
+  std::map<std::string, int> per_species;
+  for (const RealWindow& w : plan_real(config, config.data.real_root).windows)
+    ++per_species[w.info.species];
+  CHECK(per_species.size() == 3);
+  for (const auto& [species, n] : per_species) CHECK(std::abs(n - 100) < 30);
+
+  const BuildReport report = build_dataset(config, zoo_build(dir.path("ds"), 4));
+  CHECK(report.samples == 4 + 300);
+  CHECK(report.assets_skipped == 1);
+  int real = 0;
+  const auto dataset = Dataset::open(dir.path("ds"));
+  for (const SampleInfo& info : dataset->samples())
+    if (!info.species.empty()) {
+      ++real;
+      CHECK_THAT(info.source, Catch::Contains("import/"));
+    }
+  CHECK(real == 300);
+  config.data.real_root = dir.path("nowhere");
+  CHECK_THROWS_WITH(plan_real(config, config.data.real_root), Catch::Contains("no index.json"));
 }
 
 TEST_CASE("collate pads mixed joint counts with correct masks", "[data]") {

@@ -269,6 +269,33 @@ TEST_CASE("aggregate reports mean, std and count per category and overall, best 
   CHECK_THROWS_WITH(a.add("bird", "cd", {std::nan("")}), Contains("is not finite"));
 }
 
+TEST_CASE("evaluate on imported characters: the test species' windows, the rest pose scored",
+          "[eval]") {
+  test::TempDir dir;
+  test::write_import(dir, {{"adder", "adder"}, {"boa", "boa"}});
+  Config config = load_config({"configs/ci.yaml"}, {"eval.chamfer_points=256"}).config;
+  config.data.max_joints = 64;
+  config.eval.source = EvalSource::real;
+  config.eval.real_root = dir.path("import");
+  config.data.real_test_species = {"boa"};
+  config.data.real_test_fraction = 0;
+  const auto cases = eval_cases(config, Split::test, 100);
+  REQUIRE(!cases.empty());
+  for (const auto& info : cases) CHECK(info.species == "boa");
+  EvalOptions options;
+  options.methods = {"static"};
+  options.frames = 8;
+  options.video_size = 64;
+  const auto results = evaluate(config, options, dir.path("eval"));
+  REQUIRE(results["cases"].size() == cases.size());
+  CHECK(results["cases"][0]["species"] == "boa");
+  CHECK(results["cases"][0]["family"] == "0ad-snakelike");
+  CHECK(results["methods"]["static"]["by_split"]["overall"]["mpjpe"]["mean_of_k"]["mean"]
+            .get<double>() > 0);
+  config.eval.real_root = dir.path("none");
+  CHECK_THROWS_WITH(evaluate(config, options, dir.path("eval2")), Contains("no index.json"));
+}
+
 TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, results files",
           "[eval]") {
   const Config config =

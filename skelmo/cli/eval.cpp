@@ -21,7 +21,7 @@ namespace {
 
 struct EvalArgs {
   ConfigOptions config;
-  std::string run, checkpoint, out, split, truth_tracks;
+  std::string run, checkpoint, out, split, source, truth_tracks;
   int64_t limit = 0, samples = 0, steps = 0;
   eval::EvalOptions options;
 };
@@ -33,6 +33,7 @@ void run_eval(EvalArgs& args) {
     throw InputError("--run " + args.run + ": not a run directory");
   std::vector<std::string> overrides = args.config.overrides;
   if (!args.split.empty()) overrides.push_back("eval.split=" + args.split);
+  if (!args.source.empty()) overrides.push_back("eval.source=" + args.source);
   if (args.limit > 0) overrides.push_back("eval.limit=" + std::to_string(args.limit));
   if (args.samples > 0) overrides.push_back("eval.samples=" + std::to_string(args.samples));
   if (args.steps > 0) overrides.push_back("eval.steps=" + std::to_string(args.steps));
@@ -76,6 +77,8 @@ void add_eval_command(CLI::App& app) {
   command->add_option("--methods", args->options.methods, "model, static, optimize, search")
       ->delimiter(',');
   command->add_option("--split", args->split, "test or val (eval.split)");
+  command->add_option("--source", args->source,
+                      "zoo, or real: the imported characters of eval.real_root (eval.source)");
   command->add_option("--limit", args->limit, "cases (eval.limit)")->check(CLI::Range(1, 1000000));
   command->add_option("--samples", args->samples, "samples per case (eval.samples)")
       ->check(CLI::Range(1, 1000));

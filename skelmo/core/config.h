@@ -28,6 +28,7 @@ SKELMO_ENUM(Prediction, eps, x0, v)
 SKELMO_ENUM(Objective, diffusion, regression)
 SKELMO_ENUM(Sampler, ddpm, ddim)
 SKELMO_ENUM(Split, train, val, test)
+SKELMO_ENUM(EvalSource, zoo, real)
 
 namespace detail {
 // Sets every field to its declared default; used by the section constructors.
@@ -75,6 +76,10 @@ struct DataConfig {
       max_render_size;
   double topology_augment;
   bool clip_tracks;
+  std::string real_root;
+  int64_t real_count;
+  Names real_test_species, real_val_species;
+  double real_test_fraction;
   SKELMO_SECTION_DEFAULTS(DataConfig)
   template <class V>
   void visit(V& v) {
@@ -116,6 +121,21 @@ struct DataConfig {
       "point tracks (model.tracks) follow the whole clip from its first frame and a window takes "
       "its rows of them (how far each spot has moved since the clip began), rather than starting "
       "at the window's first frame; needs model.tracks");
+    v("real_root", real_root, "",
+      "folder written by `skelmo import` (index.json and GLBs) whose characters' clips join the "
+      "dataset beside the zoo; empty: none");
+    v("real_count", real_count, 0,
+      "windows drawn from the imported characters, species-balanced (a species, then one of its "
+      "characters, a clip and a start, each uniformly); 0: every window of every clip",
+      in_range(0, 100000000));
+    v("real_test_species", real_test_species, Names{"fox", "tiger", "zebra", "camel", "seagull"},
+      "imported species held out for the test split (unseen species)");
+    v("real_val_species", real_val_species, Names{"wolf", "goat", "hawk"},
+      "imported species held out for the val split");
+    v("real_test_fraction", real_test_fraction, 0.1,
+      "share of the other imported characters held out for test (paper Sec. 5.1: unseen "
+      "characters of seen families); data.val_fraction more go to val",
+      in_range(0.0, 0.5));
   }
 };
 
@@ -267,11 +287,19 @@ struct TrainConfig {
 };
 
 struct EvalConfig {
+  EvalSource source;
+  std::string real_root;
   Split split;
   int64_t limit, samples, steps, chamfer_points;
   SKELMO_SECTION_DEFAULTS(EvalConfig)
   template <class V>
   void visit(V& v) {
+    v("source", source, EvalSource::zoo,
+      "zoo: cases from the zoo plan; real: windows of the imported characters of data.real_root "
+      "(every window, or data.real_count species-balanced draws)");
+    v("real_root", real_root, "datasets/0ad",
+      "the imported characters (`skelmo import`) that eval.source=real evaluates; their split "
+      "follows data.real_*");
     v("split", split, Split::test, "dataset split to evaluate");
     v("limit", limit, 100, "test cases, a fixed seeded list (paper Sec. 5.1: 100)",
       in_range(1, 1000000));

@@ -14,6 +14,7 @@
 #include "skelmo/core/log.h"
 #include "skelmo/core/progress.h"
 #include "skelmo/data/dataset.h"
+#include "skelmo/data/real_source.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/zoo/motion.h"
@@ -95,6 +96,16 @@ Plan make_plan(const Config& config, const BuildOptions& options) {
     item.info = info;
     plan.items.push_back(item);
   }
+  RealSource real = plan_real(config, data.real_root);
+  for (RealWindow& w : real.windows) {
+    PlanItem item;
+    item.info = std::move(w.info);
+    item.asset = w.asset;
+    item.clip = w.clip;
+    plan.items.push_back(item);
+  }
+  plan.assets = std::move(real.assets);
+  plan.assets_skipped = real.skipped;
   if (options.assets.empty()) return plan;
 
   const ImportOptions import = import_options(data);
@@ -126,6 +137,7 @@ Plan make_plan(const Config& config, const BuildOptions& options) {
         info.motion = clip.name.empty() ? "clip" + std::to_string(clip.index) : clip.name;
         info.source = file;
         info.seed = zoo::mix_seed(uint64_t(config.run.seed), std::hash<std::string>{}(info.id));
+        info.clip = clip.index;
         info.start_frame = start;
         info.frames = std::min(int(data.frames), frames - start);
         info.split = Split::train;
@@ -260,6 +272,8 @@ nlohmann::json build_parameters(const Config& config, const BuildOptions& option
           {"count", int64_t(plan.items.size())},
           {"zoo_count", options.count > 0 ? options.count : d.zoo_count},
           {"assets", options.assets},
+          {"real_root", d.real_root},
+          {"real_count", d.real_count},
           {"seed", config.run.seed},
           {"fps", d.fps},
           {"frames", d.frames},
@@ -274,7 +288,10 @@ nlohmann::json build_parameters(const Config& config, const BuildOptions& option
            {{"test_families", d.test_families},
             {"val_families", d.val_families},
             {"test_motions", d.test_motions},
-            {"val_fraction", d.val_fraction}}}};
+            {"val_fraction", d.val_fraction},
+            {"real_test_species", d.real_test_species},
+            {"real_val_species", d.real_val_species},
+            {"real_test_fraction", d.real_test_fraction}}}};
 }
 
 void check_or_write_info(const std::string& dir, const nlohmann::json& parameters) {
@@ -344,7 +361,8 @@ BuildReport build_dataset(const Config& config, const BuildOptions& options) {
     throw InputError("--shard " + std::to_string(options.shard_index) + "/" +
                      std::to_string(options.shard_count) + ": must be i/n with 0 <= i < n");
   Plan plan = make_plan(config, options);
-  if (plan.items.empty()) throw InputError("dataset build: nothing to build (count 0, no assets)");
+  if (plan.items.empty())
+    throw InputError("dataset build: nothing to build (count 0, no assets, no real characters)");
   create_directories_or_throw((fs::path(options.out) / "shards").string(), "dataset folder");
   check_or_write_info(options.out, build_parameters(config, options, plan));
 

@@ -17,11 +17,13 @@ nlohmann::json to_json(const SampleInfo& info) {
           {"category", info.category},
           {"motion", info.motion},
           {"source", info.source},
+          {"species", info.species},
           {"seed", info.seed},
           {"split", to_string(info.split)},
           {"split_reason", info.split_reason},
           {"joints", info.joints},
           {"frames", info.frames},
+          {"clip", info.clip},
           {"start_frame", info.start_frame},
           {"shard", info.shard},
           {"slot", info.slot}};
@@ -34,6 +36,7 @@ SampleInfo sample_info_from_json(const nlohmann::json& j) {
     info.category = j.at("category").get<std::string>();
     info.motion = j.at("motion").get<std::string>();
     info.source = j.at("source").get<std::string>();
+    info.species = j.value("species", "");  // datasets before imported characters have none
     info.seed = j.at("seed").get<uint64_t>();
     if (!enum_from_string(j.at("split").get<std::string>(), info.split))
       throw InputError("sample record: split " + j.at("split").dump() + " is not " +
@@ -41,6 +44,7 @@ SampleInfo sample_info_from_json(const nlohmann::json& j) {
     info.split_reason = j.at("split_reason").get<std::string>();
     info.joints = j.at("joints").get<int>();
     info.frames = j.at("frames").get<int>();
+    info.clip = j.value("clip", -1);  // datasets before imported characters have none
     info.start_frame = j.at("start_frame").get<int>();
     info.shard = j.at("shard").get<int>();
     info.slot = j.at("slot").get<int>();

@@ -19,11 +19,13 @@ struct SampleInfo {
   std::string id;        // unique in the dataset: "zoo-000123", "asset-RiggedFigure-walk-0000"
   std::string category;  // the zoo family, or "asset" for real assets
   std::string motion;    // the zoo motion kind, or the clip name
-  std::string source;    // "zoo", or the asset file as given to --assets
+  std::string source;    // "zoo", or the asset file (--assets, or an imported character's GLB)
+  std::string species;   // an imported character's species ("" for the zoo and --assets)
   uint64_t seed = 0;     // zoo: the sample's seed (character, motion and render choices)
   Split split = Split::train;
   std::string split_reason;  // seen, unseen_family, unseen_motion, held_out_character
   int joints = 0, frames = 0;
+  int clip = -1;            // an asset's clip index (-1 for the zoo)
   int start_frame = 0;      // first frame of the window in the clip
   int shard = 0, slot = 0;  // where it is stored
 };

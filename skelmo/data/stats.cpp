@@ -53,6 +53,47 @@ cv::Mat histogram(const std::map<int, int>& counts, const std::string& title,
   return image;
 }
 
+// Samples per motion (rows) and category (columns).
+std::string motion_table(const std::map<std::string, std::map<std::string, int>>& by_motion,
+                         const std::set<std::string>& categories) {
+  std::ostringstream md;
+  md << "\n## Per motion and category\n\n| motion |";
+  for (const auto& c : categories) md << " " << c << " |";
+  md << " total |\n|---|";
+  for (size_t i = 0; i <= categories.size(); ++i) md << "---:|";
+  md << "\n";
+  for (const auto& [motion, per] : by_motion) {
+    int total = 0;
+    md << "| " << motion << " |";
+    for (const auto& c : categories) {
+      const auto found = per.find(c);
+      const int n = found == per.end() ? 0 : found->second;
+      total += n;
+      md << " " << (n ? std::to_string(n) : "") << " |";
+    }
+    md << " " << total << " |\n";
+  }
+  return md.str();
+}
+
+// The imported characters' species: characters and samples per split ("" without any).
+std::string species_table(const std::map<std::string, std::map<std::string, int>>& by_species,
+                          const std::map<std::string, std::set<std::string>>& sources) {
+  if (by_species.empty()) return "";
+  std::ostringstream md;
+  md << "\n## Per species (imported characters)\n\n| species | characters | train | val | test "
+        "|\n|---|---:|---:|---:|---:|\n";
+  for (const auto& [species, splits] : by_species) {
+    auto get = [&](const char* split) {
+      const auto found = splits.find(split);
+      return found == splits.end() ? 0 : found->second;
+    };
+    md << "| " << species << " | " << sources.at(species).size() << " | " << get("train") << " | "
+       << get("val") << " | " << get("test") << " |\n";
+  }
+  return md.str();
+}
+
 }  // namespace
 
 StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
@@ -67,13 +108,19 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
   std::map<std::string, std::map<std::string, int>> by_category;  // category -> split -> n
   std::map<std::string, std::map<std::string, int>> by_motion;    // motion -> category -> n
   std::map<std::string, int> by_reason;
-  std::map<std::string, std::pair<int, int>> joint_range;  // category -> (min, max)
+  std::map<std::string, std::map<std::string, int>> by_species;  // species -> split -> n
+  std::map<std::string, std::set<std::string>> species_sources;  // species -> characters
+  std::map<std::string, std::pair<int, int>> joint_range;        // category -> (min, max)
   std::map<int, int> joints, frames;
   std::set<std::string> categories;
   for (const SampleInfo& s : samples) {
     ++by_category[s.category][to_string(s.split)];
     ++by_motion[s.motion][s.category];
     ++by_reason[to_string(s.split) + " / " + s.split_reason];
+    if (!s.species.empty()) {
+      ++by_species[s.species][to_string(s.split)];
+      species_sources[s.species].insert(s.source);
+    }
     ++joints[s.joints];
     ++frames[s.frames];
     categories.insert(s.category);
@@ -101,22 +148,8 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
        << joint_range[category].second << " | " << get("train") << " | " << get("val") << " | "
        << get("test") << " | " << total << " |\n";
   }
-  md << "\n## Per motion and category\n\n| motion |";
-  for (const auto& c : categories) md << " " << c << " |";
-  md << " total |\n|---|";
-  for (size_t i = 0; i <= categories.size(); ++i) md << "---:|";
-  md << "\n";
-  for (const auto& [motion, per] : by_motion) {
-    int total = 0;
-    md << "| " << motion << " |";
-    for (const auto& c : categories) {
-      const auto found = per.find(c);
-      const int n = found == per.end() ? 0 : found->second;
-      total += n;
-      md << " " << (n ? std::to_string(n) : "") << " |";
-    }
-    md << " " << total << " |\n";
-  }
+  md << species_table(by_species, species_sources);
+  md << motion_table(by_motion, categories);
   md << "\n## Splits\n\n| split / reason | samples |\n|---|---:|\n";
   for (const auto& [reason, n] : by_reason) md << "| " << reason << " | " << n << " |\n";
   md << "\n![joints](joints.png)\n![frames](frames.png)\n![characters](characters.png)\n![videos]("

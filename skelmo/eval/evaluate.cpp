@@ -9,12 +9,15 @@
 #include <random>
 #include <sstream>
 
+#include "skelmo/asset/gltf_clip.h"
+#include "skelmo/asset/gltf_import.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
 #include "skelmo/core/progress.h"
 #include "skelmo/core/stopwatch.h"
 #include "skelmo/data/build.h"
+#include "skelmo/data/real_source.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/eval/aggregate.h"
 #include "skelmo/eval/metrics.h"
@@ -39,10 +42,31 @@ struct Case {
   std::vector<cv::Mat> model_frames;  // the same frames at data.image_size
 };
 
+// An imported character's window: its GLB's clip from the window's first frame, at most
+// `frames` frames.
+data::ZooDraw draw_real(const Config& config, const data::SampleInfo& info, int frames) {
+  const Asset asset = import_gltf(info.source, import_options(config.data));
+  const Motion clip = sample_clip(asset, info.clip, float(config.data.fps));
+  data::ZooDraw draw;
+  draw.character.name = info.source;
+  draw.character.skeleton = asset.skeleton;
+  draw.character.mesh = asset.mesh;
+  const int count = std::max(1, std::min(frames, clip.frames - info.start_frame));
+  draw.motion = clip;
+  draw.motion.frames = count;
+  const auto J = size_t(clip.joints);
+  draw.motion.rotations.assign(clip.rotations.begin() + long(info.start_frame * J),
+                               clip.rotations.begin() + long((info.start_frame + count) * J));
+  draw.motion.root_translations.assign(clip.root_translations.begin() + info.start_frame,
+                                       clip.root_translations.begin() + info.start_frame + count);
+  return draw;
+}
+
 Case make_case(const Config& config, const data::SampleInfo& info, const EvalOptions& o) {
   Case c;
   c.info = info;
-  c.draw = data::draw_zoo(info, o.frames, float(config.data.fps));
+  c.draw = info.source == "zoo" ? data::draw_zoo(info, o.frames, float(config.data.fps))
+                                : draw_real(config, info, o.frames);
   render::VideoOptions video;  // the protocol: front, 2 m, framed on the character
   video.frames = o.frames;
   video.size = o.video_size;
@@ -262,8 +286,13 @@ nlohmann::json protocol_record(const Config& config, const EvalOptions& options,
 
 std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int64_t limit) {
   std::vector<data::SampleInfo> cases;
-  for (const data::SampleInfo& info : data::zoo_plan(config, config.data.zoo_count))
-    if (info.split == split) cases.push_back(info);
+  if (config.eval.source == EvalSource::real) {
+    for (const data::RealWindow& w : data::plan_real(config, config.eval.real_root).windows)
+      if (w.info.split == split) cases.push_back(w.info);
+  } else {
+    for (const data::SampleInfo& info : data::zoo_plan(config, config.data.zoo_count))
+      if (info.split == split) cases.push_back(info);
+  }
   std::mt19937_64 rng(train::mix_seed(uint64_t(config.run.seed), train::hash_text("eval")));
   std::shuffle(cases.begin(), cases.end(), rng);
   if (int64_t(cases.size()) > limit) cases.resize(size_t(limit));
@@ -290,7 +319,10 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
   const auto infos = eval_cases(config, config.eval.split, config.eval.limit);
   if (infos.empty())
     throw InputError("eval: the " + to_string(config.eval.split) + " split of the " +
-                     std::to_string(config.data.zoo_count) + "-sample zoo plan is empty");
+                     (config.eval.source == EvalSource::real
+                          ? "imported characters of eval.real_root '" + config.eval.real_root + "'"
+                          : std::to_string(config.data.zoo_count) + "-sample zoo plan") +
+                     " is empty");
   auto logger = log::get("eval");
   logger->info("{} {} cases ({} frames, {} px front view, 2 m), methods {}", infos.size(),
                to_string(config.eval.split), options.frames, options.video_size, [&] {
@@ -312,6 +344,7 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                              {"family", current.info.category},
                              {"motion", current.info.motion},
                              {"split_reason", current.info.split_reason},
+                             {"species", current.info.species},
                              {"joints", current.draw.character.skeleton.num_joints()}};
     for (const std::string& method : options.methods) {
       Prediction p;

@@ -17,6 +17,9 @@
 
 namespace skelmo::zeroad {
 
+// Rigged UI art (target and rally-point markers): animated, but nothing a video shows moving.
+constexpr const char* kNotACharacter = "not_a_character";
+
 const std::vector<SpeciesRule>& species_rules() {
   static const std::vector<SpeciesRule> rules = {
       {"skeletal/new/", "human", "biped"},  // the citizen and soldier bodies, one biped skeleton
@@ -63,7 +66,7 @@ const std::vector<SpeciesRule>& species_rules() {
       {"fish", "fish", "fish"},
       {"trader", "cart", "machine"},
       {"cart", "cart", "machine"},
-      {"marker", "marker", "machine"},
+      {"marker", "marker", kNotACharacter},
   };
   return rules;
 }
@@ -113,7 +116,7 @@ nlohmann::json skipped(const std::string& what, const std::string& reason) {
 std::vector<Character> gather(const Archive& archive, const ImportRequest& request,
                               nlohmann::json& skips, ImportReport& report) {
   std::map<std::string, Character> by_mesh;
-  std::set<std::string> reserved_seen;
+  std::set<std::string> reserved_seen, skips_seen;
   for (const auto& entry : archive.list("art/actors/", ".xml")) {
     Actor actor;
     try {
@@ -124,6 +127,13 @@ std::vector<Character> gather(const Archive& archive, const ImportRequest& reque
     }
     if (actor.mesh.rfind("art/meshes/skeletal/", 0) != 0 || actor.clips.empty()) continue;
     const Species species = species_of(actor.mesh);
+    if (species.family == kNotACharacter) {
+      if (!by_mesh.count(actor.mesh) && !skips_seen.count(actor.mesh))
+        skips.push_back(
+            skipped(actor.mesh, "a game marker (" + species.species + "), not a character"));
+      skips_seen.insert(actor.mesh);
+      continue;
+    }
     const std::string reserved = reserved_in(actor.mesh + " " + actor.entry);
     if (!reserved.empty() && std::find(request.reserved.begin(), request.reserved.end(),
                                        reserved) == request.reserved.end()) {
