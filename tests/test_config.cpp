@@ -142,6 +142,39 @@ TEST_CASE("extends loads the parent first, relative to the child, and rejects cy
              Contains("extends: expected a file name"));
 }
 
+TEST_CASE("hostile configs: duplicate keys, special files, fan-out and depth are refused fast",
+          "[config]") {
+  TempDir dir;
+  const auto dup = dir.write("dup.yaml", "train:\n  lr: 0.1\n  lr: 0.2\n");
+  CHECK_THAT(load_error({dup}), Contains(dup + ":3:3: train.lr: duplicate key (first at line 2)"));
+  CHECK_THAT(load_error({}, {"train={lr: 1, lr: 2}"}),
+             Contains("--set train={lr: 1, lr: 2}:1:9: lr: duplicate key"));
+  CHECK_THAT(load_error({dir.write("zero.yaml", "extends: /dev/zero\n")}),
+             Contains("'/dev/zero': not a regular file"));
+  CHECK_THAT(load_error({dir.path()}), Contains("not a regular file"));
+  CHECK_THAT(load_error({dir.write("big.yaml", "# " + std::string(2 << 20, 'x') + "\n")}),
+             Contains("is over 1 MiB"));
+  // 31 files, each extending the next twice: 2^31 loads without memoising; each file once now.
+  for (int i = 0; i < 31; ++i)
+    dir.write("fan" + std::to_string(i) + ".yaml",
+              i == 30 ? "train:\n  steps: 7\n"
+                      : "extends: [fan" + std::to_string(i + 1) + ".yaml, fan" +
+                            std::to_string(i + 1) + ".yaml]\n");
+  const auto fan = load_config({dir.path("fan0.yaml")});
+  CHECK(fan.config.train.steps == 7);
+  CHECK(fan.files.size() == 31);
+  // A chain longer than the file limit.
+  for (int i = 0; i < 70; ++i)
+    dir.write("chain" + std::to_string(i) + ".yaml",
+              "extends: chain" + std::to_string(i + 1) + ".yaml\n");
+  dir.write("chain70.yaml", "train:\n  steps: 7\n");
+  CHECK_THAT(load_error({dir.path("chain0.yaml")}), Contains("extends reaches more than 64 files"));
+  std::string deep = "train:\n  lr: ";
+  for (int i = 0; i < 40; ++i) deep += "[";
+  CHECK_THAT(load_error({dir.write("deep.yaml", deep + std::string(40, ']') + "\n")}),
+             Contains("nested deeper than 32"));
+}
+
 TEST_CASE("cross-field rules name the key, where it was set and the rule", "[config]") {
   TempDir dir;
   const auto file = dir.write("x.yaml", "model:\n  dim: 100\n  heads: 3\n");

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <type_traits>
 
@@ -226,19 +227,59 @@ void apply_layer(Config& config, const YAML::Node& root, const Layer& layer, Ori
   reader.reject_unknown_keys();
 }
 
+constexpr int kMaxYamlDepth = 32;                    // configs nest two levels; deeper is not one
+constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;  // base.yaml is 20 kB
+constexpr size_t kMaxConfigFiles = 64;               // files one load may read through `extends`
+
+// yaml-cpp keeps both pairs of a repeated key and readers take the first: refuse it instead,
+// naming both lines.
+void check_keys(const YAML::Node& node, const std::string& source, const std::string& prefix,
+                int depth) {
+  const auto at = [&](const YAML::Node& n) {
+    return source + ":" + std::to_string(n.Mark().line + 1) + ":" +
+           std::to_string(n.Mark().column + 1);
+  };
+  if (depth > kMaxYamlDepth)
+    throw ConfigError(at(node) + ": nested deeper than " + std::to_string(kMaxYamlDepth));
+  if (node.IsSequence())
+    for (const auto& item : node) check_keys(item, source, prefix, depth + 1);
+  if (!node.IsMap()) return;
+  std::map<std::string, YAML::Node> seen;
+  for (const auto& pair : node) {
+    const std::string key = pair.first.IsScalar() ? pair.first.Scalar() : "";
+    if (!key.empty()) {
+      const auto [it, fresh] = seen.emplace(key, pair.first);
+      if (!fresh)
+        throw ConfigError(at(pair.first) + ": " + prefix + key + ": duplicate key (first at line " +
+                          std::to_string(it->second.Mark().line + 1) + ")");
+    }
+    check_keys(pair.second, source, prefix + key + ".", depth + 1);
+  }
+}
+
 YAML::Node parse_yaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
   try {
-    return YAML::Load(text);
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
                       std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
   }
+  check_keys(root, source, "", 0);
+  return root;
 }
 
+// Only a regular file of at most kMaxConfigBytes (a FIFO blocks, /dev/zero never ends).
 std::string read_text(const std::string& path, const std::string& context) {
+  std::error_code error;
+  if (!fs::is_regular_file(path, error))
+    throw ConfigError(context + "cannot read config file '" + path + "'" +
+                      (fs::exists(path, error) ? ": not a regular file" : ": no such file"));
+  if (fs::file_size(path, error) > kMaxConfigBytes)
+    throw ConfigError(context + "config file '" + path + "' is over " +
+                      std::to_string(kMaxConfigBytes >> 20) + " MiB");
   std::ifstream in(path, std::ios::binary);
-  if (!in || fs::is_directory(path))
-    throw ConfigError(context + "cannot read config file '" + path + "'");
+  if (!in) throw ConfigError(context + "cannot read config file '" + path + "'");
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -250,11 +291,17 @@ struct FileLoader {
   std::vector<std::string>& applied;
   std::vector<std::string> stack;  // canonical paths being loaded, for cycle detection
 
+  std::set<std::string> loaded;  // canonical paths applied already: a shared parent once
+
   void load(const std::string& path, const std::string& context) {
-    const YAML::Node root = parse_yaml(read_text(path, context), path);
     const std::string canonical = fs::weakly_canonical(path).string();
     if (std::find(stack.begin(), stack.end(), canonical) != stack.end())
       throw ConfigError(context + "extends cycle back to '" + path + "'");
+    if (loaded.count(canonical)) return;
+    if (loaded.size() + stack.size() >= kMaxConfigFiles)
+      throw ConfigError(context + "'" + path + "': extends reaches more than " +
+                        std::to_string(kMaxConfigFiles) + " files");
+    const YAML::Node root = parse_yaml(read_text(path, context), path);
     stack.push_back(canonical);
     if (root.IsMap() && root["extends"]) {
       const YAML::Node extends = root["extends"];
@@ -276,6 +323,7 @@ struct FileLoader {
     }
     apply_layer(config, root, Layer{path, true}, origins);
     applied.push_back(path);
+    loaded.insert(canonical);
     stack.pop_back();
   }
 };
