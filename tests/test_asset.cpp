@@ -781,6 +781,33 @@ TEST_CASE("bad input: a .gltf reads files from its own folder only, never runs i
   CHECK_THAT(import_error(with_uri("home.gltf", "~/secret.bin")), Contains("home.gltf"));
 }
 
+TEST_CASE("bad input: deeply nested JSON, an asset that is not a regular file", "[asset]") {
+  TempDir dir;
+  // 100,000 nested arrays in a node's extras overflowed tinygltf's recursion (SIGSEGV).
+  auto deep = chain_rig();
+  deep.doc["nodes"][0]["extras"] = nlohmann::json::array();
+  std::string text = deep.gltf_text();
+  const std::string nest = std::string(100000, '[') + std::string(100000, ']');
+  text.replace(text.find("\"extras\":[]"), 11, "\"extras\":" + nest);
+  CHECK_THAT(import_error(dir.write("deep.gltf", text)),
+             Contains("deep.gltf: JSON nested deeper than 64"));
+  std::string glb = "glTF";  // the same JSON as a GLB's JSON chunk
+  auto u32 = [&](uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+  while (text.size() % 4) text += ' ';
+  u32(2);
+  u32(uint32_t(20 + text.size()));
+  u32(uint32_t(text.size()));
+  u32(0x4E4F534A);  // JSON
+  CHECK_THAT(import_error(dir.write("deep.glb", glb + text)),
+             Contains("deep.glb: JSON nested deeper than 64"));
+  // Brackets inside strings do not count.
+  auto quoted = chain_rig();
+  quoted.doc["nodes"][0]["name"] = std::string(200, '[');
+  CHECK(import_gltf(quoted.write(dir.path("quoted.glb"))).skeleton.num_joints() == 3);
+  std::filesystem::create_directories(dir.path("folder.glb"));
+  CHECK_THAT(import_error(dir.path("folder.glb")), Contains("folder.glb: not a regular file"));
+}
+
 TEST_CASE("bad input: a glTF of another major version, node fields of the wrong length",
           "[asset]") {
   TempDir dir;

@@ -1,6 +1,7 @@
 #include "skelmo/asset/gltf_import.h"
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -80,13 +81,55 @@ bool no_writes(std::string* err, const std::string&, const std::vector<unsigned 
   return false;
 }
 
-void load_model(const std::string& path, tinygltf::Model& model) {
+constexpr int kMaxJsonDepth = 64;  // glTF nests about 6 deep; tinygltf recurses per level
+
+// Refuses JSON nested deeper than kMaxJsonDepth before tinygltf parses it (a deep enough nesting
+// overflows its recursive conversion of extras: SIGSEGV). [begin, end) is the JSON text.
+void check_json_depth(const unsigned char* begin, const unsigned char* end,
+                      const std::string& path) {
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (const unsigned char* c = begin; c < end; ++c) {
+    if (in_string) {
+      if (escaped)
+        escaped = false;
+      else if (*c == '\\')
+        escaped = true;
+      else if (*c == '"')
+        in_string = false;
+    } else if (*c == '"') {
+      in_string = true;
+    } else if (*c == '{' || *c == '[') {
+      if (++depth > kMaxJsonDepth)
+        throw InputError(path + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                         " levels (at byte " + std::to_string(c - begin) + ")");
+    } else if (*c == '}' || *c == ']') {
+      --depth;
+    }
+  }
+}
+
+// The file's bytes: a regular file under 2 GiB (the GLB's own limit is 4 GiB; rigs are MBs).
+std::vector<unsigned char> read_asset_bytes(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(
+        path + (std::filesystem::exists(path, ec) ? ": not a regular file" : ": cannot open file"));
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path + ": cannot read its size");
+  if (size > kMaxReferencedFile)
+    throw InputError(path + ": " + std::to_string(size) + " bytes, more than the 2 GiB limit");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
+  std::vector<unsigned char> bytes(static_cast<size_t>(size));
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size)))
+    throw InputError(path + ": cannot read file");
   if (bytes.empty()) throw InputError(path + ": empty file");
-  if (bytes.size() >= 0xffffffffu) throw InputError(path + ": file larger than 4 GiB");
+  return bytes;
+}
+
+void load_model(const std::string& path, tinygltf::Model& model) {
+  const std::vector<unsigned char> bytes = read_asset_bytes(path);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_bytes, nullptr);
   std::string err, warn;
@@ -96,6 +139,14 @@ void load_model(const std::string& path, tinygltf::Model& model) {
   loader.SetFsCallbacks(
       {referenced_file_exists, unexpanded, read_referenced_file, no_writes, &folder});
   const bool binary = bytes.size() >= 4 && std::equal(bytes.begin(), bytes.begin() + 4, "glTF");
+  if (binary) {  // the JSON chunk: its length at byte 12, its text from byte 20
+    uint32_t length = 0;
+    if (bytes.size() >= 20) std::memcpy(&length, bytes.data() + 12, 4);
+    check_json_depth(bytes.data() + std::min<size_t>(20, bytes.size()),
+                     bytes.data() + std::min<size_t>(bytes.size(), size_t(20) + length), path);
+  } else {
+    check_json_depth(bytes.data(), bytes.data() + bytes.size(), path);
+  }
   bool ok;
   if (binary) {
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
