@@ -808,8 +808,10 @@ TEST_CASE("bad input: deeply nested JSON, an asset that is not a regular file", 
   CHECK_THAT(import_error(dir.path("folder.glb")), Contains("folder.glb: not a regular file"));
 }
 
-TEST_CASE("bad input: a glTF of another major version, node fields of the wrong length",
-          "[asset]") {
+TEST_CASE(
+    "bad input: a glTF of another major version, node fields of the wrong length, "
+    "attributes of a component type the spec does not allow",
+    "[asset]") {
   TempDir dir;
   for (const char* version : {"1.0", "3.0"}) {
     auto b = chain_rig();
@@ -820,6 +822,14 @@ TEST_CASE("bad input: a glTF of another major version, node fields of the wrong 
   auto minor = chain_rig();
   minor.doc["asset"]["version"] = "2.1";
   CHECK(import_gltf(minor.write(dir.path("minor.glb"))).skeleton.num_joints() == 3);
+  // Vertex positions stored as unsigned bytes (glTF 2.0 allows only floats without
+  // KHR_mesh_quantization) were read as numbers 0-255.
+  auto bytes = chain_rig();
+  const int position = bytes.doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"];
+  bytes.doc["accessors"][position]["componentType"] = 5121;
+  CHECK_THAT(import_error(bytes.write(dir.path("u8.glb"))),
+             Contains("POSITION (accessor " + std::to_string(position) +
+                      "): componentType 5121 is not allowed (glTF 2.0: float)"));
   auto matrix = chain_rig();
   matrix.doc["nodes"][1]["matrix"] = std::vector<double>(15, 0.0);
   CHECK_THAT(import_error(matrix.write(dir.path("m.glb"))),

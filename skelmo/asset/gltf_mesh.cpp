@@ -127,6 +127,35 @@ int attribute(const tinygltf::Primitive& prim, const std::string& name) {
   return it == prim.attributes.end() ? -1 : it->second;
 }
 
+// The component types glTF 2.0 allows for each attribute (spec 3.7.2.1; quantized positions need
+// KHR_mesh_quantization, which SkelMo does not read): InputError naming the attribute otherwise.
+void check_components(const tinygltf::Model& model, const tinygltf::Primitive& prim,
+                      const std::string& name, const std::string& where) {
+  const int index = attribute(prim, name);
+  if (index < 0 || index >= int(model.accessors.size())) return;  // read_* names a bad index
+  const auto& a = model.accessors[size_t(index)];
+  const int c = a.componentType;
+  const bool is_float = c == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  const bool unsigned_int =
+      c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+  bool ok;
+  const char* allowed;
+  if (name == "POSITION" || name == "NORMAL" || name == "TANGENT") {
+    ok = is_float;
+    allowed = "float";
+  } else if (name.rfind("JOINTS_", 0) == 0) {
+    ok = unsigned_int && !a.normalized;
+    allowed = "unsigned byte or short";
+  } else {  // TEXCOORD_n, COLOR_n, WEIGHTS_n
+    ok = is_float || (unsigned_int && a.normalized);
+    allowed = "float, or normalized unsigned byte or short";
+  }
+  if (!ok)
+    throw InputError(where + " " + name + " (accessor " + std::to_string(index) +
+                     "): componentType " + std::to_string(c) + (a.normalized ? " normalized" : "") +
+                     " is not allowed (glTF 2.0: " + allowed + ")");
+}
+
 // A primitive's vertex attributes and triangles, counts and index ranges checked.
 struct PrimitiveData {
   int V = 0;
@@ -143,6 +172,7 @@ PrimitiveData read_primitive(const tinygltf::Model& model, const tinygltf::Primi
                              const std::string& where, int max_vertices, long& total_vertices) {
   PrimitiveData d;
   if (attribute(prim, "POSITION") < 0) throw InputError(where + ": no POSITION attribute");
+  for (const auto& [name, index] : prim.attributes) check_components(model, prim, name, where);
   d.positions =
       read_floats(model, attribute(prim, "POSITION"), TINYGLTF_TYPE_VEC3, where + " POSITION");
   const int V = d.V = int(d.positions.size() / 3);
