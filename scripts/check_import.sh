@@ -13,7 +13,7 @@ for f in "$dir"/*.glb; do
   echo "$(basename "$f") $(node tests/tools/validate.js "$f")" >>"$reports"
 done
 blender -b --factory-startup --python scripts/blender_check.py -- "$dir"/*.glb 2>/dev/null |
-  grep '^\[blender\] /' >>"$reports" || true
+  grep '^\[blender\] .*\.glb: ' >>"$reports" || true
 python3 - "$dir" "$reports" <<'PY'
 import json, re, sys
 folder, reports = sys.argv[1], sys.argv[2]
