@@ -130,6 +130,7 @@ set(SKELMO_DATA_TORCH_SOURCES
 set(SKELMO_EVAL_SOURCES
   skelmo/eval/aggregate.cpp
   skelmo/eval/metrics.cpp
+  skelmo/eval/report.cpp
   skelmo/eval/rerig.cpp
 )
 # The benchmark protocol: the model's methods and the baselines (fit/ holds the optimization).

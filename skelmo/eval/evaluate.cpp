@@ -286,14 +286,27 @@ nlohmann::json protocol_record(const Config& config, const EvalOptions& options,
 
 std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int64_t limit) {
   std::vector<data::SampleInfo> cases;
-  if (config.eval.source == EvalSource::real) {
-    for (const data::RealWindow& w : data::plan_real(config, config.eval.real_root).windows)
-      if (w.info.split == split) cases.push_back(w.info);
-  } else {
-    for (const data::SampleInfo& info : data::zoo_plan(config, config.data.zoo_count))
-      if (info.split == split) cases.push_back(info);
-  }
   std::mt19937_64 rng(train::mix_seed(uint64_t(config.run.seed), train::hash_text("eval")));
+  if (config.eval.source == EvalSource::real) {
+    // Species take turns, each its windows in a seeded order: twenty human bodies with 2,000
+    // clips do not crowd out the single fox.
+    std::map<std::string, std::vector<data::SampleInfo>> by_species;
+    for (const data::RealWindow& w : data::plan_real(config, config.eval.real_root).windows)
+      if (w.info.split == split) by_species[w.info.species].push_back(w.info);
+    for (auto& [species, list] : by_species) std::shuffle(list.begin(), list.end(), rng);
+    for (size_t round = 0; int64_t(cases.size()) < limit; ++round) {
+      bool any = false;
+      for (const auto& [species, list] : by_species)
+        if (round < list.size() && int64_t(cases.size()) < limit) {
+          cases.push_back(list[round]);
+          any = true;
+        }
+      if (!any) break;
+    }
+    return cases;
+  }
+  for (const data::SampleInfo& info : data::zoo_plan(config, config.data.zoo_count))
+    if (info.split == split) cases.push_back(info);
   std::shuffle(cases.begin(), cases.end(), rng);
   if (int64_t(cases.size()) > limit) cases.resize(size_t(limit));
   return cases;
@@ -390,75 +403,6 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
   write_file_atomic(out_dir + "/results.json", results.dump(2) + "\n");
   write_file_atomic(out_dir + "/results.md", results_table(results));
   return results;
-}
-
-std::string results_table(const nlohmann::json& results) {
-  static const std::vector<std::pair<std::string, std::string>> columns = {
-      {"mpjpe_before_ik", "MPJPE before IK"},
-      {"mpjpe", "MPJPE"},
-      {"mpjpe_first_window", "MPJPE, first window"},
-      {"mpjpe_swapped", "MPJPE before IK, swapped video"},
-      {"cd", "CD"},
-      {"vertex_mse", "vertex MSE"},
-      {"vertex_cd", "vertex CD"},
-      {"bone_length_error", "bone error"},
-      {"foot_sliding", "foot sliding /s"},
-      {"jitter", "jitter /s^2"},
-      {"reprojection_px", "reproj. px"}};
-  const auto& protocol = results.at("protocol");
-  std::ostringstream out;
-  out << "Protocol: " << protocol.at("cases") << " " << protocol.at("split").get<std::string>()
-      << " cases, " << protocol.at("frames") << " frames, "
-      << protocol.at("camera").get<std::string>() << "; " << protocol.at("samples")
-      << " sample(s) per case, mean over cases of the per-case mean (best of k in brackets when "
-         "k > 1), +- the spread over cases. Lower is better.\n";
-  const bool best = protocol.at("samples").get<int>() > 1;
-  for (const std::string group : {"unseen_family", "unseen_motion", "overall"}) {
-    std::ostringstream table;
-    table << "\n### " << group << "\n\n| method |";
-    for (const auto& [key, title] : columns) table << " " << title << " |";
-    table << " s/case |\n|---|";
-    for (size_t i = 0; i <= columns.size(); ++i) table << "---|";
-    table << "\n";
-    bool any = false;
-    for (const auto& [method, r] : results.at("methods").items()) {
-      const auto& by_split = r.at("by_split");
-      const nlohmann::json* m = nullptr;
-      if (group == "overall")
-        m = &by_split.at("overall");
-      else if (by_split.at("categories").contains(group))
-        m = &by_split.at("categories").at(group);
-      if (!m) continue;
-      any = true;
-      table << "| " << method << " |";
-      for (const auto& [key, title] : columns) {
-        if (!m->contains(key)) {
-          table << " - |";
-          continue;
-        }
-        const auto& mean = m->at(key).at("mean_of_k");
-        char cell[96];
-        std::snprintf(cell, sizeof cell, " %.4f +- %.4f", mean.at("mean").get<double>(),
-                      mean.at("std").get<double>());
-        table << cell;
-        if (best) {
-          std::snprintf(cell, sizeof cell, " (%.4f)",
-                        m->at(key).at("best_of_k").at("mean").get<double>());
-          table << cell;
-        }
-        table << " |";
-      }
-      char cell[32];
-      if (r.contains("seconds_per_case"))
-        std::snprintf(cell, sizeof cell, " %.2f |\n",
-                      r.at("seconds_per_case").at("mean").get<double>());
-      else
-        std::snprintf(cell, sizeof cell, " - |\n");
-      table << cell;
-    }
-    if (any) out << table.str();
-  }
-  return out.str();
 }
 
 }  // namespace skelmo::eval

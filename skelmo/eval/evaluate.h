@@ -20,6 +20,7 @@
 
 #include "skelmo/core/config.h"
 #include "skelmo/data/sample.h"
+#include "skelmo/eval/report.h"
 #include "skelmo/eval/truth_tracks.h"
 
 namespace skelmo::eval {
@@ -48,9 +49,5 @@ std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int6
 // for an unknown method, or "model" without a checkpoint.
 nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                         const std::string& out_dir);
-
-// The Markdown tables of a results.json: one per group (unseen_family, unseen_motion, overall),
-// a row per method.
-std::string results_table(const nlohmann::json& results);
 
 }  // namespace skelmo::eval
