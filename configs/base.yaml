@@ -218,5 +218,7 @@ sample:
   ik: true
   # IK iterations (paper: 150); must be in [1, 100000]
   ik_iterations: 150
+  # a driving video longer than this after resampling to data.fps (2,400: 100 s at 24 fps) is refused unless --max-frames takes its first frames; must be in [1, 1e+06]
+  max_video_frames: 2400
   # IK stops when the mean joint error falls below this; must be >= 0
   ik_tolerance: 1.0e-05

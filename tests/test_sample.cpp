@@ -241,6 +241,15 @@ TEST_CASE("driving video: centre crop, resize, RGB, resampling, frames folders",
   dir.write("bad/0.png", "not a png");
   CHECK_THROWS_WITH(sample::read_driving_video(dir.path("bad"), options),
                     Contains("0.png: cannot decode the image"));
+  // A tiny frame rate stretches 3 frames over minutes: refused before the frames pile up, unless
+  // --max-frames takes the first ones.
+  options.max_frames = 0;
+  options.source_fps = 0.001f;
+  options.frame_limit = 100;
+  CHECK_THROWS_WITH(sample::read_driving_video(dir.path("frames"), options),
+                    Contains("frames: more than 100 frames at 24 fps after resampling"));
+  options.max_frames = 50;
+  CHECK(sample::read_driving_video(dir.path("frames"), options).frames.size() == 50);
 }
 
 TEST_CASE("windows cover the video, overlap as asked, and blend without seams", "[sample]") {

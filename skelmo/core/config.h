@@ -313,7 +313,7 @@ struct EvalConfig {
 
 struct SampleConfig {
   Sampler sampler;
-  int64_t steps, samples, ik_iterations;
+  int64_t steps, samples, ik_iterations, max_video_frames;
   double eta, guidance, window_overlap, ik_tolerance;
   bool tracks_alone, searched_tracks, choose_by_silhouette, ik;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
@@ -343,6 +343,10 @@ struct SampleConfig {
       "rest pose turned and moved per frame); videos without a plain backdrop keep the model's");
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
+    v("max_video_frames", max_video_frames, 2400,
+      "a driving video longer than this after resampling to data.fps (2,400: 100 s at 24 fps) is "
+      "refused unless --max-frames takes its first frames",
+      in_range(1, 1000000));
     v("ik_tolerance", ik_tolerance, 1e-5, "IK stops when the mean joint error falls below this",
       at_least(0.0));
   }

@@ -71,6 +71,7 @@ SampleJob load_job(const SampleRequest& request) {
   video.fps = float(config.data.fps);
   video.source_fps = request.video_fps;
   video.max_frames = request.max_frames;
+  video.frame_limit = int(config.sample.max_video_frames);
   job.video = read_driving_video(request.video, video);
 
   job.device = resolve_device(config.run.device);

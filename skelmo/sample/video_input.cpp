@@ -33,8 +33,8 @@ bool is_frame_file(const fs::path& p) {
 // Feeds normalized source frames in order and keeps the resampled ones.
 class Resampler {
  public:
-  Resampler(const VideoInputOptions& options, double source_fps)
-      : options_(options), ratio_(source_fps / double(options.fps)) {}
+  Resampler(const VideoInputOptions& options, double source_fps, const std::string& path)
+      : options_(options), ratio_(source_fps / double(options.fps)), path_(path) {}
 
   bool full() const {
     return options_.max_frames > 0 && int(frames_.size()) >= options_.max_frames;
@@ -45,6 +45,11 @@ class Resampler {
     if (!wanted(s)) return;
     const cv::Mat rgb = normalize_frame(frame, options_.size);
     while (!full() && source_index(next_, ratio_) == s) {
+      if (options_.max_frames == 0 && int64_t(frames_.size()) >= options_.frame_limit)
+        throw InputError(path_ + ": more than " + std::to_string(options_.frame_limit) +
+                         " frames at " + std::to_string(int(options_.fps)) +
+                         " fps after resampling (sample.max_video_frames; --max-frames N takes "
+                         "the first N)");
       frames_.push_back(rgb);
       ++next_;
     }
@@ -54,6 +59,7 @@ class Resampler {
  private:
   const VideoInputOptions& options_;
   double ratio_;
+  std::string path_;
   int64_t next_ = 0;
   std::vector<cv::Mat> frames_;
 };
@@ -117,10 +123,15 @@ DrivingVideo read_driving_video(const std::string& path, const VideoInputOptions
     std::sort(files.begin(), files.end());
     if (files.empty()) throw InputError(path + ": no PNG or JPEG frames in the folder");
     if (source_fps <= 0) source_fps = options.fps;
-    Resampler resampler(options, source_fps);
+    Resampler resampler(options, source_fps, path);
     for (size_t s = 0; s < files.size() && !resampler.full(); ++s) {
       if (!resampler.wanted(int64_t(s))) continue;
-      const cv::Mat frame = cv::imread(files[s].string(), cv::IMREAD_COLOR);
+      cv::Mat frame;
+      try {  // OpenCV refuses images over its pixel limit with an exception
+        frame = cv::imread(files[s].string(), cv::IMREAD_COLOR);
+      } catch (const cv::Exception& e) {
+        throw InputError(files[s].string() + ": cannot decode the image (" + e.err + ")");
+      }
       if (frame.empty()) throw InputError(files[s].string() + ": cannot decode the image");
       if (s == 0) width = frame.cols, height = frame.rows;
       resampler.add(int64_t(s), frame);
@@ -138,7 +149,7 @@ DrivingVideo read_driving_video(const std::string& path, const VideoInputOptions
       source_fps = known ? file_fps : options.fps;
       fps_from = known ? "file" : "data.fps (the file gives none)";
     }
-    Resampler resampler(options, source_fps);
+    Resampler resampler(options, source_fps, path);
     cv::Mat frame;
     for (int64_t s = 0; !resampler.full() && capture.read(frame); ++s) {
       if (frame.empty()) break;

@@ -13,10 +13,11 @@
 namespace skelmo::sample {
 
 struct VideoInputOptions {
-  int size = 128;        // data.image_size: square frame side
-  float fps = 24;        // data.fps: the rate frames are resampled to
-  float source_fps = 0;  // the rate of a frames folder (or of a file that does not say); 0: fps
-  int max_frames = 0;    // keep at most this many frames after resampling; 0 = all
+  int size = 128;          // data.image_size: square frame side
+  float fps = 24;          // data.fps: the rate frames are resampled to
+  float source_fps = 0;    // the rate of a frames folder (or of a file that does not say); 0: fps
+  int max_frames = 0;      // keep at most this many frames after resampling; 0 = all
+  int frame_limit = 2400;  // sample.max_video_frames: with max_frames 0, more is refused
 };
 
 struct DrivingVideo {
