@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on a built-in default: sets up the machine, builds, and animates a rigged
-# character from a driving video with the bundled model (experiments/small-zoo/model.pt, the EMA
-# weights of the configs/bundled.yaml run small-v23: see experiments/small-zoo/README.md).
+# character from a driving video with the bundled model (experiments/real-characters/model.pt:
+# the zoo model small-v23 fine-tuned 250 steps on the zoo and the game 0 A.D.'s characters, run
+# real-v1; see experiments/real-characters/README.md).
 # The character and the video are made from seeds (nothing else binary is bundled): a procedural
 # humanoid stands for "a user's rigged character", another humanoid's walk for "a user's video".
 set -euo pipefail
@@ -10,7 +11,7 @@ scripts/setup.sh
 scripts/build.sh
 out=runs/demo-$(date +%Y%m%d-%H%M%S)
 skelmo=build/skelmo
-model=experiments/small-zoo/model.pt
+model=experiments/real-characters/model.pt
 
 echo
 echo "== 1. A rigged character (procedural humanoid, seed 7) and a driving video (another humanoid walking, seed 11) =="
@@ -38,6 +39,7 @@ cat <<TXT
     $out/animated/preview.mp4    driving video | result | skeleton, side by side
     $out/animated/motion.bvh, joints.json, sample.json (settings and time per stage).
 The bundled model is small and short-trained on CPU; how closely it follows a video is measured in
-experiments/small-zoo/README.md (read it before trusting the motion). Your own files:
+experiments/real-characters/README.md and experiments/small-zoo/README.md (read them before
+trusting the motion). Your own files:
   $skelmo sample --checkpoint $model --asset YOUR.glb --video YOUR.mp4 --out OUT
 TXT
