@@ -226,10 +226,11 @@ TEST_CASE("dataset build: imported characters join the zoo, split by species; re
   const int per_clip =
       30 / int(config.data.frames) + (30 % config.data.frames >= config.data.frames / 2);
   REQUIRE(int(every.windows.size()) == 3 * per_clip);
-  for (const RealWindow& w : every.windows) {
+  for (const PlanItem& w : every.windows) {
     CHECK(w.info.category == "0ad-snakelike");
     CHECK(w.info.motion == "walk");
     CHECK(w.info.clip == 0);
+    CHECK(w.asset >= 0);
     const Split expected = w.info.species == "boa"     ? Split::test
                            : w.info.species == "cobra" ? Split::val
                                                        : Split::train;
@@ -239,7 +240,7 @@ TEST_CASE("dataset build: imported characters join the zoo, split by species; re
   // Species-balanced draws: each of the three species about a third of 300.
   config.data.real_count = 300;
   std::map<std::string, int> per_species;
-  for (const RealWindow& w : plan_real(config, config.data.real_root).windows)
+  for (const PlanItem& w : plan_real(config, config.data.real_root).windows)
     ++per_species[w.info.species];
   CHECK(per_species.size() == 3);
   for (const auto& [species, n] : per_species) CHECK(std::abs(n - 100) < 30);

@@ -25,21 +25,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// One sample to build: a zoo draw (index) or a window of a real asset's clip.
-struct PlanItem {
-  SampleInfo info;
-  int asset = -1, clip = -1;  // into Plan::assets and that asset's clips
-};
-
 struct Plan {
   std::vector<Asset> assets;
   std::vector<PlanItem> items;
   int64_t assets_skipped = 0;
 };
-
-bool listed(const Names& names, const std::string& name) {
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
 
 // Unseen families first, then unseen motions, then held-out characters of seen families.
 void assign_split(SampleInfo& info, const DataConfig& data, uint64_t character_seed) {
@@ -97,13 +87,7 @@ Plan make_plan(const Config& config, const BuildOptions& options) {
     plan.items.push_back(item);
   }
   RealSource real = plan_real(config, data.real_root);
-  for (RealWindow& w : real.windows) {
-    PlanItem item;
-    item.info = std::move(w.info);
-    item.asset = w.asset;
-    item.clip = w.clip;
-    plan.items.push_back(item);
-  }
+  plan.items.insert(plan.items.end(), real.windows.begin(), real.windows.end());
   plan.assets = std::move(real.assets);
   plan.assets_skipped = real.skipped;
   if (options.assets.empty()) return plan;
@@ -143,7 +127,6 @@ Plan make_plan(const Config& config, const BuildOptions& options) {
         info.split = Split::train;
         info.split_reason = "seen";
         item.asset = int(plan.assets.size());
-        item.clip = clip.index;
         plan.items.push_back(item);
         ++windows;
       }
@@ -242,7 +225,7 @@ Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item
     mesh = &character.mesh;
   } else {
     const Asset& asset = plan.assets[size_t(item.asset)];
-    motion = window(sample_clip(asset, item.clip, float(data.fps)), item.info.start_frame,
+    motion = window(sample_clip(asset, item.info.clip, float(data.fps)), item.info.start_frame,
                     item.info.frames);
     skeleton = &asset.skeleton;
     mesh = &asset.mesh;

@@ -23,10 +23,6 @@ uint64_t name_seed(const std::string& name) {
   return h;
 }
 
-bool listed(const Names& names, const std::string& name) {
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
-
 // Unseen species first, then held-out characters of the other species.
 void assign_split(SampleInfo& info, const DataConfig& data, const std::string& character) {
   const float u = zoo::Rng(zoo::mix_seed(name_seed(character), 91)).uniform();
@@ -80,9 +76,9 @@ std::vector<Character> read_index(const std::string& root) {
   return out;
 }
 
-RealWindow make_window(const Config& config, const Character& c, const ClipInfo& clip, int start,
-                       int clip_frames, const std::string& id) {
-  RealWindow w;
+PlanItem make_window(const Config& config, const Character& c, const ClipInfo& clip, int start,
+                     int clip_frames, const std::string& id) {
+  PlanItem w;
   SampleInfo& info = w.info;
   info.id = id;
   info.category = "0ad-" + c.family;
@@ -97,7 +93,6 @@ RealWindow make_window(const Config& config, const Character& c, const ClipInfo&
   info.frames = std::min(int(config.data.frames), clip_frames - start);
   assign_split(info, config.data, c.name);
   w.asset = c.asset;
-  w.clip = clip.index;
   return w;
 }
 

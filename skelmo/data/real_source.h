@@ -3,6 +3,7 @@
 // source beside the zoo: windows of their clips, split by species and by held-out characters
 // (data.real_*). Reserved species (zeroad::reserved_species) are never read, even if imported.
 // torch-free.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -12,14 +13,21 @@
 
 namespace skelmo::data {
 
-struct RealWindow {
+// Whether `name` is in one of the split lists of data.* (families, motions, species).
+inline bool listed(const Names& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// One sample to build: a zoo draw (asset -1), or the window of an asset's clip info.clip from
+// info.start_frame.
+struct PlanItem {
   SampleInfo info;
-  int asset = -1, clip = -1;  // into RealSource::assets and that asset's clips
+  int asset = -1;  // into the plan's assets
 };
 
 struct RealSource {
   std::vector<Asset> assets;
-  std::vector<RealWindow> windows;
+  std::vector<PlanItem> windows;
   int64_t skipped = 0;  // characters not used (each logged with the reason)
 };
 

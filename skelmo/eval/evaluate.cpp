@@ -291,7 +291,7 @@ std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int6
     // Species take turns, each its windows in a seeded order: twenty human bodies with 2,000
     // clips do not crowd out the single fox.
     std::map<std::string, std::vector<data::SampleInfo>> by_species;
-    for (const data::RealWindow& w : data::plan_real(config, config.eval.real_root).windows)
+    for (const data::PlanItem& w : data::plan_real(config, config.eval.real_root).windows)
       if (w.info.split == split) by_species[w.info.species].push_back(w.info);
     for (auto& [species, list] : by_species) std::shuffle(list.begin(), list.end(), rng);
     for (size_t round = 0; int64_t(cases.size()) < limit; ++round) {
