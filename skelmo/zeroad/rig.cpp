@@ -24,8 +24,7 @@ bool is_identity(const BoneState& s) {
   return s.translation.norm() < 1e-6f && std::abs(std::abs(s.rotation.w()) - 1) < 1e-6f;
 }
 
-// Poses of every bone in glTF's frame: [frames][B]; frame 0 is the rest pose, then every frame
-// of every clip with the mesh's bone count.
+// Every bone's model-space state in one frame, in glTF's frame. [B]
 using Pose = std::vector<BoneState>;
 
 // `b`'s translation in `p`'s frame (what a glTF local translation holds).
@@ -40,6 +39,17 @@ float drift(const Pose& rest, const std::vector<Pose>& frames, int b, int p, flo
   float worst = 0;
   for (const auto& pose : frames) worst = std::max(worst, (local_offset(pose, b, p) - r).norm());
   return worst / size;
+}
+
+// The nearest kept ancestor of each bone (-1: none). [B]
+std::vector<int> kept_parents(const std::vector<int>& parents, const std::vector<bool>& keep) {
+  std::vector<int> out(parents.size(), -1);
+  for (size_t b = 0; b < parents.size(); ++b) {
+    int p = parents[b];
+    while (p >= 0 && !keep[p]) p = parents[p];
+    out[b] = p;
+  }
+  return out;
 }
 
 // The bones to keep: present (not left at identity by the converter everywhere) and followed
@@ -63,34 +73,17 @@ std::vector<bool> kept_bones(const Pmd& pmd, const Pose& rest,
     if (parents[b] >= 0 && below[b]) below[parents[b]] = true;
   for (int b = 0; b < B; ++b) keep[b] = (present[b] || weighted[b]) && below[b];
   for (;;) {
+    const std::vector<int> parent = kept_parents(parents, keep);
     std::vector<int> tops, children;
-    for (int b = 0; b < B; ++b) {
-      if (!keep[b]) continue;
-      int p = parents[b];
-      while (p >= 0 && !keep[p]) p = parents[p];
-      if (p < 0) tops.push_back(b);
-    }
+    for (int b = 0; b < B; ++b)
+      if (keep[b] && parent[b] < 0) tops.push_back(b);
     if (tops.size() != 1 || weighted[tops[0]]) break;
-    for (int b = 0; b < B; ++b) {
-      int p = parents[b];
-      while (p >= 0 && !keep[p]) p = parents[p];
-      if (keep[b] && p == tops[0]) children.push_back(b);
-    }
+    for (int b = 0; b < B; ++b)
+      if (keep[b] && parent[b] == tops[0]) children.push_back(b);
     if (children.size() != 1) break;
     keep[tops[0]] = false;
   }
   return keep;
-}
-
-// The nearest kept ancestor of each bone (-1: none). [B]
-std::vector<int> kept_parents(const std::vector<int>& parents, const std::vector<bool>& keep) {
-  std::vector<int> out(parents.size(), -1);
-  for (size_t b = 0; b < parents.size(); ++b) {
-    int p = parents[b];
-    while (p >= 0 && !keep[p]) p = parents[p];
-    out[b] = p;
-  }
-  return out;
 }
 
 // The worst drift of a kept bone below another kept bone in one clip, and which bone.
