@@ -100,6 +100,10 @@ std::string reserved_in(const std::string& path) {
   return "";
 }
 
+bool has(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
 struct Character {
   std::string name, mesh, texture;
   Species species;
@@ -116,7 +120,7 @@ nlohmann::json skipped(const std::string& what, const std::string& reason) {
 std::vector<Character> gather(const Archive& archive, const ImportRequest& request,
                               nlohmann::json& skips, ImportReport& report) {
   std::map<std::string, Character> by_mesh;
-  std::set<std::string> reserved_seen, skips_seen;
+  std::set<std::string> reserved_seen, markers;
   for (const auto& entry : archive.list("art/actors/", ".xml")) {
     Actor actor;
     try {
@@ -128,24 +132,18 @@ std::vector<Character> gather(const Archive& archive, const ImportRequest& reque
     if (actor.mesh.rfind("art/meshes/skeletal/", 0) != 0 || actor.clips.empty()) continue;
     const Species species = species_of(actor.mesh);
     if (species.family == kNotACharacter) {
-      if (!by_mesh.count(actor.mesh) && !skips_seen.count(actor.mesh))
+      if (markers.insert(actor.mesh).second)
         skips.push_back(
             skipped(actor.mesh, "a game marker (" + species.species + "), not a character"));
-      skips_seen.insert(actor.mesh);
       continue;
     }
     const std::string reserved = reserved_in(actor.mesh + " " + actor.entry);
-    if (!reserved.empty() && std::find(request.reserved.begin(), request.reserved.end(),
-                                       reserved) == request.reserved.end()) {
+    const bool asked = !reserved.empty() && has(request.reserved, reserved);
+    if (!reserved.empty() && !asked) {
       reserved_seen.insert(actor.mesh);
       continue;
     }
-    if (!request.species.empty() &&
-        std::find(request.species.begin(), request.species.end(), species.species) ==
-            request.species.end() &&
-        std::find(request.reserved.begin(), request.reserved.end(), reserved) ==
-            request.reserved.end())
-      continue;
+    if (!request.species.empty() && !has(request.species, species.species) && !asked) continue;
     Character& c = by_mesh[actor.mesh];
     if (c.mesh.empty()) {
       c.mesh = actor.mesh;
@@ -267,8 +265,7 @@ std::string default_archive(const std::string& root) {
 
 ImportReport import_library(const ImportRequest& request) {
   for (const auto& r : request.reserved)
-    if (std::find(reserved_species().begin(), reserved_species().end(), r) ==
-        reserved_species().end())
+    if (!has(reserved_species(), r))
       throw InputError("--reserved " + r +
                        ": not a reserved species (reserved: giraffe, "
                        "crocodile, peacock, elephant, shark, walrus)");
