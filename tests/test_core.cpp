@@ -37,6 +37,11 @@ TEST_CASE("atomic writes replace the file whole or leave the old one", "[core]")
   CHECK(read_file(path) == "second");
   CHECK(std::distance(std::filesystem::directory_iterator(dir.path()), {}) == 1);  // no temp left
   CHECK_THROWS_AS(write_file_atomic(dir.path("missing/out.txt"), "x"), InputError);
+  // A folder where the file should go (`skelmo export --out /tmp`): exit 2, nothing written.
+  std::filesystem::create_directories(dir.path("folder"));
+  CHECK_THROWS_WITH(write_file_atomic(dir.path("folder"), "x"),
+                    Catch::Contains("folder: is a folder; give a file name"));
+  CHECK(std::distance(std::filesystem::directory_iterator(dir.path()), {}) == 2);
 }
 
 TEST_CASE("creating a folder under a file is a clear input error", "[core]") {

@@ -14,6 +14,9 @@ namespace fs = std::filesystem;
 
 void write_atomic_with(const std::string& path,
                        const std::function<void(const std::string&)>& write) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec))  // checked first: nothing is written for a name that cannot be
+    throw InputError(path + ": is a folder; give a file name");
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   try {
     write(tmp);
