@@ -197,17 +197,6 @@ render::VideoOptions random_video_options(const DataConfig& data, const Skeleton
   return video;
 }
 
-// Cuts frames [start, start + count) of a motion.
-Motion window(const Motion& motion, int start, int count) {
-  Motion out = motion;
-  out.frames = count;
-  out.rotations.assign(motion.rotations.begin() + int64_t(start) * motion.joints,
-                       motion.rotations.begin() + int64_t(start + count) * motion.joints);
-  out.root_translations.assign(motion.root_translations.begin() + start,
-                               motion.root_translations.begin() + start + count);
-  return out;
-}
-
 Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item) {
   const DataConfig& data = config.data;
   Sample sample;
@@ -319,6 +308,16 @@ std::vector<SampleInfo> zoo_plan(const Config& config, int64_t count) {
     assign_split(info, config.data, info.seed);
     out.push_back(info);
   }
+  return out;
+}
+
+Motion window(const Motion& motion, int start, int count) {
+  Motion out = motion;
+  out.frames = count;
+  out.rotations.assign(motion.rotations.begin() + int64_t(start) * motion.joints,
+                       motion.rotations.begin() + int64_t(start + count) * motion.joints);
+  out.root_translations.assign(motion.root_translations.begin() + start,
+                               motion.root_translations.begin() + start + count);
   return out;
 }
 

@@ -37,6 +37,9 @@ struct ZooDraw {
 };
 ZooDraw draw_zoo(const SampleInfo& info, int frames, float fps);
 
+// Frames [start, start + count) of a motion (an asset clip's window).
+Motion window(const Motion& motion, int start, int count);
+
 // Throws InputError when `out` holds a dataset built with other parameters (naming the key), or
 // the assets folder cannot be read.
 BuildReport build_dataset(const Config& config, const BuildOptions& options);

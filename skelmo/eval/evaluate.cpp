@@ -52,13 +52,7 @@ data::ZooDraw draw_real(const Config& config, const data::SampleInfo& info, int 
   draw.character.skeleton = asset.skeleton;
   draw.character.mesh = asset.mesh;
   const int count = std::max(1, std::min(frames, clip.frames - info.start_frame));
-  draw.motion = clip;
-  draw.motion.frames = count;
-  const auto J = size_t(clip.joints);
-  draw.motion.rotations.assign(clip.rotations.begin() + long(info.start_frame * J),
-                               clip.rotations.begin() + long((info.start_frame + count) * J));
-  draw.motion.root_translations.assign(clip.root_translations.begin() + info.start_frame,
-                                       clip.root_translations.begin() + info.start_frame + count);
+  draw.motion = data::window(clip, info.start_frame, count);
   return draw;
 }
 

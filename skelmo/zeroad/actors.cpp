@@ -82,6 +82,11 @@ std::string animation_entry(const std::string& path) {
   return path.empty() ? "" : cached("art/animation/", path, ".psa");
 }
 
+std::string entry_stem(const std::string& entry) {
+  const std::string name = entry.substr(entry.find_last_of('/') + 1);
+  return name.substr(0, name.find('.'));
+}
+
 Actor read_actor(const Archive& archive, const std::string& entry) {
   const auto doc = parse(archive, entry);
   Actor actor;

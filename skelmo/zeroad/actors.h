@@ -29,6 +29,9 @@ struct Actor {
 std::string mesh_entry(const std::string& actor_path);       // skeletal/x.dae
 std::string texture_entry(const std::string& actor_path);    // skeletal/x.png or x.dds
 std::string animation_entry(const std::string& actor_path);  // quadraped/x.dae
+// An entry's file name up to its first dot: art/animation/quadraped/fox_walk.dae.cached.psa ->
+// fox_walk (character and clip names).
+std::string entry_stem(const std::string& entry);
 
 // InputError naming the entry when the XML does not parse or variant files nest deeper than 8
 // (or in a cycle).

@@ -78,11 +78,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-std::string stem(const std::string& entry) {
-  std::string s = entry.substr(entry.find_last_of('/') + 1);
-  return s.substr(0, s.find('.'));
-}
-
 // Reserved species are matched on any path (mesh, actor, clip) that names them, so that nothing
 // of theirs is read by accident: "croc" for Croc.dae, "elephant" for every elephant kind.
 const std::vector<std::pair<std::string, std::string>>& reserved_patterns() {
@@ -160,8 +155,8 @@ std::vector<Character> gather(const Archive& archive, const ImportRequest& reque
   std::vector<Character> out;
   std::set<std::string> names;
   for (auto& [mesh, c] : by_mesh) {
-    c.name = stem(mesh);
-    for (int k = 2; names.count(c.name); ++k) c.name = stem(mesh) + "_" + std::to_string(k);
+    c.name = entry_stem(mesh);
+    for (int k = 2; names.count(c.name); ++k) c.name = entry_stem(mesh) + "_" + std::to_string(k);
     names.insert(c.name);
     out.push_back(std::move(c));
   }
@@ -241,7 +236,7 @@ Species species_of(const std::string& mesh_entry) {
   const std::string p = lower(mesh_entry);
   for (const auto& r : species_rules())
     if (p.find(r.pattern) != std::string::npos) return {r.species, r.family};
-  return {lower(stem(mesh_entry)), "other"};
+  return {lower(entry_stem(mesh_entry)), "other"};
 }
 
 const std::vector<std::string>& reserved_species() {

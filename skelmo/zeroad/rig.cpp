@@ -198,11 +198,6 @@ SkinnedMesh make_mesh(const std::string& where, const Pmd& pmd, const JointMap& 
   return mesh;
 }
 
-std::string stem(const std::string& entry) {
-  std::string s = entry.substr(entry.find_last_of('/') + 1);
-  return s.substr(0, s.find('.'));
-}
-
 // The clip as a Motion on the rig: each joint's rotation against its parent, the root's
 // translation; a kept bone's offset stays the rest pose's (rigid bones). [frames]
 Motion make_motion(const std::vector<Pose>& frames, const JointMap& m, const Skeleton& skeleton,
@@ -300,11 +295,11 @@ Rig build_rig(const std::string& where, const Pmd& pmd, const cv::Mat& texture,
     const float fps = 1000.0f / clips[c].psa.frame_length_ms;
     // The converter samples every clip at 30 fps; a frame length outside 1-240 fps is not one.
     Motion motion = make_motion(frames[c], m, sk, fps >= 1 && fps <= 240 ? fps : 30.0f);
-    std::string name = stem(clips[c].clip.file);
+    std::string name = entry_stem(clips[c].clip.file);
     for (int k = 2; std::any_of(rig.clips.begin(), rig.clips.end(),
                                 [&](const NamedClip& x) { return x.name == name; });
          ++k)
-      name = stem(clips[c].clip.file) + "_" + std::to_string(k);
+      name = entry_stem(clips[c].clip.file) + "_" + std::to_string(k);
     rig.clips.push_back({name, std::move(motion)});
     rig.clip_sources.push_back(clips[c].clip);
     rig.clip_drift.push_back(worst);
