@@ -158,6 +158,7 @@ set(SKELMO_TRAIN_PLAIN_SOURCES
 # The sampler: driving-video input, windows, generation, IK and export, benchmark.
 set(SKELMO_SAMPLE_SOURCES
   skelmo/sample/outputs.cpp
+  skelmo/sample/subject_framing.cpp
   skelmo/sample/video_input.cpp
   skelmo/sample/windows.cpp
 )

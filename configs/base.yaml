@@ -212,8 +212,12 @@ sample:
   tracks_alone: false
   # the clip tracks (data.clip_tracks) are the joints of the asset's root searched per frame against the video's silhouette (over headings and depths), projected, not spots followed by optical flow; videos without a plain backdrop are tracked by flow
   searched_tracks: false
-  # output, for each sampled motion, whichever of three explains the video's silhouette best: the model's motion, the same slid onto the silhouette, or the root search's motion (the rest pose turned and moved per frame); videos without a plain backdrop keep the model's
+  # output, for each sampled motion, the candidate that explains the video's silhouette best (sample/animate.h): the model's motion, the same with its root turned and moved per frame to the silhouette at a cost, or the rest pose turned and moved where it explains it clearly better; videos without a plain backdrop keep the model's
   choose_by_silhouette: true
+  # choose_by_silhouette takes the rest pose turned and moved only where its video cost is below this share of the better articulated candidate's (0: never; 1: whenever lower); calibrated on the val cases (experiments/root-search); must be in [0, 1]
+  rigid_advantage: 0.5
+  # find the subject in the driving video (the foreground over its backdrop) and cut every frame to the square that frames it as the protocol frames the asset; off, or no subject found: the centred square. Off by default: its scale is off by up to 2x for a subject far from its rest pose (experiments/framing)
+  frame_subject: false
   # fit rotations to the generated joints (paper Sec. 5.1)
   ik: true
   # IK iterations (paper: 150); must be in [1, 100000]

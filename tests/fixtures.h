@@ -27,11 +27,14 @@ inline Motion bend(const Skeleton& skeleton, int L) {
 }
 
 // The protocol's front video of `motion`, framed on the character's rest pose (render/framing.h).
-inline render::Video framed_video(const zoo::Character& character, const Motion& motion, int size) {
+// `extent` > 1 shows that many times the framed extent (the character smaller in the frame).
+inline render::Video framed_video(const zoo::Character& character, const Motion& motion, int size,
+                                  float extent = 1) {
   render::VideoOptions vo;
   vo.frames = motion.frames;
   vo.size = size;
-  vo.fov_y_degrees = render::framed_fov_degrees(character.skeleton.rest_positions(), vo.distance);
+  vo.fov_y_degrees =
+      render::framed_fov_degrees(character.skeleton.rest_positions(), vo.distance, extent);
   return render::render_video(character.mesh, character.skeleton, motion, vo);
 }
 

@@ -66,25 +66,24 @@ TEST_CASE("the root search finds a fish turning side-on and travelling, whatever
     root = turn * (root - centre) + centre + Eigen::Vector3f(0.2f * s, 0, 0);
   }
   const render::Video video = framed_video(fish, truth, 64);
-  const double still =
-      mpjpe(joint_positions(fish.skeleton, Motion::rest(fish.skeleton, L, 24)), video.joints);
+  const Motion rest = Motion::rest(fish.skeleton, L, 24);
+  const double still = mpjpe(joint_positions(fish.skeleton, rest), video.joints);
   for (const uint64_t seed : {0, 1, 2}) {
     OptimizeOptions terms;
     terms.seed = seed;
-    const Motion found = search_root(fish.skeleton, fish.mesh, video.cameras, video.frames,
-                                     video.fps, {}, terms, std::vector<float>(L, 0.0f));
+    const Motion found = search_root(fish.skeleton, fish.mesh, rest, video.cameras, video.frames,
+                                     {}, terms, std::vector<float>(L, 0.0f));
     const double error = mpjpe(joint_positions(fish.skeleton, found), video.joints);
     INFO("seed " << seed << ": MPJPE searched " << error << ", rest " << still);
     CHECK(error < 0.25 * still);
   }
   CHECK_THROWS_WITH(
-      search_root(fish.skeleton, fish.mesh, video.cameras, video.frames, video.fps, {}, {}, {0.0f}),
+      search_root(fish.skeleton, fish.mesh, rest, video.cameras, video.frames, {}, {}, {0.0f}),
       Contains("1 prior headings for 12 frames"));
 
   // The video's own motion explains it best; the rest pose held still, end-on, worst.
-  const Motion rest = Motion::rest(fish.skeleton, L, 24);
-  const Motion found = search_root(fish.skeleton, fish.mesh, video.cameras, video.frames, video.fps,
-                                   {}, {}, std::vector<float>(L, 0.0f));
+  const Motion found = search_root(fish.skeleton, fish.mesh, rest, video.cameras, video.frames, {},
+                                   {}, std::vector<float>(L, 0.0f));
   const std::vector<double> costs =
       video_costs(fish.skeleton, fish.mesh, video.cameras, video.frames, {truth, found, rest});
   INFO("video costs: truth " << costs[0] << ", searched " << costs[1] << ", rest " << costs[2]);
@@ -96,33 +95,50 @@ TEST_CASE("the root search finds a fish turning side-on and travelling, whatever
                     Contains("a motion of 11 frames"));
 }
 
-TEST_CASE("a motion slid onto the silhouette follows a body moved parallel to the image", "[fit]") {
-  // The rest fish moved sideways and up by up to (0.2, 0.1) over 8 frames, the rest pose held
-  // still slid per frame onto that video's silhouette; sliding is a shape-free cost.
+TEST_CASE("the root search from an articulated start turns its root and keeps its pose", "[fit]") {
+  // A fish bent along its body (every joint below the root turned 0.25 rad about the vertical),
+  // then turned 0 -> 80 degrees: searched from the bent fish unturned, the search finds the
+  // turn; the bend stays as the start has it. Searched from the truth itself, with root motion
+  // costing, it keeps the truth's root.
   const zoo::Character fish = zoo::make_character(zoo::Family::fish, 3);
-  constexpr int L = 8;
-  const Motion rest = Motion::rest(fish.skeleton, L, 24);
-  Motion truth = rest;
-  for (int l = 0; l < L; ++l)
-    truth.root_translations[size_t(l)] += Eigen::Vector3f(0.2f, 0.1f, 0) * float(l) / (L - 1);
-  const render::Video video = framed_video(fish, truth, 64);
-  const Motion slid =
-      slide_to_silhouette(fish.skeleton, fish.mesh, video.cameras, video.frames, rest);
-  const double before = mpjpe(joint_positions(fish.skeleton, rest), video.joints);
-  const double after = mpjpe(joint_positions(fish.skeleton, slid), video.joints);
-  INFO("MPJPE of the rest pose " << before << ", slid " << after);
-  CHECK(after < 0.1 * before);
+  constexpr int L = 12;
+  Motion bent = Motion::rest(fish.skeleton, L, 24);
+  const Eigen::Quaternionf bend(Eigen::AngleAxisf(0.25f, Eigen::Vector3f::UnitY()));
   for (int l = 0; l < L; ++l)
     for (int j = 1; j < fish.skeleton.num_joints(); ++j)
-      REQUIRE(slid.rotation(l, j).isApprox(rest.rotation(l, j)));  // the root alone moves
-  const std::vector<double> raw =
-      video_costs(fish.skeleton, fish.mesh, video.cameras, video.frames, {rest, slid});
-  const std::vector<double> shape = video_costs(fish.skeleton, fish.mesh, video.cameras,
-                                                video.frames, {rest, slid}, {}, {}, true);
-  INFO("video costs: rest " << raw[0] << ", slid " << raw[1] << "; slid first: " << shape[0] << ", "
-                            << shape[1]);
-  CHECK(raw[1] < 0.2 * raw[0]);
-  CHECK(std::abs(shape[0] - shape[1]) < 0.1 * raw[0]);
+      bent.rotation(l, j) = bend * bent.rotation(l, j);
+  const JointPositions bent_joints = joint_positions(fish.skeleton, bent);
+  Motion truth = bent;
+  for (int l = 0; l < L; ++l) {
+    Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+    for (int j = 0; j < fish.skeleton.num_joints(); ++j) centre += bent_joints.at(l, j);
+    centre /= float(fish.skeleton.num_joints());
+    const Eigen::Quaternionf turn(
+        Eigen::AngleAxisf(1.4f * float(l) / (L - 1), Eigen::Vector3f::UnitY()));
+    truth.rotation(l, 0) = turn * truth.rotation(l, 0);
+    Eigen::Vector3f& root = truth.root_translations[size_t(l)];
+    root = turn * (root - centre) + centre;
+  }
+  const render::Video video = framed_video(fish, truth, 64);
+  const Motion found = search_root(fish.skeleton, fish.mesh, bent, video.cameras, video.frames);
+  const double before = mpjpe(bent_joints, video.joints);
+  const double after = mpjpe(joint_positions(fish.skeleton, found), video.joints);
+  INFO("MPJPE of the start " << before << ", searched " << after);
+  CHECK(after < 0.35 * before);  // 0.28 measured: the headings are 10 degrees apart
+  for (int l = 0; l < L; ++l)
+    for (int j = 1; j < fish.skeleton.num_joints(); ++j)
+      REQUIRE(found.rotation(l, j).isApprox(bent.rotation(l, j)));
+  RootSearchOptions held;
+  held.hold_heading = 0.05f;
+  held.hold_depth = 0.5f;
+  const Motion kept =
+      search_root(fish.skeleton, fish.mesh, truth, video.cameras, video.frames, held);
+  const double drift = mpjpe(joint_positions(fish.skeleton, kept), video.joints);
+  INFO("MPJPE searched from the truth " << drift);
+  CHECK(drift < 0.15 * before);  // 0.11 measured, the same grid
+  CHECK_THROWS_WITH(search_root(fish.skeleton, fish.mesh, Motion::rest(fish.skeleton, L - 1, 24),
+                                video.cameras, video.frames),
+                    Contains("a start motion of 11 frames"));
 }
 
 TEST_CASE("the optimization baseline refuses inputs that do not fit together", "[fit]") {

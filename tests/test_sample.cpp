@@ -29,6 +29,7 @@
 #include "skelmo/data/dataset_tracks.h"
 #include "skelmo/diffusion/gaussian.h"
 #include "skelmo/eval/metrics.h"
+#include "skelmo/fit/foreground.h"
 #include "skelmo/fit/video_search.h"
 #include "skelmo/model/representation.h"
 #include "skelmo/render/framing.h"
@@ -37,6 +38,7 @@
 #include "skelmo/sample/generate.h"
 #include "skelmo/sample/pipeline.h"
 #include "skelmo/sample/settings.h"
+#include "skelmo/sample/subject_framing.h"
 #include "skelmo/sample/video_input.h"
 #include "skelmo/sample/windows.h"
 #include "skelmo/train/checkpoint.h"
@@ -183,6 +185,63 @@ int count_lines(const std::string& text) {
 }
 
 }  // namespace
+
+TEST_CASE("the subject is framed as the protocol frames the asset, whatever the framing",
+          "[sample]") {
+  // A zoo quadruped walking, rendered framed (extent 1) and showing 2 and 4 times that extent
+  // at as many times the pixels: the crop found is the protocol's square each time.
+  const skelmo::zoo::Character dog = skelmo::zoo::make_character(skelmo::zoo::Family::quadruped, 2);
+  const skelmo::Motion walk = skelmo::zoo::make_motion(dog, skelmo::zoo::MotionKind::walk, 5, 12);
+  const sample::RestFrame rest = sample::rest_frame(dog.mesh, dog.skeleton);
+  for (const float extent : {1.0f, 2.0f, 4.0f}) {
+    const int size = int(64 * extent);
+    const skelmo::render::Video video = framed_video(dog, walk, size, extent);
+    sample::SubjectFraming framing;
+    const std::vector<cv::Mat> cut = sample::cut_to_subject(video.frames, rest, 32, &framing);
+    REQUIRE(cut.size() == video.frames.size());
+    CHECK(cut[0].size() == cv::Size(32, 32));
+    const double truth = size / extent;  // the framed square's side
+    const cv::Rect2d& crop = framing.crop;
+    INFO("extent " << extent << ": crop " << crop.x << ", " << crop.y << ", side " << crop.width
+                   << " (the framed square: " << (size - truth) / 2 << ", side " << truth << ")");
+    CHECK(framing.found);
+    CHECK(framing.backdrop == "borders");
+    CHECK(std::abs(crop.width / truth - 1) < 0.2);
+    CHECK(std::abs(crop.x + crop.width / 2 - size / 2.0) < 0.1 * truth);
+    CHECK(std::abs(crop.y + crop.height / 2 - size / 2.0) < 0.1 * truth);
+  }
+
+  // A textured backdrop that stays still (a camera on a tripod): read as the temporal median.
+  const skelmo::render::Video video = framed_video(dog, walk, 128, 2);
+  cv::Mat texture(128, 128, CV_8UC3);
+  cv::randu(texture, 0, 255);
+  std::vector<cv::Mat> textured;
+  for (const cv::Mat& frame : video.frames) {
+    cv::Mat out = texture.clone();
+    frame.copyTo(out, skelmo::fit::foreground_mask(frame, 24));
+    textured.push_back(out);
+  }
+  sample::SubjectFraming framing;
+  sample::cut_to_subject(textured, rest, 32, &framing);
+  CHECK(framing.backdrop == "temporal median");
+  CHECK(framing.found);
+  CHECK(std::abs(framing.crop.width / 64 - 1) < 0.25);
+
+  // Nothing to separate: the centred square, and the record says so.
+  const std::vector<cv::Mat> blank(8, cv::Mat(40, 60, CV_8UC3, cv::Scalar(90, 90, 90)));
+  sample::cut_to_subject(blank, rest, 16, &framing);
+  CHECK_FALSE(framing.found);
+  CHECK(framing.crop == cv::Rect2d(10, 0, 40, 40));
+  CHECK(framing.record()["subject_found"] == false);
+
+  // A crop past the frame's edge repeats the edge.
+  cv::Mat corner(10, 10, CV_8UC3, cv::Scalar(0, 0, 0));
+  corner.at<cv::Vec3b>(0, 0) = cv::Vec3b(200, 100, 50);
+  const cv::Mat padded = sample::crop_square(corner, cv::Rect2d(-10, -10, 20, 20), 20);
+  REQUIRE(padded.size() == cv::Size(20, 20));
+  CHECK(padded.at<cv::Vec3b>(0, 0) == cv::Vec3b(200, 100, 50));
+  CHECK(padded.at<cv::Vec3b>(19, 19) == cv::Vec3b(0, 0, 0));
+}
 
 TEST_CASE("driving video: centre crop, resize, RGB, resampling, frames folders", "[sample]") {
   // A 60x40 BGR frame: blue left third, green middle, red right third.
@@ -445,15 +504,43 @@ TEST_CASE("sample.choose_by_silhouette keeps the candidate that explains the vid
   const double model_error = skelmo::eval::mpjpe(model_only.solved[0].positions, video.joints);
   const double chosen_error = skelmo::eval::mpjpe(chosen.solved[0].positions, video.joints);
   const sample::CandidateCosts& c = chosen.costs[0];
-  INFO("video costs: model " << c.model << ", slid " << c.slid << ", search " << c.search
+  INFO("video costs: model " << c.model << ", searched " << c.searched << ", search " << c.search
                              << "; MPJPE model " << model_error << ", output " << chosen_error);
-  CHECK(c.search < c.slid);
-  CHECK(c.slid < c.model);  // on the silhouette at least
+  // The random model's pose is no fish's: the rest pose turned explains the turn far better.
+  CHECK(c.search < config.sample.rigid_advantage * std::min(c.model, c.searched));
   CHECK(chosen.sources[0] == "root search");
   CHECK(chosen_error < 0.5 * model_error);
   // The output's joints are its motion's, before IK too (the search has exact bones).
   CHECK(chosen.generated.positions[0].xyz == chosen.solved[0].positions.xyz);
   CHECK(chosen.generated.windows.size() == model_only.generated.windows.size());
+
+  // The rest pose's search never taken: the model's motion with its root searched, which
+  // explains the turn better than the model's alone.
+  config.sample.rigid_advantage = 0;
+  const sample::Animation articulated = animate(video.frames, true);
+  REQUIRE(articulated.costs.size() == 1);
+  const sample::CandidateCosts& a = articulated.costs[0];
+  const double articulated_error =
+      skelmo::eval::mpjpe(articulated.solved[0].positions, video.joints);
+  INFO("without the rest pose's search: searched " << a.searched << ", MPJPE "
+                                                   << articulated_error);
+  CHECK(a.model == Approx(c.model));
+  CHECK(a.searched < a.model);
+  CHECK(articulated.sources[0] == "model searched");
+  CHECK(articulated_error < 0.95 * model_error);  // 0.89 measured: the random pose stays
+  // The model's articulation is kept: the root alone turns and moves.
+  const skelmo::Motion& kept = model_only.solved[0].motion;
+  const skelmo::Motion& moved = articulated.solved[0].motion;
+  for (int l = 0; l < kept.frames; ++l)
+    for (int j = 1; j < kept.joints; ++j)
+      REQUIRE(moved.rotation(l, j).isApprox(kept.rotation(l, j)));
+  // The joints before IK moved rigidly with the root: every distance to the root kept.
+  const skelmo::JointPositions &before = model_only.generated.positions[0],
+                               &after = articulated.generated.positions[0];
+  for (int l = 0; l < before.frames; ++l)
+    for (int j = 1; j < before.joints; ++j)
+      REQUIRE(std::abs((after.at(l, j) - after.at(l, 0)).norm() -
+                       (before.at(l, j) - before.at(l, 0)).norm()) < 1e-4f);
 
   // Without a plain backdrop nothing is searched: the model's motion, as without the option.
   const std::vector<cv::Mat> noise = noise_like(video.frames);
@@ -643,8 +730,9 @@ TEST_CASE("skelmo sample writes an animated GLB, BVH, joints JSON and preview", 
   const auto& f = fixture();
   TempDir dir;
   const std::string out = dir.path("out");
-  const Run r =
-      run_skelmo(f.args(out) + " --set sample.steps=3 --set sample.choose_by_silhouette=true");
+  const Run r = run_skelmo(f.args(out) +
+                           " --set sample.steps=3 --set sample.choose_by_silhouette=true"
+                           " --set sample.frame_subject=true");
   INFO(r.err);
   REQUIRE(r.code == 0);
   for (const char* file :
@@ -654,7 +742,11 @@ TEST_CASE("skelmo sample writes an animated GLB, BVH, joints JSON and preview", 
   CHECK(record["frames"] == 12);
   CHECK(record["windows"].size() == 2);
   CHECK(record["steps"] == 3);
-  CHECK(record["video"]["crop"]["side"] == 48);
+  // The fish found in the 48 px video (sample.frame_subject): the crop is the framing's.
+  const json& framing = record["video"]["framing"];
+  CHECK(framing["subject_found"] == true);
+  CHECK(framing["backdrop"] == "borders");
+  CHECK(record["video"]["crop"]["side"] == std::lround(framing["crop"]["side"].get<double>()));
   CHECK(record["video"]["size"] == 32);
   for (const char* stage : {"load", "views_features", "search", "sampling", "ik", "export"})
     CHECK(record["seconds"][stage].get<double>() > 0.0);
@@ -664,12 +756,12 @@ TEST_CASE("skelmo sample writes an animated GLB, BVH, joints JSON and preview", 
   REQUIRE(outputs["sources"].size() == 1);
   REQUIRE(outputs["video_costs"].size() == 1);
   const json& costs = outputs["video_costs"][0];
-  const std::map<std::string, std::string> source = {
-      {"model", "model"}, {"model_slid", "model slid"}, {"root_search", "root search"}};
-  std::string lowest = "model";
-  for (const char* c : {"model_slid", "root_search"})
-    if (costs[c].get<double>() < costs[lowest].get<double>()) lowest = c;
-  CHECK(outputs["sources"][0] == source.at(lowest));
+  const double model = costs["model"], searched = costs["model_searched"],
+               search = costs["root_search"];
+  CHECK(outputs["sources"][0] ==
+        (search < f.config.sample.rigid_advantage * std::min(model, searched) ? "root search"
+         : searched < model                                                   ? "model searched"
+                                                                              : "model"));
 
   // The GLB re-imports with one clip "skelmo" of the video's 12 frames, with the rest bone
   // lengths (IK), and passes the Khronos validator.

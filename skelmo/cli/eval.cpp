@@ -89,6 +89,11 @@ void add_eval_command(CLI::App& app) {
   command->add_option("--video-size", args->options.video_size, "rendered video side in pixels")
       ->check(CLI::Range(32, 1024));
   command
+      ->add_option("--framing", args->options.framing,
+                   "the video frames this many times the protocol's extent (2: the subject half "
+                   "as tall), rendered at as many times --video-size")
+      ->check(CLI::Range(1.0, 8.0));
+  command
       ->add_option("--optimize-iterations", args->options.optimize_iterations,
                    "the optimization baseline's steps")
       ->check(CLI::Range(1, 100000));

@@ -314,8 +314,8 @@ struct EvalConfig {
 struct SampleConfig {
   Sampler sampler;
   int64_t steps, samples, ik_iterations, max_video_frames;
-  double eta, guidance, window_overlap, ik_tolerance;
-  bool tracks_alone, searched_tracks, choose_by_silhouette, ik;
+  double eta, guidance, window_overlap, rigid_advantage, ik_tolerance;
+  bool tracks_alone, searched_tracks, choose_by_silhouette, frame_subject, ik;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
   template <class V>
   void visit(V& v) {
@@ -338,9 +338,20 @@ struct SampleConfig {
       "against the video's silhouette (over headings and depths), projected, not spots followed "
       "by optical flow; videos without a plain backdrop are tracked by flow");
     v("choose_by_silhouette", choose_by_silhouette, true,
-      "output, for each sampled motion, whichever of three explains the video's silhouette best: "
-      "the model's motion, the same slid onto the silhouette, or the root search's motion (the "
-      "rest pose turned and moved per frame); videos without a plain backdrop keep the model's");
+      "output, for each sampled motion, the candidate that explains the video's silhouette "
+      "best (sample/animate.h): the model's motion, the same with its root turned and moved "
+      "per frame to the silhouette at a cost, or the rest pose turned and moved where it "
+      "explains it clearly better; videos without a plain backdrop keep the model's");
+    v("rigid_advantage", rigid_advantage, 0.5,
+      "choose_by_silhouette takes the rest pose turned and moved only where its video cost is "
+      "below this share of the better articulated candidate's (0: never; 1: whenever lower); "
+      "calibrated on the val cases (experiments/root-search)",
+      in_range(0.0, 1.0));
+    v("frame_subject", frame_subject, false,
+      "find the subject in the driving video (the foreground over its backdrop) and cut every "
+      "frame to the square that frames it as the protocol frames the asset; off, or no subject "
+      "found: the centred square. Off by default: its scale is off by up to 2x for a subject far "
+      "from its rest pose (experiments/framing)");
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("max_video_frames", max_video_frames, 2400,

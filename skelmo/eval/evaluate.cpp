@@ -27,6 +27,7 @@
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/animate.h"
+#include "skelmo/sample/subject_framing.h"
 #include "skelmo/train/checkpoint.h"
 #include "skelmo/train/draws.h"
 #include "skelmo/zoo/motion.h"
@@ -38,8 +39,10 @@ namespace {
 struct Case {
   data::SampleInfo info;
   data::ZooDraw draw;
-  render::Video video;                // video_size, front view, camera 2 m away
-  std::vector<cv::Mat> model_frames;  // the same frames at data.image_size
+  render::Video video;  // video_size, front view, camera 2 m away
+  std::vector<cv::Mat>
+      model_frames;                // the same frames at data.image_size, as the sampler cuts them
+  sample::SubjectFraming framing;  // how they were cut (sample.frame_subject)
 };
 
 // An imported character's window: its GLB's clip from the window's first frame, at most
@@ -61,28 +64,39 @@ Case make_case(const Config& config, const data::SampleInfo& info, const EvalOpt
   c.info = info;
   c.draw = info.source == "zoo" ? data::draw_zoo(info, o.frames, float(config.data.fps))
                                 : draw_real(config, info, o.frames);
-  render::VideoOptions video;  // the protocol: front, 2 m, framed on the character
+  // The protocol: front, 2 m, framed on the character; o.framing times its extent in view, at as
+  // many times the pixels (the subject keeps its resolution).
+  render::VideoOptions video;
   video.frames = o.frames;
-  video.size = o.video_size;
-  video.fov_y_degrees =
-      render::framed_fov_degrees(c.draw.character.skeleton.rest_positions(), video.distance);
+  video.size = int(std::lround(o.video_size * o.framing));
+  const std::vector<Eigen::Vector3f> rest = c.draw.character.skeleton.rest_positions();
+  video.fov_y_degrees = render::framed_fov_degrees(rest, video.distance, o.framing);
   c.video =
       render::render_video(c.draw.character.mesh, c.draw.character.skeleton, c.draw.motion, video);
+  // What the sampler reads: the subject framed (sample.frame_subject), or the whole frame.
   const int side = int(config.data.image_size);
-  for (const cv::Mat& frame : c.video.frames) {
-    cv::Mat small;
-    cv::resize(frame, small, {side, side}, 0, 0, cv::INTER_AREA);
-    c.model_frames.push_back(small);
+  if (config.sample.frame_subject) {
+    c.model_frames = sample::cut_to_subject(
+        c.video.frames, sample::rest_frame(c.draw.character.mesh, c.draw.character.skeleton), side,
+        &c.framing);
+  } else {
+    for (const cv::Mat& frame : c.video.frames) {
+      cv::Mat small;
+      cv::resize(frame, small, {side, side}, 0, 0, cv::INTER_AREA);
+      c.model_frames.push_back(small);
+    }
   }
   return c;
 }
 
 // What a method made of one case: K motions, and for the model the positions before IK.
 struct Prediction {
-  std::vector<Motion> motions;        // [K]
-  std::vector<JointPositions> raw;    // [K] or empty
-  std::vector<double> swapped_mpjpe;  // [K] the model with the next case's video, or empty
-  std::vector<std::string> sources;   // [K] the model's: which candidate (sample/animate.h)
+  std::vector<Motion> motions;                // [K]
+  std::vector<JointPositions> raw;            // [K] or empty
+  std::vector<double> swapped_mpjpe;          // [K] the model with the next case's video, or empty
+  std::vector<std::string> sources;           // [K] the model's: which candidate (sample/animate.h)
+  std::vector<sample::CandidateCosts> costs;  // [K] the model's candidates, or empty
+  std::vector<std::array<Motion, 3>> candidates;  // [K] their motions
   double seconds = 0;
 };
 
@@ -126,6 +140,8 @@ class ModelMethod {
       p.motions.push_back(a.solved[k].motion);
       p.sources.push_back(a.sources[k]);
     }
+    p.costs = a.costs;
+    p.candidates = a.candidates;
     p.seconds = seconds_since(start);  // the swapped run below is a check, not part of the method
     if (partner) {
       std::vector<cv::Mat> frames = partner->model_frames;
@@ -174,9 +190,10 @@ Prediction predict_search(const Case& c) {
   const auto start = Clock::now();
   const Skeleton& skeleton = c.draw.character.skeleton;
   Prediction p;
-  p.motions.push_back(fit::search_root(skeleton, c.draw.character.mesh, c.video.cameras,
-                                       c.video.frames, c.video.fps, {}, {},
-                                       std::vector<float>(c.video.frames.size(), 0.0f)));
+  const int L = int(c.video.frames.size());
+  p.motions.push_back(fit::search_root(skeleton, c.draw.character.mesh,
+                                       Motion::rest(skeleton, L, c.video.fps), c.video.cameras,
+                                       c.video.frames, {}, {}, std::vector<float>(L, 0.0f)));
   p.seconds = seconds_since(start);
   return p;
 }
@@ -224,10 +241,23 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
     m["reprojection_px"].push_back(reprojection_error(positions, truth, c.video.cameras));
   }
   if (!p.swapped_mpjpe.empty()) m["mpjpe_swapped"] = p.swapped_mpjpe;
-  // The share of outputs that are the root search's, and the model's slid (animate.h).
+  // The share of outputs that are the root search's, and the model's with its root searched
+  // (animate.h).
   for (const std::string& s : p.sources) {
     m["search_chosen"].push_back(s == "root search" ? 1.0 : 0.0);
-    m["slid_chosen"].push_back(s == "model slid" ? 1.0 : 0.0);
+    m["searched_chosen"].push_back(s == "model searched" ? 1.0 : 0.0);
+  }
+  // Every candidate's video cost and error, chosen or not, to calibrate the choice by
+  // (experiments/root-search): the model's candidate is the model alone.
+  for (size_t k = 0; k < p.costs.size(); ++k) {
+    const sample::CandidateCosts& c = p.costs[k];
+    const char* names[] = {"model", "searched", "search"};
+    const double costs[] = {c.model, c.searched, c.search};
+    for (int i = 0; i < 3; ++i) {
+      m[std::string("candidate_") + names[i] + "_cost"].push_back(costs[i]);
+      m[std::string("candidate_") + names[i] + "_mpjpe"].push_back(
+          mpjpe(joint_positions(skeleton, p.candidates[k][size_t(i)]), truth));
+    }
   }
   return m;
 }
@@ -253,6 +283,30 @@ std::map<std::string, std::vector<double>> rerigged_metrics(ModelMethod& model, 
   return m;
 }
 
+// The protocol's camera in words, as results.md states it.
+std::string camera_words(const Config& config, const EvalOptions& options) {
+  std::string words = "front, 2 m, framed on the character (render/framing.h)";
+  if (options.framing != 1)
+    words += fmt::format(" with {:g} times its extent in view", options.framing);
+  words += config.sample.frame_subject ? ", the model reading the subject's square as the sampler "
+                                         "cuts it (sample.frame_subject)"
+                                       : ", the model reading the whole frame";
+  return words;
+}
+
+// How the sampler's framing cut a case's video (sample.frame_subject), with its error: the
+// crop's side against the square the protocol frames (the rendered side over options.framing),
+// and its centre's offset in that square's sides.
+nlohmann::json framing_record(const Case& c, const EvalOptions& options) {
+  const double side = c.video.frames[0].cols, truth = side / options.framing;
+  const cv::Rect2d& crop = c.framing.crop;
+  nlohmann::json record = c.framing.record();
+  record["side_ratio"] = crop.width / truth;
+  record["centre_offset"] =
+      std::hypot(crop.x + crop.width / 2 - side / 2, crop.y + crop.height / 2 - side / 2) / truth;
+  return record;
+}
+
 // What results.json says of how the cases were made and scored.
 nlohmann::json protocol_record(const Config& config, const EvalOptions& options, size_t cases,
                                const ModelMethod* model) {
@@ -262,8 +316,10 @@ nlohmann::json protocol_record(const Config& config, const EvalOptions& options,
                              {"seed", config.run.seed},
                              {"frames", options.frames},
                              {"video_size", options.video_size},
+                             {"framing", options.framing},
+                             {"frame_subject", config.sample.frame_subject},
                              {"model_image_size", config.data.image_size},
-                             {"camera", "front, 2 m, framed on the character (render/framing.h)"},
+                             {"camera", camera_words(config, options)},
                              {"samples", config.eval.samples},
                              {"ddim_steps", config.eval.steps},
                              {"optimize_iterations", options.optimize_iterations}};
@@ -353,6 +409,7 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                              {"split_reason", current.info.split_reason},
                              {"species", current.info.species},
                              {"joints", current.draw.character.skeleton.num_joints()}};
+    if (config.sample.frame_subject) record["framing"] = framing_record(current, options);
     for (const std::string& method : options.methods) {
       Prediction p;
       if (method == "model") p = model->predict(current, next ? &*next : nullptr);

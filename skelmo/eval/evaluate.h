@@ -28,8 +28,11 @@ namespace skelmo::eval {
 struct EvalOptions {
   std::string checkpoint;  // a checkpoint file or a run directory; needed by "model"
   std::vector<std::string> methods = {"model", "static", "optimize"};
-  int frames = 40;                // video frames per case (the protocol's at most 40)
-  int video_size = 192;           // rendered side; the model sees it resized to data.image_size
+  int frames = 40;       // video frames per case (the protocol's at most 40)
+  int video_size = 192;  // rendered side; the model sees it resized to data.image_size
+  // The video frames this many times the protocol's extent (2: the subject half as tall), at as
+  // many times video_size; the sampler's framing (sample.frame_subject) cuts the subject out.
+  double framing = 1;
   int optimize_iterations = 300;  // the baseline's Adam steps
   // Table 3: the model also animates each mesh re-rigged with sparser chains (rerig.h) from the
   // same video ("model_rerigged"), scored in vertex space against the true rig's animation.

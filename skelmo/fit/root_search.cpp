@@ -38,28 +38,25 @@ struct Scores {
   torch::Tensor mean_depth;  // [L, N] the points' mean camera depth
 };
 
-// The rest surface points turned about the vertical through `centre` by each hypothesis'
-// heading, moved along the view by its depth, projected, slid onto the foreground's centroid
-// and scored.
-Scores score_hypotheses(const Skeleton& skeleton, const Rig& rig, const Targets& targets,
-                        const OptimizeOptions& o, const Hypotheses& hyp, const torch::Tensor& c) {
-  const int J = skeleton.num_joints(), N = hyp.count();
-  const int64_t L = rig.camera_rotation.size(0);
-  // The rest surface points [S, 3], turned [N, S, 3] (x' = x cos + z sin, z' = -x sin + z cos).
-  const torch::Tensor rest_root = to_tensor(skeleton.rest_local[0].translation).view({1, 3});
-  const auto [linear, position] =
-      forward_kinematics(skeleton, rig, torch::zeros({1, J, 3}), rest_root);
-  const torch::Tensor d = skin(rig, linear, position)[0] - c;  // [S, 3]
-  const torch::Tensor cs = torch::tensor(hyp.heading).cos().view({N, 1}),
-                      sn = torch::tensor(hyp.heading).sin().view({N, 1});
-  const torch::Tensor x = d.select(1, 0).unsqueeze(0), y = d.select(1, 1).unsqueeze(0),
-                      z = d.select(1, 2).unsqueeze(0);  // [1, S]
+// Each frame's surface points `world` [L, S, 3] turned about the vertical through its centre
+// `centre` [L, 3] by each hypothesis' heading, moved along the view by its depth, projected,
+// slid onto the foreground's centroid and scored.
+Scores score_hypotheses(const Rig& rig, const Targets& targets, const OptimizeOptions& o,
+                        const Hypotheses& hyp, const torch::Tensor& world,
+                        const torch::Tensor& centre) {
+  const int N = hyp.count();
+  const int64_t L = world.size(0), S = world.size(1);
+  // Turned [L, N, S, 3] (x' = x cos + z sin, z' = -x sin + z cos).
+  const torch::Tensor d = (world - centre.unsqueeze(1)).unsqueeze(1);  // [L, 1, S, 3]
+  const torch::Tensor cs = torch::tensor(hyp.heading).cos().view({1, N, 1}),
+                      sn = torch::tensor(hyp.heading).sin().view({1, N, 1});
+  const torch::Tensor x = d.select(3, 0), y = d.select(3, 1), z = d.select(3, 2);  // [L, 1, S]
   const torch::Tensor turned =
-      torch::stack({cs * x + sn * z, y.expand({N, -1}), -sn * x + cs * z}, -1) + c;  // [N, S, 3]
-  // Per frame, camera coordinates [L, N, S, 3], moved along the view by the hypothesis' depth.
-  const int64_t S = turned.size(1);
+      torch::stack({cs * x + sn * z, y.expand({L, N, S}), -sn * x + cs * z}, -1) +
+      centre.view({L, 1, 1, 3});  // [L, N, S, 3]
+  // Camera coordinates [L, N, S, 3], moved along the view by the hypothesis' depth.
   torch::Tensor camera =
-      torch::matmul(turned.view({1, N * S, 3}), rig.camera_rotation.transpose(1, 2)) +
+      torch::matmul(turned.view({L, N * S, 3}), rig.camera_rotation.transpose(1, 2)) +
       rig.camera_translation.unsqueeze(1);  // [L, N * S, 3]
   camera = camera.view({L, N, S, 3});
   camera.select(3, 2).add_(torch::tensor(hyp.depth).view({1, N, 1}));
@@ -77,8 +74,9 @@ Scores score_hypotheses(const Skeleton& skeleton, const Rig& rig, const Targets&
 }
 
 // The hypothesis of each frame [L] on the sequence of least total cost: the scores [L, N], a
-// squared change between consecutive frames, a squared pull toward `prior` [L] (or none) and
-// frame 0's pull to heading 0 and depth 0.
+// squared change between consecutive frames, a squared pull toward `prior` [L] (or none), the
+// squared cost of every frame's turn and depth away from the start's and frame 0's pull to
+// heading 0 and depth 0.
 std::vector<int> viterbi(const torch::Tensor& score, const Hypotheses& hyp,
                          const std::vector<float>& prior, const RootSearchOptions& search) {
   const int L = int(score.size(0)), N = hyp.count();
@@ -88,7 +86,8 @@ std::vector<int> viterbi(const torch::Tensor& score, const Hypotheses& hyp,
   const auto wrapped = [](float a) { return float(std::remainder(a, 2 * M_PI)); };
   const auto unary = [&](int l, int n) {
     const float off = prior.empty() ? 0.0f : wrapped(heading[n] - prior[l]);
-    return sc[l][n] + search.prior * off * off;
+    return sc[l][n] + search.prior * off * off + search.hold_heading * heading[n] * heading[n] +
+           search.hold_depth * depth[n] * depth[n];
   };
   std::vector<float> step(size_t(N) * N);
   for (int a = 0; a < N; ++a)
@@ -121,12 +120,16 @@ std::vector<int> viterbi(const torch::Tensor& score, const Hypotheses& hyp,
 
 }  // namespace
 
-Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh,
+Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh, const Motion& start,
                    const std::vector<render::Camera>& cameras, const std::vector<cv::Mat>& frames,
-                   float fps, const RootSearchOptions& search, const OptimizeOptions& terms,
+                   const RootSearchOptions& search, const OptimizeOptions& terms,
                    const std::vector<float>& prior, const std::vector<cv::Mat>& masks) {
-  check_inputs(skeleton, mesh, cameras, frames, fps, masks);
+  check_inputs(skeleton, mesh, cameras, frames, start.fps, masks);
   const int L = int(frames.size()), J = skeleton.num_joints();
+  if (start.frames != L || start.joints != J)
+    throw InputError("root search: a start motion of " + std::to_string(start.frames) +
+                     " frames of " + std::to_string(start.joints) + " joints for " +
+                     std::to_string(L) + " frames of " + std::to_string(J) + " joints");
   if (!prior.empty() && int(prior.size()) != L)
     throw InputError("root search: " + std::to_string(prior.size()) + " prior headings for " +
                      std::to_string(L) + " frames");
@@ -139,15 +142,22 @@ Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh,
   const Rig rig = make_rig(skeleton, mesh, cameras, L, o);
   const Targets targets = make_targets(frames, masks, rig, o);
   const Hypotheses hyp = hypotheses(search);
-  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
-  for (const Eigen::Vector3f& p : skeleton.rest_positions()) centre += p;
-  centre /= float(J);
-  const Scores s = score_hypotheses(skeleton, rig, targets, o, hyp, to_tensor(centre));
+  // Each frame turns about the vertical through its joints' centroid.
+  const JointPositions joints = joint_positions(skeleton, start);
+  std::vector<Eigen::Vector3f> centres(size_t(L), Eigen::Vector3f::Zero());
+  auto centre = torch::empty({L, 3});
+  for (int l = 0; l < L; ++l) {
+    for (int j = 0; j < J; ++j) centres[size_t(l)] += joints.at(l, j);
+    centres[size_t(l)] /= float(J);
+    centre[l].copy_(to_tensor(centres[size_t(l)]));
+  }
+  const Scores s =
+      score_hypotheses(rig, targets, o, hyp, posed_points(skeleton, mesh, rig, start), centre);
   const std::vector<int> chosen = viterbi(s.score, hyp, prior, search);
 
-  // The rest pose turned and moved per frame: the slide and depth in camera coordinates, at the
+  // The start turned and moved per frame: the slide and depth in camera coordinates, at the
   // points' mean depth, back to the world.
-  Motion motion = Motion::rest(skeleton, L, fps);
+  Motion motion = start;
   for (int l = 0; l < L; ++l) {
     const int n = chosen[l];
     const render::Camera& cam = cameras[cameras.size() == 1 ? 0 : l];
@@ -155,25 +165,20 @@ Motion search_root(const Skeleton& skeleton, const SkinnedMesh& mesh,
     const Eigen::Quaternionf turn(Eigen::AngleAxisf(hyp.heading[n], Eigen::Vector3f::UnitY()));
     motion.rotation(l, 0) = turn * motion.rotation(l, 0);
     Eigen::Vector3f& root = motion.root_translations[size_t(l)];
-    root = turn * (root - centre) + centre +
+    const Eigen::Vector3f& c = centres[size_t(l)];
+    root = turn * (root - c) + c +
            image_move_to_world(cam, s.shift[l][n][0].item<float>(), s.shift[l][n][1].item<float>(),
                                zm, hyp.depth[n]);
   }
   return motion;
 }
 
-namespace {
-
-// What video_costs and slide_to_silhouette share: inputs checked, rig and targets built.
-struct Scoring {
-  OptimizeOptions options;
-  Rig rig;
-  Targets targets;
-};
-Scoring scoring(const Skeleton& skeleton, const SkinnedMesh& mesh,
-                const std::vector<render::Camera>& cameras, const std::vector<cv::Mat>& frames,
-                const std::vector<Motion>& motions, const OptimizeOptions& terms,
-                const std::vector<cv::Mat>& masks) {
+std::vector<double> video_costs(const Skeleton& skeleton, const SkinnedMesh& mesh,
+                                const std::vector<render::Camera>& cameras,
+                                const std::vector<cv::Mat>& frames,
+                                const std::vector<Motion>& motions, const OptimizeOptions& terms,
+                                const std::vector<cv::Mat>& masks) {
+  torch::NoGradGuard no_grad;
   const int L = int(frames.size());
   check_inputs(skeleton, mesh, cameras, frames, motions.empty() ? 1.0f : motions[0].fps, masks);
   for (const Motion& motion : motions)
@@ -181,53 +186,17 @@ Scoring scoring(const Skeleton& skeleton, const SkinnedMesh& mesh,
       throw InputError("video costs: a motion of " + std::to_string(motion.frames) + " frames of " +
                        std::to_string(motion.joints) + " joints for " + std::to_string(L) +
                        " frames of " + std::to_string(skeleton.num_joints()) + " joints");
-  Scoring s;
-  s.options = terms;
-  s.options.flow = 0;
-  s.rig = make_rig(skeleton, mesh, cameras, L, s.options);
-  s.targets = make_targets(frames, masks, s.rig, s.options);
-  return s;
-}
-
-}  // namespace
-
-std::vector<double> video_costs(const Skeleton& skeleton, const SkinnedMesh& mesh,
-                                const std::vector<render::Camera>& cameras,
-                                const std::vector<cv::Mat>& frames,
-                                const std::vector<Motion>& motions, const OptimizeOptions& terms,
-                                const std::vector<cv::Mat>& masks, bool slid) {
-  torch::NoGradGuard no_grad;
-  const Scoring s = scoring(skeleton, mesh, cameras, frames, motions, terms, masks);
-  const double seen = std::max(1.0, s.targets.has_pixels.sum().item<double>());
+  OptimizeOptions o = terms;
+  o.flow = 0;
+  const Rig rig = make_rig(skeleton, mesh, cameras, L, o);
+  const Targets targets = make_targets(frames, masks, rig, o);
+  const double seen = std::max(1.0, targets.has_pixels.sum().item<double>());
   std::vector<double> costs;
   for (const Motion& motion : motions) {
-    torch::Tensor px = project(s.rig, posed_points(skeleton, mesh, s.rig, motion)).unsqueeze(1);
-    if (slid) px = px + centroid_shift(s.targets, px).unsqueeze(2);  // [L, 1, S, 2]
-    costs.push_back(data_terms(s.rig, s.targets, s.options, px).sum().item<double>() / seen);
+    const torch::Tensor px = project(rig, posed_points(skeleton, mesh, rig, motion)).unsqueeze(1);
+    costs.push_back(data_terms(rig, targets, o, px).sum().item<double>() / seen);
   }
   return costs;
 }
 
-Motion slide_to_silhouette(const Skeleton& skeleton, const SkinnedMesh& mesh,
-                           const std::vector<render::Camera>& cameras,
-                           const std::vector<cv::Mat>& frames, const Motion& motion,
-                           const OptimizeOptions& terms, const std::vector<cv::Mat>& masks) {
-  torch::NoGradGuard no_grad;
-  const Scoring s = scoring(skeleton, mesh, cameras, frames, {motion}, terms, masks);
-  const torch::Tensor world = posed_points(skeleton, mesh, s.rig, motion);  // [L, S, 3]
-  const torch::Tensor shift =
-      centroid_shift(s.targets, project(s.rig, world).unsqueeze(1)).squeeze(1);  // [L, 2]
-  // The shift in camera coordinates at the points' mean depth, back to the world.
-  const torch::Tensor depth = (torch::matmul(world, s.rig.camera_rotation.transpose(1, 2)) +
-                               s.rig.camera_translation.unsqueeze(1))
-                                  .select(2, 2)
-                                  .mean(1);  // [L]
-  Motion slid = motion;
-  for (int l = 0; l < motion.frames; ++l) {
-    const render::Camera& cam = cameras[cameras.size() == 1 ? 0 : l];
-    slid.root_translations[size_t(l)] += image_move_to_world(
-        cam, shift[l][0].item<float>(), shift[l][1].item<float>(), depth[l].item<float>());
-  }
-  return slid;
-}
 }  // namespace skelmo::fit

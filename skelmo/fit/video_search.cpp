@@ -73,26 +73,53 @@ OptimizeOptions search_terms(const Config& config) {
   return terms;
 }
 
+// The search from the model's motion: its root turned and moved at a cost (per frame and
+// squared radian or unit), so that a pose the silhouette already fits keeps its root. Calibrated
+// on the val cases of the zoo and the imported characters (experiments/root-search).
+RootSearchOptions start_search_options() {
+  RootSearchOptions o;
+  o.hold_heading = 0.02f;
+  o.hold_depth = 0.2f;
+  return o;
+}
+
 }  // namespace
 
-std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
-                                       const std::vector<cv::Mat>& frames, const Config& config,
-                                       const render::Camera* camera) {
-  const auto start = Clock::now();
+std::optional<std::vector<render::Camera>> search_cameras(const Asset& asset,
+                                                          const std::vector<cv::Mat>& frames,
+                                                          const Config& config,
+                                                          const render::Camera* camera) {
   const OptimizeOptions terms = search_terms(config);
   size_t plain = 0;
   for (const cv::Mat& frame : frames)
     plain += plain_backdrop(frame, terms.background_threshold / 2);
   if (frames.empty() || 2 * plain < frames.size()) return std::nullopt;
-  RootSearch search;
   const float fov = render::framed_fov_degrees(asset.skeleton.rest_positions(), 2.0f);
-  search.cameras.assign(frames.size(),
-                        camera ? *camera : render::front_camera(frames[0].cols, 2.0f, 0.0f, fov));
-  const float fps = float(config.data.fps);
-  search.motion = search_root(asset.skeleton, asset.mesh, search.cameras, frames, fps, {}, terms,
-                              spots_heading(rest, frames));
+  return std::vector<render::Camera>(
+      frames.size(), camera ? *camera : render::front_camera(frames[0].cols, 2.0f, 0.0f, fov));
+}
+
+std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
+                                       const std::vector<cv::Mat>& frames, const Config& config,
+                                       const render::Camera* camera) {
+  const auto start = Clock::now();
+  std::optional<std::vector<render::Camera>> cameras =
+      search_cameras(asset, frames, config, camera);
+  if (!cameras) return std::nullopt;
+  RootSearch search;
+  search.cameras = std::move(*cameras);
+  const Motion still = Motion::rest(asset.skeleton, int(frames.size()), float(config.data.fps));
+  search.motion = search_root(asset.skeleton, asset.mesh, still, search.cameras, frames, {},
+                              search_terms(config), spots_heading(rest, frames));
   search.seconds = seconds_since(start);
   return search;
+}
+
+Motion search_start_root(const std::vector<render::Camera>& cameras, const Asset& asset,
+                         const std::vector<cv::Mat>& frames, const Motion& start,
+                         const Config& config) {
+  return search_root(asset.skeleton, asset.mesh, start, cameras, frames, start_search_options(),
+                     search_terms(config));
 }
 
 torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
@@ -115,18 +142,10 @@ torch::Tensor searched_roots(const RootSearch& search, const Asset& asset) {
   return roots;
 }
 
-std::vector<double> video_costs(const RootSearch& search, const Asset& asset,
+std::vector<double> video_costs(const std::vector<render::Camera>& cameras, const Asset& asset,
                                 const std::vector<cv::Mat>& frames,
                                 const std::vector<Motion>& motions, const Config& config) {
-  return video_costs(asset.skeleton, asset.mesh, search.cameras, frames, motions,
-                     search_terms(config));
-}
-
-Motion slide_to_silhouette(const RootSearch& search, const Asset& asset,
-                           const std::vector<cv::Mat>& frames, const Motion& motion,
-                           const Config& config) {
-  return slide_to_silhouette(asset.skeleton, asset.mesh, search.cameras, frames, motion,
-                             search_terms(config));
+  return video_costs(asset.skeleton, asset.mesh, cameras, frames, motions, search_terms(config));
 }
 
 }  // namespace skelmo::fit

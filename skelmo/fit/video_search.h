@@ -1,17 +1,18 @@
 #pragma once
-// The asset's root found in the driving video by search rather than by a model: per frame the
-// rest mesh turned and moved to match the video's silhouette (search_root, through the
-// protocol's front camera framed on the asset, the spots' heading as its prior). It moves the
-// whole skeleton, hidden joints too, and serves three ways:
+// The asset's root found in the driving video by search rather than by a model (search_root,
+// through the protocol's front camera framed on the asset): per frame a pose turned and moved to
+// match the video's silhouette. It moves the whole skeleton, hidden joints too. Searched from the
+// rest pose (search_video, the spots' heading as its prior), it serves two ways:
 //  - sample.searched_tracks: the clip tracks the model reads are that root motion's
 //    (searched_tracks), not point_tracks' spots: those follow the spot under each joint's framed
 //    rest place, and on a body seen end-on most joints lie behind its nearest end, so their
 //    spots follow that end's surface or the backdrop, and a turn that swings the body side-on is
 //    lost (a fish's turn: the tracks miss its joints by more than the joints move);
-//  - sample.choose_by_silhouette: the motion itself competes with the model's (animate.h), in
-//    video_costs through the same cameras;
 //  - model.representation = search_offset: the model's motion is an offset from it
 //    (searched_roots).
+// Searched from the model's motion (search_start_root), its articulation explained first, it is
+// sample.choose_by_silhouette's candidate (sample/animate.h), in video_costs through the same
+// cameras.
 #include <torch/torch.h>
 
 #include <opencv2/core.hpp>
@@ -33,20 +34,33 @@ torch::Tensor projected_tracks(const std::vector<render::Camera>& cameras,
                                const JointPositions& positions, const std::vector<float>& rest,
                                int image_size);
 
+// The cameras the searches see `frames` (RGB, one size) through: `camera` when it is known (a
+// dataset sample's, of the frames' size), else the protocol's front camera framed on the asset,
+// as `skelmo sample` takes a user's video to be; one per frame. nullopt when fewer than half of
+// the frames have a plain backdrop (plain_backdrop): no silhouette to match.
+std::optional<std::vector<render::Camera>> search_cameras(const Asset& asset,
+                                                          const std::vector<cv::Mat>& frames,
+                                                          const Config& config,
+                                                          const render::Camera* camera = nullptr);
+
 struct RootSearch {
   Motion motion;                        // [F] the rest pose, its root turned and moved per frame
-  std::vector<render::Camera> cameras;  // [F] the protocol's, of the frames' size
+  std::vector<render::Camera> cameras;  // [F] search_cameras'
   double seconds = 0;
 };
 
-// The root of the asset (normalized space, rest joints `rest` [J * 3]) searched against `frames`
-// (RGB, one size) seen through `camera` when it is known (a dataset sample's, of the frames'
-// size), else through the protocol's front camera framed on the asset, as `skelmo sample` takes
-// a user's video to be. nullopt when fewer than half of the frames have a plain backdrop
-// (plain_backdrop): no silhouette to match.
+// The root of the asset's rest pose (normalized space, rest joints `rest` [J * 3]) searched
+// against `frames` through search_cameras (nullopt where they are).
 std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
                                        const std::vector<cv::Mat>& frames, const Config& config,
                                        const render::Camera* camera = nullptr);
+
+// `start` [F] (the model's motion) with its root searched against `frames` through `cameras`
+// (search_cameras'), no prior: its articulation explains the silhouette first, and its root
+// turns and moves only where the silhouette needs it (RootSearchOptions' root motion costs).
+Motion search_start_root(const std::vector<render::Camera>& cameras, const Asset& asset,
+                         const std::vector<cv::Mat>& frames, const Motion& start,
+                         const Config& config);
 
 // projected_tracks of the search's motion, in the data.image_size px video.
 torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
@@ -58,16 +72,10 @@ torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
 // representation's origin (data::Sample::roots).
 torch::Tensor searched_roots(const RootSearch& search, const Asset& asset);
 
-// How well each motion [F] explains `frames` (video_costs through the search's cameras,
-// the search's silhouette terms); lower is better.
-std::vector<double> video_costs(const RootSearch& search, const Asset& asset,
+// How well each motion [F] explains `frames` (video_costs through `cameras`, the search's
+// silhouette terms); lower is better.
+std::vector<double> video_costs(const std::vector<render::Camera>& cameras, const Asset& asset,
                                 const std::vector<cv::Mat>& frames,
                                 const std::vector<Motion>& motions, const Config& config);
-
-// `motion` slid per frame onto the frames' silhouette (slide_to_silhouette through the
-// search's cameras).
-Motion slide_to_silhouette(const RootSearch& search, const Asset& asset,
-                           const std::vector<cv::Mat>& frames, const Motion& motion,
-                           const Config& config);
 
 }  // namespace skelmo::fit

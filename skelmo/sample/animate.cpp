@@ -7,6 +7,21 @@
 
 namespace skelmo::sample {
 
+namespace {
+
+// `p` [F, J, 3] moved per frame as the root moved from `from` to `to` (motions of one skeleton
+// whose roots alone differ): every joint takes the root's rigid move.
+void move_with_root(JointPositions& p, const Skeleton& skeleton, const Motion& from,
+                    const Motion& to) {
+  for (int l = 0; l < p.frames; ++l) {
+    const Eigen::Matrix4f move =
+        local_transform(skeleton, to, l, 0) * local_transform(skeleton, from, l, 0).inverse();
+    for (int j = 0; j < p.joints; ++j) p.at(l, j) = (move * p.at(l, j).homogeneous()).head<3>();
+  }
+}
+
+}  // namespace
+
 Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
                   const Asset& asset, const data::Sample& rest, const std::vector<cv::Mat>& frames,
                   GenerateOptions options, const Config& config, c10::Device device) {
@@ -14,19 +29,20 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
   const bool candidate = config.sample.choose_by_silhouette;
   const bool origin = config.model.representation == Representation::search_offset;
   Animation a;
+  auto start = Clock::now();
   std::optional<fit::RootSearch> search;
   if (searched_tracks || candidate || origin)
     search = fit::search_video(asset, rest.rest, frames, config);
   a.searched = search.has_value();
   if (search) {
-    a.search_seconds = search->seconds;
     if (searched_tracks)
       options.given_tracks = fit::searched_tracks(*search, asset, rest.rest, config);
     if (origin) options.given_roots = fit::searched_roots(*search, asset);
   }
+  a.search_seconds = seconds_since(start);
 
   a.generated = generate(model, diffusion, rest, frames, options, device);
-  auto start = Clock::now();
+  start = Clock::now();
   ik::IkOptions ik;
   ik.iterations = int(config.sample.ik_iterations);
   ik.tolerance = float(config.sample.ik_tolerance);
@@ -38,30 +54,29 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
   if (!candidate || !search) return a;
 
   start = Clock::now();
-  ik::IkResult searched;
-  searched.motion = search->motion;
-  searched.positions = joint_positions(asset.skeleton, search->motion);
+  ik::IkResult rigid;
+  rigid.motion = search->motion;
+  rigid.positions = joint_positions(asset.skeleton, rigid.motion);
   for (size_t k = 0; k < a.solved.size(); ++k) {
-    ik::IkResult slid = a.solved[k];
-    slid.motion = fit::slide_to_silhouette(*search, asset, frames, a.solved[k].motion, config);
-    slid.positions = joint_positions(asset.skeleton, slid.motion);
-    const std::vector<double> c = fit::video_costs(
-        *search, asset, frames, {a.solved[k].motion, slid.motion, search->motion}, config);
+    ik::IkResult searched = a.solved[k];
+    searched.motion =
+        fit::search_start_root(search->cameras, asset, frames, a.solved[k].motion, config);
+    searched.positions = joint_positions(asset.skeleton, searched.motion);
+    const std::vector<double> c =
+        fit::video_costs(search->cameras, asset, frames,
+                         {a.solved[k].motion, searched.motion, rigid.motion}, config);
     a.costs.push_back({c[0], c[1], c[2]});
-    if (c[2] < c[0] && c[2] < c[1]) {  // ties go to the model
-      a.solved[k] = searched;
-      a.generated.positions[k] = searched.positions;
+    a.candidates.push_back({a.solved[k].motion, searched.motion, rigid.motion});
+    // Articulation first: the rest pose turned and moved must explain the video clearly better
+    // than the model's pose does (a rigid body fits any outline a little by turning).
+    if (c[2] < config.sample.rigid_advantage * std::min(c[0], c[1])) {
+      a.solved[k] = rigid;
+      a.generated.positions[k] = rigid.positions;
       a.sources[k] = "root search";
-    } else if (c[1] < c[0]) {
-      // The positions before IK moved with the root: the slide is one offset per frame.
-      JointPositions& p = a.generated.positions[k];
-      for (int l = 0; l < p.frames; ++l) {
-        const Eigen::Vector3f offset = slid.motion.root_translations[size_t(l)] -
-                                       a.solved[k].motion.root_translations[size_t(l)];
-        for (int j = 0; j < p.joints; ++j) p.at(l, j) += offset;
-      }
-      a.solved[k] = slid;
-      a.sources[k] = "model slid";
+    } else if (c[1] < c[0]) {  // ties go to the model
+      move_with_root(a.generated.positions[k], asset.skeleton, a.solved[k].motion, searched.motion);
+      a.solved[k] = std::move(searched);
+      a.sources[k] = "model searched";
     }
   }
   a.search_seconds += seconds_since(start);

@@ -72,6 +72,7 @@ SampleJob load_job(const SampleRequest& request) {
   video.source_fps = request.video_fps;
   video.max_frames = request.max_frames;
   video.frame_limit = int(config.sample.max_video_frames);
+  if (config.sample.frame_subject) video.rest = rest_frame(job.asset.mesh, job.asset.skeleton);
   job.video = read_driving_video(request.video, video);
 
   job.device = resolve_device(config.run.device);
@@ -80,14 +81,26 @@ SampleJob load_job(const SampleRequest& request) {
   job.model->eval();
   job.seconds.load = seconds_since(start);
   const auto& r = job.video.record;
+  std::string cut = "the centred square";
+  if (r.contains("framing"))
+    cut = r["framing"]["subject_found"].get<bool>()
+              ? fmt::format("the subject framed ({} backdrop; square at {}, {})",
+                            r["framing"]["backdrop"].get<std::string>(), r["crop"]["x"].get<int>(),
+                            r["crop"]["y"].get<int>())
+              : "the centred square (no subject separated from the backdrop)";
   logger->info(
-      "{} (step {}); {}: {} joints; {}: {}x{} {} at {} fps ({}), centre crop {} px, resized to "
-      "{} ({}), {} frames at {} fps",
+      "{} (step {}); {}: {} joints; {}: {}x{} {} at {} fps ({}), cut to {} of {} px, resized "
+      "to {} ({}), {} frames at {} fps",
       job.checkpoint_path, job.checkpoint_step, request.asset, job.asset.skeleton.num_joints(),
       request.video, r["width"].get<int>(), r["height"].get<int>(), r["kind"].get<std::string>(),
-      r["source_fps"].get<double>(), r["source_fps_from"].get<std::string>(),
+      r["source_fps"].get<double>(), r["source_fps_from"].get<std::string>(), cut,
       r["crop"]["side"].get<int>(), r["size"].get<int>(), r["interpolation"].get<std::string>(),
       job.video.frames.size(), job.video.fps);
+  if (r.contains("framing") && !r["framing"]["subject_found"].get<bool>())
+    logger->warn(
+        "{}: no subject could be separated from the backdrop; the model reads the centred "
+        "square, framed or not",
+        request.video);
   return job;
 }
 
@@ -125,9 +138,9 @@ Animation run_job(SampleJob& job) {
     logger->info("the model's motion is an offset from the root searched against the video");
   for (size_t k = 0; k < a.costs.size(); ++k)
     logger->info(
-        "sample {}: {} (video costs: the model's {:.4f}, slid onto the silhouette {:.4f}, the "
+        "sample {}: {} (video costs: the model's {:.4f}, with its root searched {:.4f}, the "
         "root search's {:.4f})",
-        k, a.sources[k], a.costs[k].model, a.costs[k].slid, a.costs[k].search);
+        k, a.sources[k], a.costs[k].model, a.costs[k].searched, a.costs[k].search);
   if (a.searched) logger->info("root search {:.1f} s", a.search_seconds);
   return a;
 }
@@ -167,7 +180,8 @@ nlohmann::json write_job(SampleJob& job, const Animation& result) {
   }
   nlohmann::json costs = nlohmann::json::array();
   for (const CandidateCosts& c : result.costs)
-    costs.push_back({{"model", c.model}, {"model_slid", c.slid}, {"root_search", c.search}});
+    costs.push_back(
+        {{"model", c.model}, {"model_searched", c.searched}, {"root_search", c.search}});
   const GenerateOptions options = GenerateOptions::from(config);
   files.push_back("sample.json");
   const nlohmann::json record = {
@@ -205,9 +219,9 @@ nlohmann::json write_job(SampleJob& job, const Animation& result) {
         {"searched", result.searched},
         {"video_costs", costs}}},
       {"joints_json", ik ? "ik: the exported motion's joints (exact bone lengths)"
-                         : "generated: the joints before IK (sample.ik = false), the model's or "
-                           "the root search's (outputs.sources); the GLB and BVH still hold the "
-                           "IK motion"},
+                         : "generated: the joints before IK (sample.ik = false), moved with the "
+                           "searched root or the root search's where outputs.sources says so; "
+                           "the GLB and BVH still hold the IK motion"},
       {"device", job.device.str()},
       {"threads", at::get_num_threads()},
       {"seconds", job.seconds.to_json()},
