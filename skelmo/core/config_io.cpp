@@ -427,7 +427,7 @@ ResolvedConfig load_config(const std::vector<std::string>& files,
                            const std::vector<std::string>& overrides) {
   ResolvedConfig resolved;
   Origins origins;
-  FileLoader loader{resolved.config, origins, resolved.files, {}};
+  FileLoader loader{resolved.config, origins, resolved.files, {}, {}};
   for (const auto& file : files) loader.load(file, "");
   for (const auto& text : overrides) {
     apply_layer(resolved.config, override_tree(text), Layer{"--set " + text, false}, origins);
