@@ -251,6 +251,15 @@ TEST_CASE("checkpoint: load_model gives the saved outputs; bad files and configs
                     Contains("cut.pt") && Contains("cannot be read"));
   test::TempDir empty;
   CHECK_THROWS_WITH(load_model(empty.path()), Contains("has no checkpoint"));
+  {  // readable, but one weight is NaN: refused, naming the file and the weight
+    model::SkelMoModel damaged(config.model);
+    torch::NoGradGuard no_grad;
+    const auto named = damaged->named_parameters();
+    named[0].value().view(-1)[0] = NAN;
+    save_checkpoint(dir.path("nan.pt"), {&config, &state, damaged.get(), nullptr, nullptr});
+    CHECK_THROWS_WITH(load_model(dir.path("nan.pt")),
+                      Contains("nan.pt") && Contains(named[0].key()) && Contains("NaN or Inf"));
+  }
 
   Config other = config;
   other.train.lr = 0.5;  // training keys do not matter to the model

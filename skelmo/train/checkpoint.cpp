@@ -281,6 +281,12 @@ LoadedModel load_model(const std::string& checkpoint_or_run_dir, bool ema) {
   model_config.video.weights.clear();
   model::SkelMoModel model(model_config);
   file.load_model(*model, ema);
+  // A damaged file can hold readable but non-finite weights; they would reach IK as NaN joints.
+  torch::NoGradGuard no_grad;
+  for (const auto& named : model->named_parameters())
+    if (!torch::isfinite(named.value()).all().item<bool>())
+      throw InputError(path + ": weight '" + named.key() +
+                       "' holds NaN or Inf (a damaged checkpoint)");
   model->eval();
   return {file.config(), model, file.state().step, path};
 }
