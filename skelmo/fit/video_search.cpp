@@ -1,6 +1,5 @@
 #include "skelmo/fit/video_search.h"
 
-#include "skelmo/core/stopwatch.h"
 #include "skelmo/fit/foreground.h"
 #include "skelmo/fit/root_search.h"
 #include "skelmo/fit/tracks.h"
@@ -102,7 +101,6 @@ std::optional<std::vector<render::Camera>> search_cameras(const Asset& asset,
 std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
                                        const std::vector<cv::Mat>& frames, const Config& config,
                                        const render::Camera* camera) {
-  const auto start = Clock::now();
   std::optional<std::vector<render::Camera>> cameras =
       search_cameras(asset, frames, config, camera);
   if (!cameras) return std::nullopt;
@@ -111,7 +109,6 @@ std::optional<RootSearch> search_video(const Asset& asset, const std::vector<flo
   const Motion still = Motion::rest(asset.skeleton, int(frames.size()), float(config.data.fps));
   search.motion = search_root(asset.skeleton, asset.mesh, still, search.cameras, frames, {},
                               search_terms(config), spots_heading(rest, frames));
-  search.seconds = seconds_since(start);
   return search;
 }
 

@@ -46,7 +46,6 @@ std::optional<std::vector<render::Camera>> search_cameras(const Asset& asset,
 struct RootSearch {
   Motion motion;                        // [F] the rest pose, its root turned and moved per frame
   std::vector<render::Camera> cameras;  // [F] search_cameras'
-  double seconds = 0;
 };
 
 // The root of the asset's rest pose (normalized space, rest joints `rest` [J * 3]) searched
