@@ -28,7 +28,7 @@ def cases(path):
         model, rest = metrics["model"], metrics["static"]["mpjpe"][0]
         if "candidate_model_cost" not in model:
             raise SystemExit(f"{path}/results.json: case {case['id']} records no candidates "
-                             "(run with sample.choose_by_silhouette on, at a commit after 2026-12-23)")
+                             "(run with sample.choose_by_silhouette on, at ea28a25 or later)")
         for k in range(len(model["candidate_model_cost"])):
             out.append((rest, {c: (model[f"candidate_{c}_cost"][k], model[f"candidate_{c}_mpjpe"][k])
                                for c in CANDIDATES}))
