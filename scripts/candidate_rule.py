@@ -20,8 +20,11 @@ CANDIDATES = ("model", "searched", "search")
 
 def cases(path):
     """(rest MPJPE, {candidate: (cost, mpjpe)}) per case and sample."""
-    with open(path + "/results.json") as f:
-        results = json.load(f)
+    try:
+        with open(path + "/results.json") as f:
+            results = json.load(f)
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"{path}/results.json: cannot be read ({e})")
     out = []
     for case in results["cases"]:
         metrics = case["metrics"]
