@@ -14,8 +14,15 @@ over all of them. Standard library only.
 """
 import argparse
 import json
+import sys
 
 CANDIDATES = ("model", "searched", "search")
+
+
+def fail(message):
+    """Bad input: one line on stderr, exit 2."""
+    print(message, file=sys.stderr)
+    sys.exit(2)
 
 
 def cases(path):
@@ -24,14 +31,14 @@ def cases(path):
         with open(path + "/results.json") as f:
             results = json.load(f)
     except (OSError, ValueError) as e:
-        raise SystemExit(f"{path}/results.json: cannot be read ({e})")
+        fail(f"{path}/results.json: cannot be read ({e})")
     out = []
     for case in results["cases"]:
         metrics = case["metrics"]
         model, rest = metrics["model"], metrics["static"]["mpjpe"][0]
         if "candidate_model_cost" not in model:
-            raise SystemExit(f"{path}/results.json: case {case['id']} records no candidates "
-                             "(run with sample.choose_by_silhouette on, at ea28a25 or later)")
+            fail(f"{path}/results.json: case {case['id']} records no candidates "
+                 "(run with sample.choose_by_silhouette on, at ea28a25 or later)")
         for k in range(len(model["candidate_model_cost"])):
             out.append((rest, {c: (model[f"candidate_{c}_cost"][k], model[f"candidate_{c}_mpjpe"][k])
                                for c in CANDIDATES}))
