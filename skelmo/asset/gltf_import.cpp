@@ -185,10 +185,19 @@ void check_nodes(GltfSource& s) {
       s.node_parent[c] = n;
     }
   }
-  for (int n = 0; n < N; ++n) {
+  // Every node below a root, breadth first; a node left out hangs from a cycle (each node has
+  // one parent at most), found by walking up N + 1 parents from it. Linear in the nodes.
+  s.node_order.clear();
+  for (int n = 0; n < N; ++n)
+    if (s.node_parent[n] < 0) s.node_order.push_back(n);
+  for (size_t i = 0; i < s.node_order.size(); ++i)
+    for (int c : model.nodes[s.node_order[i]].children) s.node_order.push_back(c);
+  if (int(s.node_order.size()) < N) {
+    std::vector<char> reached(size_t(N), 0);
+    for (int n : s.node_order) reached[size_t(n)] = 1;
+    const int n = int(std::find(reached.begin(), reached.end(), 0) - reached.begin());
     int p = n;
-    for (int steps = 0; p >= 0 && steps <= N; ++steps) p = s.node_parent[p];
-    if (p < 0) continue;
+    for (int steps = 0; steps <= N; ++steps) p = s.node_parent[p];
     std::string where = s.file + ": node " + std::to_string(n);
     for (size_t k = 0; k < model.skins.size(); ++k) {
       const auto& joints = model.skins[k].joints;
@@ -199,11 +208,6 @@ void check_nodes(GltfSource& s) {
     }
     throw InputError(where + ": parent cycle through node " + std::to_string(p));
   }
-  s.node_order.clear();
-  for (int n = 0; n < N; ++n)
-    if (s.node_parent[n] < 0) s.node_order.push_back(n);
-  for (size_t i = 0; i < s.node_order.size(); ++i)
-    for (int c : model.nodes[s.node_order[i]].children) s.node_order.push_back(c);
   for (size_t k = 0; k < model.scenes.size(); ++k)
     for (int n : model.scenes[k].nodes)
       if (n < 0 || n >= N)
