@@ -34,10 +34,7 @@ cv::Mat foreground_mask(const cv::Mat& rgb, int threshold) {
       backdrop.at<cv::Vec3b>(r, 0)[c] = v[v.size() / 2];
     }
   }
-  cv::Mat difference, channels[3];
-  cv::absdiff(rgb, cv::repeat(backdrop, 1, rgb.cols), difference);
-  cv::split(difference, channels);
-  cv::Mat mask = cv::max(cv::max(channels[0], channels[1]), channels[2]) > threshold;
+  cv::Mat mask = differs_from(rgb, cv::repeat(backdrop, 1, rgb.cols), threshold);
   // Specks of fewer than kSpeck pixels are noise. No morphological opening: it would cut the
   // thin limbs of small figures (a 2-pixel leg).
   constexpr int kSpeck = 3;
@@ -46,6 +43,13 @@ cv::Mat foreground_mask(const cv::Mat& rgb, int threshold) {
   for (int i = 1; i < n; ++i)
     if (stats.at<int>(i, cv::CC_STAT_AREA) < kSpeck) mask.setTo(0, labels == i);
   return mask;
+}
+
+cv::Mat differs_from(const cv::Mat& rgb, const cv::Mat& backdrop, int threshold) {
+  cv::Mat difference, channels[3];
+  cv::absdiff(rgb, backdrop, difference);
+  cv::split(difference, channels);
+  return cv::max(cv::max(channels[0], channels[1]), channels[2]) > threshold;
 }
 
 bool plain_backdrop(const cv::Mat& rgb, int threshold) {

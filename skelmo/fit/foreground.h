@@ -12,6 +12,11 @@ namespace skelmo::fit {
 // InputError for anything but an 8-bit RGB image of at least 2x2 pixels.
 cv::Mat foreground_mask(const cv::Mat& rgb, int threshold);
 
+// rgb and backdrop CV_8UC3 of one size -> CV_8U, 255 where some channel differs by more than
+// `threshold` (0-255): foreground_mask's test against a backdrop known per pixel (a still
+// camera's temporal median, sample/subject_framing.h).
+cv::Mat differs_from(const cv::Mat& rgb, const cv::Mat& backdrop, int threshold);
+
 // Whether foreground_mask can read the frame (8-bit RGB): its backdrop is flat or graded down the
 // frame, so that each row's two borders agree to `threshold` (0-255) on most rows. A textured
 // backdrop (noise, clutter) differs between them and makes the mask half backdrop.

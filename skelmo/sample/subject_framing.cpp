@@ -37,13 +37,6 @@ cv::Mat temporal_median(const std::vector<cv::Mat>& frames) {
   return median;
 }
 
-cv::Mat differs_from(const cv::Mat& frame, const cv::Mat& backdrop) {
-  cv::Mat difference, channels[3];
-  cv::absdiff(frame, backdrop, difference);
-  cv::split(difference, channels);
-  return cv::max(cv::max(channels[0], channels[1]), channels[2]) > kThreshold;
-}
-
 // The box of a mask's pixels between their 1st and 99th percentiles on each axis (a few stray
 // pixels do not stretch it); empty when the mask holds too few or too many.
 cv::Rect2d subject_box(const cv::Mat& mask) {
@@ -159,8 +152,8 @@ SubjectFraming frame_subject(const std::vector<cv::Mat>& frames, double to_sourc
   // Each frame's square: the side no view makes too large, the rest box's place in it.
   std::vector<double> sides, xs, ys;
   for (const cv::Mat& frame : frames) {
-    const cv::Mat mask =
-        backdrop.empty() ? fit::foreground_mask(frame, kThreshold) : differs_from(frame, backdrop);
+    const cv::Mat mask = backdrop.empty() ? fit::foreground_mask(frame, kThreshold)
+                                          : fit::differs_from(frame, backdrop, kThreshold);
     const cv::Rect2d box = subject_box(mask);
     if (box.area() <= 0) continue;
     if (framing.frames_with_subject++ == 0)
