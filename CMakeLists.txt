@@ -17,6 +17,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TinyGLTF REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(pugixml REQUIRED)
+find_package(ZLIB REQUIRED)
 # Debian's libzip CMake package requires its command-line tools; pkg-config does not.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
@@ -41,6 +42,7 @@ endfunction()
 # that do not need it.
 set(SKELMO_CORE_SOURCES
   skelmo/core/build_info.cpp
+  skelmo/core/checksum.cpp
   skelmo/core/config.cpp
   skelmo/core/config_io.cpp
   skelmo/core/config_retired.cpp
@@ -216,7 +218,7 @@ skelmo_target_defaults(skelmo)
 target_include_directories(skelmo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skelmo
   PUBLIC torch spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::LIBZIP pugixml::pugixml
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::LIBZIP pugixml::pugixml ZLIB::ZLIB
           ${SQUISH_LIBRARY})
 target_precompile_headers(skelmo PRIVATE <torch/torch.h>)
 set_source_files_properties(skelmo/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -13,7 +13,7 @@ packages=(
   libtorch-dev libgloo-dev libopenblas0-openmp
   libopencv-dev libyaml-cpp-dev libspdlog-dev catch2 libtinygltf-dev
   nlohmann-json3-dev libcli11-dev libeigen3-dev libbenchmark-dev
-  libzip-dev libpugixml-dev libsquish-dev
+  libzip-dev libpugixml-dev libsquish-dev zlib1g-dev
   ffmpeg python3 universal-ctags
 )
 for option in "$@"; do

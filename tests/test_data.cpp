@@ -84,6 +84,20 @@ TEST_CASE("tensor files round trip and reject damaged headers", "[data]") {
                     Catch::Contains("data_offsets outside"));
   std::ofstream(dir.path("tiny.safetensors"), std::ios::binary) << "abc";
   CHECK_THROWS_AS(read_tensor_header(dir.path("tiny.safetensors")), InputError);
+
+  // Each tensor carries its CRC-32: one flipped bit in the data is refused, naming the tensor;
+  // the header of the damaged file still reads, and so do the tensors the bit missed.
+  CHECK(read_tensor_header(path).checksummed);
+  std::string flipped = text;
+  flipped[flipped.size() - 8 - 1] ^= 0x10;  // inside "a" (c's 8 bytes come last)
+  std::ofstream(dir.path("flipped.safetensors"), std::ios::binary) << flipped;
+  const TensorFileHeader header = read_tensor_header(dir.path("flipped.safetensors"));
+  CHECK_THROWS_WITH(read_tensor(header, "a"), Catch::Contains("flipped.safetensors") &&
+                                                  Catch::Contains("tensor 'a'") &&
+                                                  Catch::Contains("CRC-32"));
+  CHECK(read_tensor(header, "c").values<int64_t>() == std::vector<int64_t>{-7});
+  // The metadata key "crc32" is the checksums' own.
+  CHECK_THROWS_AS(write_tensor_file(dir.path("x"), tensors, {{"crc32", "{}"}}), Error);
 }
 
 TEST_CASE("dataset build: splits, records, determinism and the format round trip", "[data]") {

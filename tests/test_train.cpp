@@ -247,8 +247,14 @@ TEST_CASE("checkpoint: load_model gives the saved outputs; bad files and configs
   CHECK_THROWS_AS(load_model(dir.path("junk.pt")), InputError);
   const std::string bytes = test::read_file(path);
   std::ofstream(dir.path("cut.pt"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
-  CHECK_THROWS_WITH(load_model(dir.path("cut.pt")),
-                    Contains("cut.pt") && Contains("cannot be read"));
+  CHECK_THROWS_WITH(load_model(dir.path("cut.pt")), Contains("cut.pt") && Contains("damaged"));
+  {  // one flipped bit in the middle of the file (inside a weight record): the zip's CRC-32 fails
+    std::string flipped = bytes;
+    flipped[flipped.size() / 2] ^= 0x04;
+    std::ofstream(dir.path("flipped.pt"), std::ios::binary) << flipped;
+    CHECK_THROWS_WITH(load_model(dir.path("flipped.pt")),
+                      Contains("flipped.pt") && Contains("damaged"));
+  }
   test::TempDir empty;
   CHECK_THROWS_WITH(load_model(empty.path()), Contains("has no checkpoint"));
   {  // readable, but one weight is NaN: refused, naming the file and the weight

@@ -3,10 +3,39 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "skelmo/core/checksum.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 
 namespace skelmo {
+namespace {
+
+constexpr const char* kChecksumKey = "crc32";
+
+// Moves the "crc32" metadata of `header` onto its entries; every entry must have one.
+void take_checksums(TensorFileHeader& header) {
+  const auto found = header.metadata.find(kChecksumKey);
+  if (found == header.metadata.end()) return;
+  const std::string where = header.path + ": metadata '" + kChecksumKey + "'";
+  nlohmann::json sums;
+  try {
+    sums = nlohmann::json::parse(found->second);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where + ": not JSON: " + e.what());
+  }
+  if (!sums.is_object()) throw InputError(where + ": not a JSON object");
+  for (auto& [name, entry] : header.entries) {
+    const auto sum = sums.find(name);
+    if (sum == sums.end() || !sum->is_number_unsigned() || sum->get<uint64_t>() > UINT32_MAX)
+      throw InputError(where + ": no CRC-32 for tensor '" + name + "'");
+    entry.has_crc32 = true;
+    entry.crc32 = uint32_t(sum->get<uint64_t>());
+  }
+  header.metadata.erase(found);
+  header.checksummed = true;
+}
+
+}  // namespace
 
 int dtype_size(DType dtype) {
   switch (dtype) {
@@ -101,6 +130,7 @@ TensorFileHeader read_tensor_header(const std::string& path) {
       throw InputError(where + ": bad header entry: " + e.what());
     }
   }
+  take_checksums(header);
   return header;
 }
 
@@ -116,6 +146,9 @@ RawTensor read_tensor(const TensorFileHeader& header, const std::string& name) {
   in.seekg(header.data_start + entry.begin);
   if (!in || !in.read(reinterpret_cast<char*>(tensor.bytes.data()), int64_t(tensor.bytes.size())))
     throw InputError(header.path + ": tensor '" + name + "': cannot read its data");
+  if (entry.has_crc32 && crc32_of(tensor.bytes.data(), tensor.bytes.size()) != entry.crc32)
+    throw InputError(header.path + ": tensor '" + name +
+                     "': its bytes do not match their CRC-32 (the file is damaged)");
   return tensor;
 }
 
@@ -130,8 +163,10 @@ std::map<std::string, RawTensor> read_tensor_file(const std::string& path,
 
 void write_tensor_file(const std::string& path, const std::map<std::string, RawTensor>& tensors,
                        const std::map<std::string, std::string>& metadata) {
+  if (metadata.count(kChecksumKey))
+    throw Error(path + ": metadata key '" + kChecksumKey + "' is the checksums' own");
   nlohmann::json header = nlohmann::json::object();
-  if (!metadata.empty()) header["__metadata__"] = metadata;
+  nlohmann::json sums = nlohmann::json::object();
   int64_t offset = 0;
   for (const auto& [name, tensor] : tensors) {
     if (tensor.numel() * dtype_size(tensor.dtype) != int64_t(tensor.bytes.size()))
@@ -140,8 +175,12 @@ void write_tensor_file(const std::string& path, const std::map<std::string, RawT
     header[name] = {{"dtype", to_string(tensor.dtype)},
                     {"shape", tensor.shape},
                     {"data_offsets", {offset, offset + int64_t(tensor.bytes.size())}}};
+    sums[name] = crc32_of(tensor.bytes.data(), tensor.bytes.size());
     offset += int64_t(tensor.bytes.size());
   }
+  std::map<std::string, std::string> all_metadata = metadata;
+  all_metadata[kChecksumKey] = sums.dump();
+  header["__metadata__"] = all_metadata;
   std::string text = header.dump();
   text.append((8 - text.size() % 8) % 8, ' ');  // the data starts 8-byte aligned
   write_atomic_with(path, [&](const std::string& tmp) {

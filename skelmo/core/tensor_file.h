@@ -2,7 +2,9 @@
 // Named tensors in the safetensors layout, without torch: an 8-byte little-endian header length,
 // a JSON header {name: {dtype, shape, data_offsets: [begin, end]}, "__metadata__": {str: str}},
 // then the raw little-endian data. The dataset shards and the model weights both use it
-// (model/safetensors.h converts to torch tensors).
+// (model/safetensors.h converts to torch tensors). The writer adds each tensor's CRC-32 under the
+// metadata key "crc32" (a JSON object name -> checksum); the reader checks it on every tensor it
+// reads, so a flipped bit is an error, not a silently different sample or weight.
 #include <cstdint>
 #include <cstring>
 #include <map>
@@ -36,24 +38,28 @@ struct TensorEntry {
   DType dtype = DType::F32;
   std::vector<int64_t> shape;
   int64_t begin = 0, end = 0;  // byte range in the data section
+  bool has_crc32 = false;      // files written before checksums, or by other programs, have none
+  uint32_t crc32 = 0;
 };
 
 struct TensorFileHeader {
   std::string path;
   std::map<std::string, TensorEntry> entries;
-  std::map<std::string, std::string> metadata;
-  int64_t data_start = 0;  // file offset of the data section
+  std::map<std::string, std::string> metadata;  // the writer's, without "crc32"
+  bool checksummed = false;  // every tensor has its CRC-32
+  int64_t data_start = 0;    // file offset of the data section
 };
 
 // Parses and checks the header (entries inside the file, sizes agree with dtype and shape).
 // Throws InputError naming the file (and the tensor).
 TensorFileHeader read_tensor_header(const std::string& path);
-// One tensor, read at its offset (the file is not loaded whole). Throws InputError.
+// One tensor, read at its offset (the file is not loaded whole) and checked against its CRC-32
+// when it has one. Throws InputError.
 RawTensor read_tensor(const TensorFileHeader& header, const std::string& name);
 // Every tensor of the file.
 std::map<std::string, RawTensor> read_tensor_file(const std::string& path,
                                                   std::map<std::string, std::string>* metadata);
-// Writes the file atomically (temporary name, then rename).
+// Writes the file atomically (temporary name, then rename), each tensor's CRC-32 in the metadata.
 void write_tensor_file(const std::string& path, const std::map<std::string, RawTensor>& tensors,
                        const std::map<std::string, std::string>& metadata = {});
 

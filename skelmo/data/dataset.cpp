@@ -81,6 +81,8 @@ nlohmann::json shard_records(const TensorFileHeader& shard) {
   if (shard.metadata.at("version") != std::to_string(kFormatVersion))
     throw InputError(shard.path + ": shard format version " + shard.metadata.at("version") +
                      ", this build reads version " + std::to_string(kFormatVersion));
+  if (!shard.checksummed)
+    throw InputError(shard.path + ": the shard carries no CRC-32 of its tensors");
   try {
     return nlohmann::json::parse(found->second);
   } catch (const nlohmann::json::exception& e) {

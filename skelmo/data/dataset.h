@@ -16,10 +16,11 @@
 
 namespace skelmo::data {
 
+// 4: shards carry each tensor's CRC-32 (core/tensor_file.h), checked as samples are read.
 // 3: front videos framed on the rest joints' distance from the vertical axis (render/framing.h),
 // so that a long body stays in frame when it turns; 2 framed their |x| and |y| only (a fish's or
 // a snake's turn left the frame); 1 had a fixed 50 degree view.
-inline constexpr int kFormatVersion = 3;
+inline constexpr int kFormatVersion = 4;
 
 // Writes a shard atomically; each sample's info.shard/slot must already say where it goes.
 void write_shard(const std::string& path, const std::vector<Sample>& samples);

@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "skelmo/core/build_info.h"
+#include "skelmo/core/checksum.h"
 #include "skelmo/core/config_io.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
@@ -112,6 +113,8 @@ void save_checkpoint(const std::string& path, const CheckpointContents& c) {
 
 CheckpointFile::CheckpointFile(const std::string& path) : path_(path) {
   if (!fs::is_regular_file(path)) throw InputError("checkpoint '" + path + "': no such file");
+  // torch's reader does not check the zip's CRC-32s: a flipped bit would load as another weight.
+  verify_zip_checksums(path, "checkpoint");
   std::string yaml, state;
   try {
     archive_.load_from(path, torch::Device(torch::kCPU));
