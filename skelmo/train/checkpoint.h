@@ -44,7 +44,8 @@ void save_checkpoint(const std::string& path, const CheckpointContents& contents
 // An opened checkpoint: its config and state are read, its modules are read on demand.
 class CheckpointFile {
  public:
-  // Throws InputError naming the file when it is missing, not a checkpoint, or of another version.
+  // Throws InputError naming the file when it is missing, damaged (an entry's CRC-32 fails), not
+  // a checkpoint, or of another version.
   explicit CheckpointFile(const std::string& path);
   const std::string& path() const { return path_; }
   const Config& config() const { return config_; }
