@@ -2,6 +2,8 @@
 // Small fixtures shared by the tests: a temporary folder and running the `skelmo` binary.
 // Tests run with the source tree as working directory (catch_discover_tests WORKING_DIRECTORY).
 #include <sys/wait.h>
+
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 
@@ -9,6 +11,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace skelmo::test {
 
@@ -64,6 +67,33 @@ inline Run run_command(const std::string& command) {
 // Runs `skelmo ARGS`.
 inline Run run_skelmo(const std::string& args) {
   return run_command(std::string(SKELMO_BINARY) + " " + args);
+}
+
+// Runs `skelmo ARGS` with files limited to `kib` KiB (ulimit -f, SIGXFSZ ignored so that a write
+// past it fails with EFBIG, as on a full disk).
+inline Run run_skelmo_file_limit(const std::string& args, int kib) {
+  return run_command("ulimit -f " + std::to_string(kib) + "; trap '' XFSZ; " +
+                     std::string(SKELMO_BINARY) + " " + args);
+}
+
+// Starts `skelmo ARGS` (output discarded), sends it SIGKILL after `seconds` and waits for it.
+// True when it was killed, false when it had ended before.
+inline bool run_skelmo_killed_after(const std::string& args, double seconds) {
+  const std::string line = "bash -c '" + std::string(SKELMO_BINARY) + " " + args +
+                           " >/dev/null 2>&1 & p=$!; sleep " + std::to_string(seconds) +
+                           "; kill -9 $p 2>/dev/null; wait $p' 2>/dev/null";
+  const int status = std::system(line.c_str());
+  return WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGKILL;
+}
+
+// `count` moments drawn uniformly in [low, high] seconds (a fresh seed each run: the moments
+// are printed by the tests that use them).
+inline std::vector<double> random_moments(int count, double low, double high) {
+  std::mt19937 rng{std::random_device{}()};
+  std::uniform_real_distribution<double> moment(low, high);
+  std::vector<double> out;
+  for (int i = 0; i < count; ++i) out.push_back(moment(rng));
+  return out;
 }
 #endif
 

@@ -6,6 +6,8 @@
 #include "helpers.h"
 #include "skelmo/core/build_info.h"
 #include "skelmo/core/config_io.h"
+#include "skelmo/core/tensor_file.h"
+#include "skelmo/data/dataset.h"
 
 using Catch::Matchers::Contains;
 using skelmo::test::read_file;
@@ -177,6 +179,73 @@ TEST_CASE("skelmo dataset build and stats, and their bad-input exits", "[cli]") 
     CHECK(r->code == 2);
     CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
   }
+}
+
+namespace {
+
+std::string dataset_args(const std::string& out) {
+  return "dataset build -c configs/ci.yaml --count 24 --set data.shard_size=4 --out " + out;
+}
+
+// Every shard in the folder reads whole: its header, and every sample (each tensor's CRC-32).
+void check_shards_whole(const std::string& dir) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir + "/shards")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".tmp") != std::string::npos) continue;
+    INFO(name);
+    const skelmo::TensorFileHeader header = skelmo::read_tensor_header(entry.path().string());
+    for (int slot = 0; slot < 4; ++slot) CHECK_NOTHROW(skelmo::data::read_sample(header, slot));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("skelmo dataset build killed (SIGKILL) at random moments resumes to the same bytes",
+          "[cli][faults]") {
+  TempDir dir;
+  const std::string whole = dir.path("whole"), parts = dir.path("parts");
+  REQUIRE(run_skelmo(dataset_args(whole)).code == 0);
+  int killed = 0;
+  for (const double moment : skelmo::test::random_moments(3, 0.1, 1.0)) {
+    INFO("killed after " << moment << " s");
+    killed += skelmo::test::run_skelmo_killed_after(dataset_args(parts), moment);
+    if (std::filesystem::exists(parts + "/shards")) check_shards_whole(parts);
+  }
+  INFO(killed << " of 3 builds killed");
+  REQUIRE(run_skelmo(dataset_args(parts)).code == 0);
+  CHECK(read_file(parts + "/manifest.json") == read_file(whole + "/manifest.json"));
+  for (const auto& entry : std::filesystem::directory_iterator(whole + "/shards")) {
+    const std::string name = entry.path().filename().string();
+    INFO(name);
+    CHECK(read_file(parts + "/shards/" + name) == read_file(entry.path().string()));
+  }
+  size_t files = 0;  // no temporary of a killed build is left once a build has run again
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(parts + "/shards"))
+    ++files;
+  CHECK(files == 6);
+}
+
+TEST_CASE("dataset build and stats on a full disk or a damaged shard: exit 2, no false report",
+          "[cli][faults]") {
+  TempDir dir;
+  const std::string ds = dir.path("ds");
+  const Run full = skelmo::test::run_skelmo_file_limit(dataset_args(ds), 100);  // < one shard
+  CHECK(full.code == 2);
+  CHECK_THAT(full.err, Contains(".safetensors") && Contains("write failed"));
+  CHECK_FALSE(std::filesystem::exists(ds + "/manifest.json"));
+  check_shards_whole(ds);
+
+  REQUIRE(run_skelmo(dataset_args(ds)).code == 0);
+  const std::string shard = ds + "/shards/shard-00000.safetensors";
+  std::string bytes = read_file(shard);
+  const size_t header = size_t(uint8_t(bytes[0])) | size_t(uint8_t(bytes[1])) << 8 |
+                        size_t(uint8_t(bytes[2])) << 16;
+  bytes[8 + header + 16] ^= 0x01;  // inside the first tensor of slot 0 (stats reads sample 0)
+  std::ofstream(shard, std::ios::binary) << bytes;
+  const Run stats = run_skelmo("dataset stats " + ds + " --out " + dir.path("report"));
+  CHECK(stats.code == 2);
+  CHECK_THAT(stats.err, Contains("shard-00000.safetensors") && Contains("CRC-32"));
+  CHECK_FALSE(std::filesystem::exists(dir.path("report/stats.md")));
 }
 
 // tests/data/sweep: three cases; "worse" adds 0.01 to each, "mixed" +0.02 and -0.02 to the two

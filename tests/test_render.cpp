@@ -220,6 +220,9 @@ TEST_CASE("a mesh that cannot be drawn is a clear input error", "[render]") {
 
 // ---- skinned rendering and driving videos ----
 
+#include <sys/resource.h>
+
+#include <csignal>
 #include <opencv2/videoio.hpp>
 
 #include "helpers.h"
@@ -346,4 +349,35 @@ TEST_CASE("previews compose columns and sheets", "[render]") {
   CHECK(sheet.size() == cv::Size(32, 32));
   CHECK(sheet.at<cv::Vec3b>(24, 24) == cv::Vec3b(255, 255, 255));  // the empty fourth cell
   CHECK_THROWS_AS(contact_sheet({}, 2, 16), skelmo::InputError);
+}
+
+TEST_CASE("write_mp4 on a full disk: an error naming the file, nothing renamed into place",
+          "[render][faults]") {
+  skelmo::test::TempDir dir;
+  std::vector<cv::Mat> frames;
+  cv::RNG rng(7);
+  for (int l = 0; l < 24; ++l) {  // noise: about 100 KB a frame, far over the limit below
+    cv::Mat frame(256, 256, CV_8UC3);
+    rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+    frames.push_back(frame);
+  }
+  rlimit saved{};
+  REQUIRE(::getrlimit(RLIMIT_FSIZE, &saved) == 0);
+  const auto handler = std::signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails (EFBIG)
+  rlimit limited = saved;
+  limited.rlim_cur = 64 * 1024;
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &limited) == 0);
+  const std::string path = dir.path("full.mp4");
+  bool refused = false;
+  try {
+    skelmo::render::write_mp4(path, frames, 24);
+  } catch (const skelmo::InputError& e) {
+    refused = std::string(e.what()).find("full.mp4: write failed") != std::string::npos;
+  }
+  ::setrlimit(RLIMIT_FSIZE, &saved);
+  std::signal(SIGXFSZ, handler);
+  CHECK(refused);
+  CHECK(std::filesystem::is_empty(dir.path()));  // neither the file nor a temporary
+  skelmo::render::write_mp4(path, frames, 24);    // the limit lifted: the same call succeeds
+  CHECK(cv::VideoCapture(path).get(cv::CAP_PROP_FRAME_COUNT) == 24);
 }

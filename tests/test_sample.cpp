@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <map>
 
@@ -844,6 +845,68 @@ TEST_CASE("skelmo sample: frames folders, --fps, seeds, K samples, raw joints", 
   // Sample 1 is another draw.
   CHECK(max_abs_diff(joint_values(read_json(dir.path("b/samples/1/joints.json"))), raw.xyz) >
         1e-3f);
+}
+
+namespace {
+
+// A folder with sample.json is complete: every file it lists is there and whole. One without is
+// incomplete, as its README says. No temporary is counted.
+void check_sample_folder(const std::string& out, const skelmo::Config& config) {
+  if (!fs::exists(out + "/sample.json")) return;
+  const json record = read_json(out + "/sample.json");
+  for (const auto& file : record["files"]) {
+    const std::string path = out + "/" + file.get<std::string>();
+    INFO(path);
+    REQUIRE(fs::exists(path));
+    if (path.size() > 4 && path.compare(path.size() - 4, 4, ".glb") == 0)
+      CHECK_NOTHROW(skelmo::import_gltf(path, skelmo::import_options(config.data)));
+    if (path.size() > 5 && path.compare(path.size() - 5, 5, ".json") == 0)
+      CHECK_NOTHROW(read_json(path));
+    if (path.size() > 4 && path.compare(path.size() - 4, 4, ".mp4") == 0)
+      CHECK(cv::VideoCapture(path).get(cv::CAP_PROP_FRAME_COUNT) == record["frames"]);
+  }
+}
+
+size_t temporaries(const std::string& dir) {
+  size_t n = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    n += entry.path().filename().string().find(".tmp") != std::string::npos;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("skelmo sample killed (SIGKILL) at random moments: sample.json only on a whole folder",
+          "[sample][faults]") {
+  const auto& f = fixture();
+  TempDir dir;
+  const std::string out = dir.path("out"), args = f.args(out) + " --set sample.steps=3";
+  const auto start = std::chrono::steady_clock::now();
+  REQUIRE(run_skelmo(args).code == 0);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (const double moment : skelmo::test::random_moments(3, 0.1, seconds)) {
+    INFO("killed after " << moment << " of " << seconds << " s");
+    skelmo::test::run_skelmo_killed_after(args, moment);
+    check_sample_folder(out, f.config);
+  }
+  REQUIRE(run_skelmo(args).code == 0);
+  check_sample_folder(out, f.config);
+  CHECK(temporaries(out) == 0);  // a killed run's temporaries go with the next run
+}
+
+TEST_CASE("skelmo sample on a full disk: exit 2 naming the file, no sample.json, no temporary",
+          "[sample][faults]") {
+  const auto& f = fixture();
+  TempDir dir;
+  const std::string out = dir.path("out");
+  const Run r = skelmo::test::run_skelmo_file_limit(f.args(out) + " --set sample.steps=3", 12);
+  INFO(r.err);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Contains("write failed"));
+  CHECK(count_lines(r.err) == 1);
+  CHECK_FALSE(fs::exists(out + "/sample.json"));
+  if (fs::exists(out)) CHECK(temporaries(out) == 0);
 }
 
 TEST_CASE("skelmo sample refuses bad input with exit 2, one line, and no output", "[sample]") {

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -668,6 +669,57 @@ TEST_CASE("skelmo train --resume ends with the weights of an uninterrupted run",
   CHECK(max_diff(*load_model(whole + "/checkpoints/step-00000020.pt", true).model,
                  *load_model(parts + "/checkpoints/step-00000020.pt", true).model) == 0.0);
   CHECK(y.config.train.steps == 20);
+}
+
+// Every checkpoint in the run's folder opens whole (checksums, config, state); temporaries aside.
+void check_checkpoints_whole(const std::string& run) {
+  for (const auto& entry : fs::directory_iterator(checkpoint_dir(run))) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".tmp") != std::string::npos) continue;
+    INFO(name);
+    CHECK_NOTHROW(CheckpointFile(entry.path().string()));
+  }
+}
+
+TEST_CASE("skelmo train killed (SIGKILL) at random moments: whole checkpoints, the same weights",
+          "[train][cli][slow][faults]") {
+  test::TempDir runs;
+  const std::string whole = runs.path("whole"), parts = runs.path("parts");
+  const std::string every = "--set train.checkpoint_every=2";  // many moments inside a save
+  const auto start = std::chrono::steady_clock::now();
+  REQUIRE(test::run_skelmo(train_args(whole, every)).code == 0);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int killed = 0;
+  for (const double moment : test::random_moments(3, 0.3, seconds)) {
+    INFO("killed after " << moment << " of " << seconds << " s");
+    const bool resume = fs::exists(parts) && !latest_checkpoint(parts).empty();
+    if (!resume) fs::remove_all(parts);  // killed before its first checkpoint: start again
+    killed += test::run_skelmo_killed_after(
+        resume ? "train --run-dir " + parts + " --resume" : train_args(parts, every), moment);
+    if (fs::exists(checkpoint_dir(parts))) check_checkpoints_whole(parts);
+  }
+  INFO(killed << " of 3 runs killed");
+  if (!fs::exists(parts) || latest_checkpoint(parts).empty()) {
+    fs::remove_all(parts);
+    REQUIRE(test::run_skelmo(train_args(parts, every)).code == 0);
+  } else {
+    const test::Run resumed = test::run_skelmo("train --run-dir " + parts + " --resume");
+    INFO(resumed.err);
+    REQUIRE(resumed.code == 0);
+  }
+  CHECK(max_diff(*load_model(whole + "/checkpoints/step-00000020.pt", false).model,
+                 *load_model(parts + "/checkpoints/step-00000020.pt", false).model) == 0.0);
+}
+
+TEST_CASE("skelmo train on a full disk: exit 2 naming the checkpoint, no temporary left",
+          "[train][cli][faults]") {
+  test::TempDir runs;
+  const std::string run = runs.path("run");
+  const test::Run r = test::run_skelmo_file_limit(train_args(run), 200);  // under one checkpoint
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Contains("step-00000010.pt") && Contains("write failed"));
+  CHECK(fs::is_empty(checkpoint_dir(run)));
 }
 
 TEST_CASE("skelmo train --from: a new run from another's checkpoint, refused with nothing written",

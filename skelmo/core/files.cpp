@@ -1,7 +1,9 @@
 #include "skelmo/core/files.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -34,8 +36,23 @@ void write_file_atomic(const std::string& path, const std::string& content) {
     if (!out) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
     out << content;
     out.close();
-    if (!out) throw Error(path + ": write failed (" + std::strerror(errno) + ")");
+    // A full disk or a file size limit is the output place's fault: exit 2, nothing renamed.
+    if (!out) throw InputError(path + ": write failed (" + std::strerror(errno) + ")");
   });
+}
+
+void remove_stale_temporaries(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const size_t at = name.rfind(".tmp");
+    if (at == std::string::npos || !entry.is_regular_file(ec)) continue;
+    size_t end = at + 4;
+    while (end < name.size() && std::isdigit(static_cast<unsigned char>(name[end]))) ++end;
+    if (end == at + 4 || end - at > 14) continue;  // no pid after ".tmp"
+    const long pid = std::stol(name.substr(at + 4, end - at - 4));
+    if (pid > 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove(entry.path(), ec);
+  }
 }
 
 void create_directories_or_throw(const std::string& dir, const std::string& what) {

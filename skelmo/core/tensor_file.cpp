@@ -1,5 +1,7 @@
 #include "skelmo/core/tensor_file.h"
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -194,7 +196,8 @@ void write_tensor_file(const std::string& path, const std::map<std::string, RawT
     for (const auto& item : tensors)
       out.write(reinterpret_cast<const char*>(item.second.bytes.data()),
                 int64_t(item.second.bytes.size()));
-    if (!out) throw Error(tmp + ": write failed");
+    out.close();
+    if (!out) throw InputError(path + ": write failed (" + std::strerror(errno) + ")");
   });
 }
 

@@ -346,6 +346,7 @@ BuildReport build_dataset(const Config& config, const BuildOptions& options) {
   if (plan.items.empty())
     throw InputError("dataset build: nothing to build (count 0, no assets, no real characters)");
   create_directories_or_throw((fs::path(options.out) / "shards").string(), "dataset folder");
+  remove_stale_temporaries((fs::path(options.out) / "shards").string());  // a killed build's
   check_or_write_info(options.out, build_parameters(config, options, plan));
 
   BuildReport report;

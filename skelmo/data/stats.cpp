@@ -152,9 +152,6 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
   md << motion_table(by_motion, categories);
   md << "\n## Splits\n\n| split / reason | samples |\n|---|---:|\n";
   for (const auto& [reason, n] : by_reason) md << "| " << reason << " | " << n << " |\n";
-  md << "\n![joints](joints.png)\n![frames](frames.png)\n![characters](characters.png)\n![videos]("
-        "videos.png)\n";
-  write_file_atomic(files.markdown, md.str());
   write_png(files.joints_png, histogram(joints, "samples per joint count", "joints"));
   write_png(files.frames_png, histogram(frames, "samples per window length", "frames"));
 
@@ -180,12 +177,19 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
         frame_labels.push_back(k == 0 ? s.category + " " + s.motion : "frame " + std::to_string(l));
       }
   }
-  if (!frames_shown.empty())
-    write_png(files.videos_png,
-              render::contact_sheet(frames_shown, kFramesShown, 128, frame_labels));
-  if (!images.empty())
+  md << "\n![joints](joints.png)\n![frames](frames.png)\n";
+  if (!images.empty()) {
     write_png(files.sheet_png,
               render::contact_sheet(images, characters_per_category * 2, 160, labels));
+    md << "![characters](characters.png)\n";
+  }
+  if (!frames_shown.empty()) {
+    write_png(files.videos_png,
+              render::contact_sheet(frames_shown, kFramesShown, 128, frame_labels));
+    md << "![videos](videos.png)\n";
+  }
+  // Last: a stats.md on disk links only plots that were written (a damaged sample stops above).
+  write_file_atomic(files.markdown, md.str());
   return files;
 }
 

@@ -12,8 +12,8 @@ struct StatsFiles {
   std::string markdown, joints_png, frames_png, sheet_png, videos_png;
 };
 
-// Writes REPORT_DIR/stats.md, joints.png, frames.png, characters.png and videos.png (five
-// frames of one sample per category), atomically.
+// Writes REPORT_DIR/joints.png, frames.png, characters.png and videos.png (five frames of one
+// sample per category), then stats.md linking them, each atomically.
 StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
                        int characters_per_category = 4);
 

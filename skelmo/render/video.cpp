@@ -78,7 +78,17 @@ void write_mp4(const std::string& path, const std::vector<cv::Mat>& frames, floa
       writer.write(bgr);
     }
     writer.release();
-    std::filesystem::rename(named, tmp);
+    // OpenCV's writer reports no failed write (a full disk): the file is read back instead, and
+    // a short one is never renamed into place.
+    const bool whole =
+        cv::VideoCapture(named, cv::CAP_FFMPEG).get(cv::CAP_PROP_FRAME_COUNT) == frames.size();
+    std::error_code ec;
+    if (!whole) {
+      std::filesystem::remove(named, ec);
+      throw InputError(path + ": write failed (the video reads back short: disk full?)");
+    }
+    std::filesystem::rename(named, tmp, ec);
+    if (ec) throw InputError(path + ": write failed (" + ec.message() + ")");
   });
 }
 

@@ -159,12 +159,19 @@ nlohmann::json write_job(SampleJob& job, const Animation& result) {
   };
 
   create_directories_or_throw(out, "--out");
+  // sample.json, written last, says the folder is complete: a rerun first takes the old one away
+  // (and a killed run's temporaries), so that no moment shows old and new files as one result.
+  std::error_code ec;
+  fs::remove(out + "/sample.json", ec);
+  if (ec) throw InputError(out + "/sample.json: cannot replace (" + ec.message() + ")");
+  remove_stale_temporaries(out);
   write_motion_files(out, job.asset, result.solved[0].motion, joints(0));
   render::write_mp4(out + "/preview.mp4", preview, job.video.fps);
   std::vector<std::string> files = {"animated.glb", "motion.bvh", "joints.json", "preview.mp4"};
   for (size_t k = 1; k < result.solved.size(); ++k) {
     const std::string dir = "samples/" + std::to_string(k);
     create_directories_or_throw(out + "/" + dir, "--out");
+    remove_stale_temporaries(out + "/" + dir);
     write_motion_files(out + "/" + dir, job.asset, result.solved[k].motion, joints(k));
     for (const char* f : {"/animated.glb", "/motion.bvh", "/joints.json"}) files.push_back(dir + f);
   }

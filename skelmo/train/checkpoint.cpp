@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <sstream>
 
 #include "skelmo/core/build_info.h"
 #include "skelmo/core/checksum.h"
@@ -101,14 +102,11 @@ void save_checkpoint(const std::string& path, const CheckpointContents& c) {
     c.optimizer->save(optimizer);
     archive.write("optimizer", optimizer);
   }
-  write_atomic_with(path, [&](const std::string& tmp) {
-    try {
-      archive.save_to(tmp);
-    } catch (const c10::Error& e) {
-      throw Error(path + ": cannot write checkpoint (" + first_line(e.what_without_backtrace()) +
-                  ")");
-    }
-  });
+  // Serialized in memory first: torch's file writer throws from its destructor when a write
+  // fails (a full disk), which ends the process; our writer reports it and renames nothing.
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  write_file_atomic(path, bytes.str());
 }
 
 CheckpointFile::CheckpointFile(const std::string& path) : path_(path) {
@@ -264,9 +262,7 @@ void prune_checkpoints(const std::string& run_dir, int64_t keep) {
   const auto all = list_checkpoints(run_dir);
   std::error_code ignored;
   for (size_t i = 0; i + size_t(keep) < all.size(); ++i) fs::remove(all[i].second, ignored);
-  for (const auto& entry : fs::directory_iterator(checkpoint_dir(run_dir), ignored))
-    if (entry.path().filename().string().find(".pt.tmp") != std::string::npos)
-      fs::remove(entry.path(), ignored);
+  remove_stale_temporaries(checkpoint_dir(run_dir));
 }
 
 LoadedModel load_model(const std::string& checkpoint_or_run_dir, bool ema) {
