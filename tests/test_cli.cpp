@@ -146,7 +146,13 @@ TEST_CASE("skelmo zoo and render refuse bad input with exit 2 and one line", "[c
   const Run unwritable = run_skelmo("zoo sample --family fish --frames 2 --out " + file + "/sub");
   CHECK(unwritable.code == 2);
   CHECK_THAT(unwritable.err, Contains("cannot create folder"));
-  for (const Run* r : {&motion, &kind, &missing, &size, &unwritable})
+  // Inside the flags' ranges, but 10,000 frames of 2048 px would hold 117 GiB: refused at once.
+  const Run huge =
+      run_skelmo("zoo sample --family fish --frames 10000 --size 2048 --out " + dir.path("h"));
+  CHECK(huge.code == 2);
+  CHECK_THAT(huge.err, Contains("10000 frames of 2048 x 2048 px") && Contains("4096 MiB"));
+  CHECK_FALSE(std::filesystem::exists(dir.path("h")));
+  for (const Run* r : {&motion, &kind, &missing, &size, &unwritable, &huge})
     CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
 }
 

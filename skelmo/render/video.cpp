@@ -46,6 +46,15 @@ Video render_video(const SkinnedMesh& mesh, const Skeleton& skeleton, const Moti
   if (L < 1)
     throw InputError("render: no frames to render (motion has " + std::to_string(motion.frames) +
                      ", asked for " + std::to_string(options.frames) + ")");
+  // Every frame is kept (the caller writes them): bounded before the first is drawn.
+  constexpr int64_t kMaxVideoBytes = int64_t(4) << 30;
+  const int64_t bytes = int64_t(L) * options.size * options.size * 3;
+  if (bytes > kMaxVideoBytes)
+    throw InputError("render: " + std::to_string(L) + " frames of " + std::to_string(options.size) +
+                     " x " + std::to_string(options.size) + " px hold " +
+                     std::to_string(bytes >> 20) + " MiB, over the " +
+                     std::to_string(kMaxVideoBytes >> 20) +
+                     " MiB a rendered video may hold (fewer frames or a smaller size)");
   RenderMesh posed = to_render_mesh(mesh);
   check_mesh(posed);
   Rasterizer rasterizer;
