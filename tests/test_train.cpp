@@ -808,12 +808,13 @@ TEST_CASE("skelmo train: two processes on loopback reach the weights of one with
       "--set run.threads=1 --set train.val_every=100 --set train.checkpoint_every=100";
   const std::string one = dir.path("one"), two = dir.path("two");
   const int port = free_port();
-  const int code = run_script(
-      dir, rank_command(1, 2, port, train_args(two, extra), dir.path("r1")) + " & p1=$!\n" +
-               rank_command(0, 2, port, train_args(two, extra), dir.path("r0")) +
-               "\nr0=$?; wait $p1; r1=$?; exit $((r0 + r1))");
-  INFO(test::read_file(dir.path("r0.err")) + test::read_file(dir.path("r1.err")));
-  REQUIRE(code == 0);
+  // Started as the README says: scripts/train_distributed.sh sets the c10d variables.
+  const test::Run launched = test::run_command(
+      "timeout 300 scripts/train_distributed.sh 2 --port " + std::to_string(port) + " -- " +
+      SKELMO_BINARY + " " + train_args(two, extra));
+  INFO(launched.err);
+  REQUIRE(launched.code == 0);
+  CHECK_THAT(launched.err, Contains("rank 0 of 2 joined"));
   REQUIRE(test::run_skelmo(train_args(one, extra)).code == 0);
   CHECK_FALSE(fs::exists(dir.path("two/checkpoints/step-00000003.pt.tmp")));
   const LoadedModel single = load_model(one + "/checkpoints/step-00000003.pt", false);

@@ -1,6 +1,7 @@
 // skelmo train -c CONFIG [-c OVERLAY ...] [--set k=v ...] --run-dir DIR
 //              [--resume | --from CKPT | --weights CKPT]
-// Trains the denoiser on data.root; under torchrun (--no-python) as data-parallel processes.
+// Trains the denoiser on data.root; under scripts/train_distributed.sh (or torchrun) as
+// data-parallel processes.
 #include <memory>
 
 #include "skelmo/cli/commands.h"
@@ -12,7 +13,7 @@ void add_train_command(CLI::App& app) {
   auto* command = app.add_subcommand(
       "train",
       "train the denoiser on data.root into a run directory (metrics.jsonl, curves.png, "
-      "checkpoints/); Ctrl-C saves and exits; data-parallel under torchrun --no-python");
+      "checkpoints/); Ctrl-C saves and exits; data-parallel under scripts/train_distributed.sh");
   auto config = std::make_shared<ConfigOptions>();
   auto options = std::make_shared<train::TrainCommand>();
   config->add_to(command);

@@ -51,7 +51,8 @@ DistributedEnv DistributedEnv::from_environment() {
   if (env.world_size == 1) return env;
   if (std::getenv("RANK") == nullptr)
     throw InputError("WORLD_SIZE=" + std::to_string(env.world_size) +
-                     " but RANK is not set (start the processes with torchrun)");
+                     " but RANK is not set (start the processes with "
+                     "scripts/train_distributed.sh)");
   env.rank = env_int("RANK", 0);
   if (env.rank >= env.world_size)
     throw InputError("environment variable RANK=" + std::to_string(env.rank) +
@@ -60,7 +61,7 @@ DistributedEnv DistributedEnv::from_environment() {
   env.local_world_size = env_int("LOCAL_WORLD_SIZE", env.world_size);
   if (std::getenv("MASTER_ADDR") == nullptr || std::getenv("MASTER_PORT") == nullptr)
     throw InputError("WORLD_SIZE=" + std::to_string(env.world_size) +
-                     " needs MASTER_ADDR and MASTER_PORT (torchrun sets them)");
+                     " needs MASTER_ADDR and MASTER_PORT (scripts/train_distributed.sh sets them)");
   env.master_addr = env_text("MASTER_ADDR", env.master_addr);
   env.master_port = env_int("MASTER_PORT", env.master_port);
   if (env.master_port < 1 || env.master_port > 65535)
