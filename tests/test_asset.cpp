@@ -186,6 +186,15 @@ TEST_CASE("FK on a 3-joint chain gives hand-computed positions", "[asset]") {
   CHECK(near(p.at(1, 2), {0, 1, 0}));
   CHECK(tree_depth(sk) == 2);
 
+  // The whole motion turned 90 degrees about +Y (x' = x cos + z sin): every joint of every frame
+  // turned as a point, the bones' articulation kept. Frame 1's root at (1, 0, 0) goes to (0, 0, -1).
+  const JointPositions turned = joint_positions(sk, turned_about_vertical(sk, m, float(M_PI / 2)));
+  for (int l = 0; l < 2; ++l)
+    for (int j = 0; j < 3; ++j) {
+      const Vector3f x = p.at(l, j);
+      CHECK(near(turned.at(l, j), {x.z(), x.y(), -x.x()}));
+    }
+
   // Linear blend skinning: a vertex half on b, half on c, bound at rest.
   SkinnedMesh mesh;
   mesh.vertices = {{0.5f, 1, 0}};

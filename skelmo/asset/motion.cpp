@@ -104,4 +104,15 @@ std::vector<Eigen::Vector3f> skin_vertices(const SkinnedMesh& mesh,
   return out;
 }
 
+Motion turned_about_vertical(const Skeleton& skeleton, const Motion& motion, float radians) {
+  const Eigen::Quaternionf turn(Eigen::AngleAxisf(radians, Eigen::Vector3f::UnitY()));
+  Motion out = motion;
+  for (int l = 0; l < motion.frames; ++l) {
+    out.root_translations[size_t(l)] = turn * motion.root_translations[size_t(l)];
+    for (int j = 0; j < motion.joints; ++j)
+      if (skeleton.parents[size_t(j)] < 0) out.rotation(l, j) = turn * motion.rotation(l, j);
+  }
+  return out;
+}
+
 }  // namespace skelmo

@@ -35,6 +35,9 @@ std::vector<Eigen::Matrix4f> global_transforms(const Skeleton& skeleton, const M
 std::vector<Eigen::Matrix4f> global_transforms(const Skeleton& skeleton, const Motion& motion);
 // Global joint positions [L, J, 3].
 JointPositions joint_positions(const Skeleton& skeleton, const Motion& motion);
+// The whole motion turned about the vertical axis through the origin by `radians` (x' = x cos +
+// z sin): the root joints' rotations and the root translations; the body articulates as before.
+Motion turned_about_vertical(const Skeleton& skeleton, const Motion& motion, float radians);
 
 // Linear blend skinning of the mesh with one frame's joint globals [J]; returns vertices [V].
 std::vector<Eigen::Vector3f> skin_vertices(const SkinnedMesh& mesh,

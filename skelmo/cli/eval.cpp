@@ -94,6 +94,11 @@ void add_eval_command(CLI::App& app) {
                    "as tall), rendered at as many times --video-size")
       ->check(CLI::Range(1.0, 8.0));
   command
+      ->add_option("--heading", args->options.heading,
+                   "degrees the whole motion is turned about the vertical before rendering, as "
+                   "a camera that far around sees it (90: its right side); the truth is turned")
+      ->check(CLI::Range(-180.0, 180.0));
+  command
       ->add_option("--optimize-iterations", args->options.optimize_iterations,
                    "the optimization baseline's steps")
       ->check(CLI::Range(1, 100000));

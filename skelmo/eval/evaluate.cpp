@@ -64,6 +64,9 @@ Case make_case(const Config& config, const data::SampleInfo& info, const EvalOpt
   c.info = info;
   c.draw = info.source == "zoo" ? data::draw_zoo(info, o.frames, float(config.data.fps))
                                 : draw_real(config, info, o.frames);
+  if (o.heading != 0)
+    c.draw.motion = turned_about_vertical(c.draw.character.skeleton, c.draw.motion,
+                                          float(o.heading * M_PI / 180.0));
   // The protocol: front, 2 m, framed on the character; o.framing times its extent in view, at as
   // many times the pixels (the subject keeps its resolution).
   render::VideoOptions video;
@@ -288,6 +291,8 @@ std::string camera_words(const Config& config, const EvalOptions& options) {
   std::string words = "front, 2 m, framed on the character (render/framing.h)";
   if (options.framing != 1)
     words += fmt::format(" with {:g} times its extent in view", options.framing);
+  if (options.heading != 0)
+    words += fmt::format(", the motion turned {:g} degrees about the vertical", options.heading);
   words += config.sample.frame_subject ? ", the model reading the subject's square as the sampler "
                                          "cuts it (sample.frame_subject)"
                                        : ", the model reading the whole frame";
@@ -317,6 +322,7 @@ nlohmann::json protocol_record(const Config& config, const EvalOptions& options,
                              {"frames", options.frames},
                              {"video_size", options.video_size},
                              {"framing", options.framing},
+                             {"heading", options.heading},
                              {"frame_subject", config.sample.frame_subject},
                              {"model_image_size", config.data.image_size},
                              {"camera", camera_words(config, options)},

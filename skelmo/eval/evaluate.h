@@ -33,6 +33,11 @@ struct EvalOptions {
   // The video frames this many times the protocol's extent (2: the subject half as tall), at as
   // many times video_size; the sampler's framing (sample.frame_subject) cuts the subject out.
   double framing = 1;
+  // Degrees the whole motion is turned about the vertical (x' = x cos + z sin) before it is
+  // rendered, as a camera that far around the character would see it: frame 0 no longer faces
+  // the camera (90: it faces the image's right, its right side seen). The truth is the turned
+  // motion: the sampler must output what the video shows.
+  double heading = 0;
   int optimize_iterations = 300;  // the baseline's Adam steps
   // Table 3: the model also animates each mesh re-rigged with sparser chains (rerig.h) from the
   // same video ("model_rerigged"), scored in vertex space against the true rig's animation.
