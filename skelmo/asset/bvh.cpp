@@ -13,6 +13,14 @@ namespace skelmo {
 namespace {
 
 constexpr float kDegrees = 180.0f / float(M_PI);
+constexpr int kMaxBvhFrames = 1000000;  // as a glTF clip's limit (gltf_clip.cpp)
+
+bool known_channel(const std::string& name) {
+  for (const char* c :
+       {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"})
+    if (name == c) return true;
+  return false;
+}
 
 Eigen::Matrix3f rotation_of(const Eigen::Matrix4f& m) {
   return Transform::from_matrix(m).rotation.toRotationMatrix();
@@ -131,6 +139,9 @@ BvhClip read_bvh_text(const std::string& text, const std::string& where) {
       if (stack.empty() || stack.back() < 0 || n < 0 || n > 6) fail("bad CHANNELS");
       for (int i = 0; i < n; ++i) {
         in >> word;
+        if (!known_channel(word))
+          fail("joint '" + clip.names[size_t(stack.back())] + "': unknown channel '" + word +
+               "' (known: X/Y/Z position and rotation)");
         joints[stack.back()].channels.push_back(word);
       }
     } else if (word == "}") {
@@ -146,6 +157,15 @@ BvhClip read_bvh_text(const std::string& text, const std::string& where) {
   if (!in || frames < 0 || !(frame_time > 0)) fail("bad MOTION header");
   clip.fps = 1 / frame_time;
   const int J = int(joints.size());
+  // Each value takes a byte at least: a count the rest of the text cannot hold is refused before
+  // the positions [frames, J, 3] are allocated.
+  size_t values = 0;
+  for (const Joint& j : joints) values += j.channels.size();
+  const auto left = in.tellg() < 0 ? size_t(0) : text.size() - size_t(in.tellg());
+  if (frames > kMaxBvhFrames || (values > 0 && size_t(frames) > left / values))
+    fail("Frames: " + std::to_string(frames) + " frames of " + std::to_string(values) +
+         " values do not fit the " + std::to_string(left) + " bytes left (limit " +
+         std::to_string(kMaxBvhFrames) + " frames)");
   clip.positions.frames = frames;
   clip.positions.joints = J;
   clip.positions.xyz.resize(size_t(frames) * J * 3);
