@@ -35,8 +35,14 @@ bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::stri
 // the asset's own folder. tinygltf's defaults would read any path a shared asset names (`..`,
 // percent-encoded or absolute) into the model, and so into what `skelmo sample` writes; they
 // would block on a FIFO; and they pass the path through wordexp(3) (`~`, `$VAR`). The callbacks'
-// user data is the asset's canonical folder (a std::filesystem::path).
+// user data is a ReadScope: the asset's canonical folder, and the first refusal (tinygltf only
+// warns when an image cannot be read, as for a missing texture; a refused one is an error).
 constexpr uintmax_t kMaxReferencedFile = uintmax_t(2) << 30;  // 2 GiB: far above any rig's data
+
+struct ReadScope {
+  std::filesystem::path folder;
+  std::string refused;  // "<path>: <why>" of the first file refused
+};
 
 bool referenced_file_exists(const std::string& path, void*) {
   std::error_code ec;
@@ -50,23 +56,22 @@ std::string unexpanded(const std::string& path, void*) {
 bool read_referenced_file(std::vector<unsigned char>* out, std::string* err,
                           const std::string& path, void* user) {
   namespace fs = std::filesystem;
-  const fs::path& root = *static_cast<const fs::path*>(user);
+  ReadScope& scope = *static_cast<ReadScope*>(user);
+  const fs::path& root = scope.folder;
+  const auto refuse = [&](const std::string& why) {
+    *err = why;
+    if (scope.refused.empty()) scope.refused = path + ": " + why;
+    return false;
+  };
   std::error_code ec;
   const fs::path file = fs::weakly_canonical(path, ec);
   const auto [end, _] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
-  if (ec || end != root.end()) {
-    *err = "outside the asset's folder " + root.string() + ": refused";
-    return false;
-  }
-  if (!fs::is_regular_file(file, ec)) {
-    *err = "not a regular file: refused";
-    return false;
-  }
+  if (ec || end != root.end())
+    return refuse("outside the asset's folder " + root.string() + ": refused");
+  if (!fs::is_regular_file(file, ec)) return refuse("not a regular file: refused");
   const uintmax_t size = fs::file_size(file, ec);
-  if (ec || size > kMaxReferencedFile) {
-    *err = ec ? "cannot read its size" : "larger than 2 GiB: refused";
-    return false;
-  }
+  if (ec || size > kMaxReferencedFile)
+    return refuse(ec ? "cannot read its size" : "larger than 2 GiB: refused");
   std::ifstream in(file, std::ios::binary);
   out->resize(size_t(size));
   if (!in.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
@@ -134,10 +139,10 @@ void load_model(const std::string& path, tinygltf::Model& model) {
   loader.SetImageLoader(keep_image_bytes, nullptr);
   std::string err, warn;
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  std::filesystem::path folder =
-      std::filesystem::weakly_canonical(std::filesystem::absolute(path)).parent_path();
+  ReadScope scope{std::filesystem::weakly_canonical(std::filesystem::absolute(path)).parent_path(),
+                  ""};
   loader.SetFsCallbacks(
-      {referenced_file_exists, unexpanded, read_referenced_file, no_writes, &folder});
+      {referenced_file_exists, unexpanded, read_referenced_file, no_writes, &scope});
   const bool binary = bytes.size() >= 4 && std::equal(bytes.begin(), bytes.begin() + 4, "glTF");
   if (binary) {  // the JSON chunk: its length at byte 12, its text from byte 20
     uint32_t length = 0;
@@ -160,6 +165,8 @@ void load_model(const std::string& path, tinygltf::Model& model) {
     throw InputError(path + ": cannot read " + (binary ? "GLB" : "glTF JSON") + ": " +
                      (err.empty() ? "unknown error" : first_line(err)));
   }
+  if (!scope.refused.empty())  // an image's uri (a buffer's fails the load above)
+    throw InputError(path + ": reads " + scope.refused);
   if (!warn.empty()) log::get("asset")->warn("{}: {}", path, first_line(warn));
   // glTF 2.x only: another major version is another format (the spec says to refuse it).
   const std::string& version = model.asset.version;
