@@ -45,6 +45,7 @@ set(SKELMO_CORE_SOURCES
   skelmo/core/config_io.cpp
   skelmo/core/config_retired.cpp
   skelmo/core/files.cpp
+  skelmo/core/image_size.cpp
   skelmo/core/log.cpp
   skelmo/core/progress.cpp
   skelmo/core/run_dir.cpp

@@ -7,6 +7,7 @@
 
 #include "skelmo/asset/gltf_source.h"
 #include "skelmo/core/error.h"
+#include "skelmo/core/image_size.h"
 #include "skelmo/core/log.h"
 
 namespace skelmo {
@@ -29,6 +30,7 @@ cv::Mat decode_texture(const tinygltf::Model& model, int texture, const std::str
                             image.uri);
     return {};
   }
+  check_image_size(image.image.data(), image.image.size(), at);  // before decoding allocates it
   cv::Mat bytes(1, int(image.image.size()), CV_8U, const_cast<unsigned char*>(image.image.data()));
   cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
   if (decoded.empty()) throw InputError(at + ": cannot decode the image (PNG or JPEG expected)");

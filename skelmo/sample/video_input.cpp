@@ -5,13 +5,16 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "skelmo/core/error.h"
+#include "skelmo/core/image_size.h"
 #include "skelmo/sample/subject_framing.h"
 
 namespace skelmo::sample {
@@ -137,8 +140,12 @@ std::vector<cv::Mat> read_frames(const std::string& path, const VideoInputOption
     for (size_t s = 0; s < files.size() && !resampler.full(); ++s) {
       if (!resampler.wanted(int64_t(s))) continue;
       cv::Mat frame;
+      std::ifstream in(files[s], std::ios::binary);
+      const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                             std::istreambuf_iterator<char>());
+      check_image_size(bytes.data(), bytes.size(), files[s].string());  // before decoding
       try {  // OpenCV refuses images over its pixel limit with an exception
-        frame = cv::imread(files[s].string(), cv::IMREAD_COLOR);
+        frame = cv::imdecode(bytes, cv::IMREAD_COLOR);
       } catch (const cv::Exception& e) {
         throw InputError(files[s].string() + ": cannot decode the image (" + e.err + ")");
       }
