@@ -157,7 +157,8 @@ void add_bench_command(CLI::App& app) {
   auto options = std::make_shared<MatmulOptions>();
   options->config.add_to(matmul);
   matmul->add_option("--sizes", options->sizes, "square matrix sides")->delimiter(',');
-  matmul->add_option("--seconds", options->seconds, "time per size")->check(CLI::Range(0.01, 60.0));
+  matmul->add_option("--seconds", options->seconds, "time per size")
+      ->check(finite_range(0.01, 60.0));
   matmul->callback([options] { run_matmul(*options); });
 
   auto* model = bench->add_subcommand(

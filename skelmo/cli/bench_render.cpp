@@ -284,7 +284,7 @@ void add_bench_render_command(CLI::App& bench) {
   command->add_option("--frames", args->frames, "frames of the clip")->check(CLI::Range(1, 10000));
   command->add_option("--triangles", args->triangles, "triangles of the procedural worm")
       ->check(CLI::Range(100, 10000000));
-  command->add_option("--seconds", args->seconds, "time per size")->check(CLI::Range(0.0, 600.0));
+  command->add_option("--seconds", args->seconds, "time per size")->check(finite_range(0.0, 600.0));
   command->add_flag("!--no-blender", args->blender, "skip the Blender comparison");
   command->callback([args] { run_bench_render(*args); });
 }

@@ -28,6 +28,12 @@ E enum_option(const std::string& text, const char* flag) {
   return value;
 }
 
+// A number option's check: finite and in [min, max]. CLI::Range alone lets "nan" through (every
+// comparison with NaN is false) and "inf" where max is not finite.
+CLI::Validator finite_range(double min, double max);
+// --yaw: degrees about +Y, finite and within ten turns.
+CLI::Validator angle_degrees();
+
 // Applies run.* to this process (log level, threads); returns the thread count in use.
 int start_program(const Config& config);
 

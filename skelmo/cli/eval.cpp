@@ -92,7 +92,7 @@ void add_eval_command(CLI::App& app) {
       ->add_option("--framing", args->options.framing,
                    "the video frames this many times the protocol's extent (2: the subject half "
                    "as tall), rendered at as many times --video-size")
-      ->check(CLI::Range(1.0, 8.0));
+      ->check(finite_range(1.0, 8.0));
   command
       ->add_option("--optimize-iterations", args->options.optimize_iterations,
                    "the optimization baseline's steps")

@@ -125,7 +125,8 @@ void add_info_command(CLI::App& app) {
                     "instead of an asset: the configured model's parameters and FLOPs per forward");
   command->add_flag("--json", args->json, "print JSON instead of text");
   command->add_option("--anim", args->anim, "clip name or index for --joints-out");
-  command->add_option("--fps", args->fps, "resampling rate (default: data.fps)");
+  command->add_option("--fps", args->fps, "resampling rate (default: data.fps)")
+      ->check(finite_range(0.0, 1e6));
   command
       ->add_option("--joints-out", args->joints_out,
                    "write the clip's global joint positions (normalized space) as JSON")
@@ -136,8 +137,10 @@ void add_info_command(CLI::App& app) {
       ->type_name("FILE.glb");
   command->add_option("--bvh-out", args->bvh_out, "write the resampled clip as BVH")
       ->type_name("FILE.bvh");
-  command->add_option("--yaw", args->yaw,
-                      "degrees about +Y applied before normalization (asset front not +Z)");
+  command
+      ->add_option("--yaw", args->yaw,
+                   "degrees about +Y applied before normalization (asset front not +Z)")
+      ->check(angle_degrees());
   command->callback([args] {
     const Config config = args->config.resolve().config;
     start_program(config);

@@ -3,8 +3,6 @@
 //   [-c FILE] [--set KEY=VALUE]
 // Animates the rigged asset like the thing in the video (paper Sec. 4.4, 5.1, 5.4):
 // DIR/animated.glb, motion.bvh, joints.json, preview.mp4, sample.json (skelmo/sample/request.h).
-#include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -70,20 +68,13 @@ void add_sample_command(CLI::App& app) {
       ->add_option("--fps", r.video_fps,
                    "input frame rate: of a frames folder (default: data.fps), or instead of a "
                    "video file's own")
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(finite_range(0.0, 1000.0));
   command->add_option("--max-frames", r.max_frames, "use at most this many frames (0 = all)")
       ->check(CLI::Range(0, 1000000));
   command
       ->add_option("--yaw", r.yaw_degrees,
                    "degrees about +Y applied before normalization (asset front not +Z)")
-      ->check(CLI::Validator(
-          [](std::string& text) {
-            const double degrees = std::strtod(text.c_str(), nullptr);  // "nan" parses as NaN
-            return std::isfinite(degrees) && std::abs(degrees) <= 3600.0
-                       ? std::string()
-                       : "'" + text + "' is not an angle in [-3600, 3600] degrees";
-          },
-          "DEG"));
+      ->check(angle_degrees());
   command->add_flag("--no-ema", args->no_ema, "use the raw weights, not their EMA");
   command->callback([args] { run(*args); });
 }
