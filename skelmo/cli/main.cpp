@@ -12,6 +12,18 @@ std::string first_line(const std::string& text) {
   return text.substr(0, text.find('\n'));
 }
 
+// The command argv[1] names, when it is not a flag and not one of the app's commands: CLI11 would
+// answer "A subcommand is required" without naming it. Empty when the name is known.
+std::string unknown_command(CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return "";
+  std::string known;
+  for (const CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (command->get_name() == argv[1]) return "";
+    known += (known.empty() ? "" : ", ") + command->get_name();
+  }
+  return std::string("unknown command '") + argv[1] + "' (commands: " + known + ")";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -32,6 +44,10 @@ int main(int argc, char** argv) {
   skelmo::cli::add_train_command(app);
   skelmo::cli::add_zoo_command(app);
   skelmo::cli::add_dataset_command(app);
+  if (const std::string unknown = unknown_command(app, argc, argv); !unknown.empty()) {
+    std::cerr << "skelmo: error: " << unknown << " (see skelmo --help)\n";
+    return 2;
+  }
   try {
     app.parse(argc, argv);
     return 0;
