@@ -117,7 +117,8 @@ void add_zoo_command(CLI::App& app) {
   sample->add_option("--family", s->family, "morphology family")
       ->check(CLI::IsMember(enum_names(zoo::Family{})));
   sample->add_option("--motion", s->motion, "motion kind (default: the family's first)");
-  sample->add_option("--seed", s->seed, "seed of every random choice");
+  sample->add_option("--seed", s->seed, "seed of every random choice")
+      ->check(CLI::NonNegativeNumber);  // "-1" would wrap to 2^64 - 1
   sample->add_option("--frames", s->frames, "frames")->check(CLI::Range(1, 10000));
   sample->add_option("--size", s->size, "video frame side in pixels")->check(CLI::Range(16, 4096));
   sample->add_option("--out", s->out, "output folder")->required();
@@ -126,7 +127,8 @@ void add_zoo_command(CLI::App& app) {
   auto* sheet = zoo->add_subcommand("sheet", "a contact sheet of every family");
   auto h = std::make_shared<SheetArgs>();
   h->config.add_to(sheet);
-  sheet->add_option("--seed", h->seed, "seed of the first character of each family");
+  sheet->add_option("--seed", h->seed, "seed of the first character of each family")
+      ->check(CLI::NonNegativeNumber);
   sheet->add_option("--per-family", h->per_family, "characters per family")
       ->check(CLI::Range(1, 20));
   sheet->add_option("--size", h->size, "cell side in pixels")->check(CLI::Range(32, 1024));
