@@ -268,6 +268,8 @@ ImportReport import_library(const ImportRequest& request) {
     throw InputError(request.archive +
                      ": no such file (install 0ad-data: scripts/setup.sh --real-data)");
   const Archive archive(request.archive);
+  if (archive.list("art/actors/", ".xml").empty())  // checked before the folder is made
+    throw InputError(request.archive + ": no actors (art/actors/*.xml): not the game's public.zip");
   create_directories_or_throw(request.out, "the import folder");
   ImportReport report;
   nlohmann::json skips = nlohmann::json::array(), characters = nlohmann::json::array();
