@@ -22,6 +22,9 @@ void run_export(const ExportArgs& args) {
     throw InputError("export: give exactly one of --run DIR and --checkpoint FILE");
   if (!args.run.empty() && !std::filesystem::is_directory(args.run))
     throw InputError("--run " + args.run + ": not a run directory");
+  const std::filesystem::path folder = std::filesystem::path(args.out).parent_path();
+  if (!folder.empty() && !std::filesystem::is_directory(folder))  // before reading the checkpoint
+    throw InputError("--out " + args.out + ": no folder '" + folder.string() + "'");
   const auto loaded =
       train::export_model(args.run.empty() ? args.checkpoint : args.run, args.out, !args.no_ema);
   log::get("export")->info("{} (step {}, {} weights) -> {} ({:.1f} MB)", loaded.path, loaded.step,
