@@ -8,6 +8,7 @@
 //   skelmo dataset stats DIR --out REPORT_DIR
 //     counts per category and motion (stats.md), joints.png, frames.png, characters.png,
 //     videos.png
+#include <filesystem>
 #include <memory>
 
 #include "skelmo/cli/commands.h"
@@ -78,7 +79,15 @@ struct StatsArgs {
 
 void run_stats(const StatsArgs& args) {
   const auto dataset = data::Dataset::open(args.dir);
-  const data::StatsFiles files = data::write_stats(*dataset, args.out);
+  std::error_code ec;
+  const bool existed = std::filesystem::exists(args.out, ec);
+  data::StatsFiles files;
+  try {  // the samples are read while the report is written: a damaged one leaves no half report
+    files = data::write_stats(*dataset, args.out);
+  } catch (...) {
+    if (!existed) std::filesystem::remove_all(args.out, ec);
+    throw;
+  }
   log::get("dataset")->info("{} samples -> {}, {}, {}, {}, {}", dataset->samples().size(),
                             files.markdown, files.joints_png, files.frames_png, files.sheet_png,
                             files.videos_png);
