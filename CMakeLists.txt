@@ -259,6 +259,7 @@ set(SKELMO_TEST_TORCH_SOURCES
 set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_asset.cpp
   tests/test_asset_build.cpp
+  tests/test_bad_input.cpp
   tests/test_cli.cpp
   tests/test_config.cpp
   tests/test_core.cpp
@@ -274,7 +275,7 @@ skelmo_target_defaults(skelmo_tests)
 target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json
                       PkgConfig::LIBZIP)
 target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
-set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(tests/test_cli.cpp tests/test_bad_input.cpp tests/test_asset.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")
 add_dependencies(skelmo_tests skelmo_cli)
 
