@@ -22,6 +22,7 @@
 #include "gltf_builder.h"
 #include "helpers.h"
 #include "skelmo/asset/bvh.h"
+#include "skelmo/asset/gltf_import.h"
 #include "skelmo/core/config_io.h"
 #include "skelmo/core/error.h"
 
@@ -260,74 +261,112 @@ struct Row {
 
 namespace {
 
+// `skelmo config -c F ... --set K=V ...` in this process: load_config, the call the command
+// makes (a process each would cost LibTorch's start, most of this test's time).
+void config_line(const std::string& line) {
+  std::istringstream words(line);
+  std::vector<std::string> files, overrides;
+  for (std::string word, value; words >> word;)
+    if ((word == "-c" || word == "--set") && words >> value)
+      (word == "-c" ? files : overrides).push_back(value);
+  skelmo::load_config(files, overrides);
+}
+
+// `skelmo info ASSET [--set K=V ...]` in this process: the import the command makes.
+void info_line(const std::string& line) {
+  std::istringstream words(line);
+  std::string asset;
+  std::vector<std::string> overrides;
+  for (std::string word, value; words >> word;)
+    if (word == "--set" && words >> value)
+      overrides.push_back(value);
+    else if (word != "info")
+      asset = word;
+  skelmo::import_gltf(asset,
+                      skelmo::import_options(skelmo::load_config({}, overrides).config.data));
+}
+
+// The rows read in this process by `reader` (config_line, info_line), but those named in `cli`:
+// those run skelmo, as the rows whose reader could hang (under a timeout) or write on stderr.
+std::vector<Row> in_process(std::vector<Row> rows, const std::vector<std::string>& cli,
+                            const std::function<void(const std::string&)>& reader) {
+  for (Row& row : rows)
+    if (std::find(cli.begin(), cli.end(), row.name) == cli.end()) row.library = reader;
+  return rows;
+}
+
 // .gltf files reading outside their folder, or what is not a regular file.
 std::vector<Row> asset_access_rows() {
-  return {
-      {"gltf buffer uri ../../x (no such file)",
-       [](const TempDir& d) { return "info " + rig_with_uri(d, "../../x.bin"); },
-       2,
-       {"a.gltf", "../../x.bin", "not found"}},
-      {"gltf buffer uri ../x (a file outside)",
-       [](const TempDir& d) {
-         d.write("x.bin", std::string(200, 'x'));
-         return "info " + rig_with_uri(d, "../x.bin");
-       },
-       2,
-       {"a.gltf", "x.bin", "outside the asset's folder", "refused"}},
-      {"gltf buffer uri percent-encoded ..",
-       [](const TempDir& d) {
-         d.write("x.bin", std::string(200, 'x'));
-         return "info " + rig_with_uri(d, "%2E%2E/x.bin");
-       },
-       2,
-       {"a.gltf", "x.bin", "outside the asset's folder", "refused"}},
-      {"gltf buffer uri absolute path",
-       [](const TempDir& d) { return "info " + rig_with_uri(d, "/etc/passwd"); },
-       2,
-       {"a.gltf", "/etc/passwd"}},
-      {"gltf buffer uri file:// scheme",
-       [](const TempDir& d) { return "info " + rig_with_uri(d, "file:///etc/passwd"); },
-       2,
-       {"a.gltf", "file:///etc/passwd"}},
-      {"gltf buffer uri http:// scheme",
-       [](const TempDir& d) { return "info " + rig_with_uri(d, "http://example.com/x.bin"); },
-       2,
-       {"a.gltf", "http://example.com/x.bin"}},
-      {"gltf buffer uri a FIFO",
-       [](const TempDir& d) {
-         const std::string file = rig_with_uri(d, "fifo.bin");
-         REQUIRE(mkfifo(d.path("asset/fifo.bin").c_str(), 0600) == 0);
-         return "info " + file;
-       },
-       2,
-       {"a.gltf", "fifo.bin", "not a regular file"}},
-      {"gltf buffer uri a directory",
-       [](const TempDir& d) {
-         fs::create_directories(d.path("asset/sub"));
-         return "info " + rig_with_uri(d, "sub");
-       },
-       2,
-       {"a.gltf", "sub", "not a regular file"}},
-      {"gltf image uri ../x.png (a file outside)",
-       [](const TempDir& d) {
-         d.write("x.png", "png");
-         return "info " + rig_with_image(d, "../x.png");
-       },
-       2,
-       {"a.gltf", "x.png", "outside the asset's folder", "refused"}},
-      {"gltf image uri a FIFO",
-       [](const TempDir& d) {
-         const std::string file = rig_with_image(d, "fifo.png");
-         REQUIRE(mkfifo(d.path("asset/fifo.png").c_str(), 0600) == 0);
-         return "info " + file;
-       },
-       2,
-       {"a.gltf", "fifo.png", "not a regular file"}},
-      {"glb JSON chunk nested 100,000 deep",
-       [](const TempDir& d) { return "info " + deep_glb(d, 100000); },
-       2,
-       {"deep.glb", "JSON nested deeper than 64"}},
-  };
+  const std::vector<std::string> cli = {"gltf buffer uri a FIFO", "gltf image uri a FIFO",
+                                        "glb JSON chunk nested 100,000 deep"};
+  return in_process(
+      {
+          {"gltf buffer uri ../../x (no such file)",
+           [](const TempDir& d) { return "info " + rig_with_uri(d, "../../x.bin"); },
+           2,
+           {"a.gltf", "../../x.bin", "not found"}},
+          {"gltf buffer uri ../x (a file outside)",
+           [](const TempDir& d) {
+             d.write("x.bin", std::string(200, 'x'));
+             return "info " + rig_with_uri(d, "../x.bin");
+           },
+           2,
+           {"a.gltf", "x.bin", "outside the asset's folder", "refused"}},
+          {"gltf buffer uri percent-encoded ..",
+           [](const TempDir& d) {
+             d.write("x.bin", std::string(200, 'x'));
+             return "info " + rig_with_uri(d, "%2E%2E/x.bin");
+           },
+           2,
+           {"a.gltf", "x.bin", "outside the asset's folder", "refused"}},
+          {"gltf buffer uri absolute path",
+           [](const TempDir& d) { return "info " + rig_with_uri(d, "/etc/passwd"); },
+           2,
+           {"a.gltf", "/etc/passwd"}},
+          {"gltf buffer uri file:// scheme",
+           [](const TempDir& d) { return "info " + rig_with_uri(d, "file:///etc/passwd"); },
+           2,
+           {"a.gltf", "file:///etc/passwd"}},
+          {"gltf buffer uri http:// scheme",
+           [](const TempDir& d) { return "info " + rig_with_uri(d, "http://example.com/x.bin"); },
+           2,
+           {"a.gltf", "http://example.com/x.bin"}},
+          {"gltf buffer uri a FIFO",
+           [](const TempDir& d) {
+             const std::string file = rig_with_uri(d, "fifo.bin");
+             REQUIRE(mkfifo(d.path("asset/fifo.bin").c_str(), 0600) == 0);
+             return "info " + file;
+           },
+           2,
+           {"a.gltf", "fifo.bin", "not a regular file"}},
+          {"gltf buffer uri a directory",
+           [](const TempDir& d) {
+             fs::create_directories(d.path("asset/sub"));
+             return "info " + rig_with_uri(d, "sub");
+           },
+           2,
+           {"a.gltf", "sub", "not a regular file"}},
+          {"gltf image uri ../x.png (a file outside)",
+           [](const TempDir& d) {
+             d.write("x.png", "png");
+             return "info " + rig_with_image(d, "../x.png");
+           },
+           2,
+           {"a.gltf", "x.png", "outside the asset's folder", "refused"}},
+          {"gltf image uri a FIFO",
+           [](const TempDir& d) {
+             const std::string file = rig_with_image(d, "fifo.png");
+             REQUIRE(mkfifo(d.path("asset/fifo.png").c_str(), 0600) == 0);
+             return "info " + file;
+           },
+           2,
+           {"a.gltf", "fifo.png", "not a regular file"}},
+          {"glb JSON chunk nested 100,000 deep",
+           [](const TempDir& d) { return "info " + deep_glb(d, 100000); },
+           2,
+           {"deep.glb", "JSON nested deeper than 64"}},
+      },
+      cli, info_line);
 }
 
 // A glTF file's fields: limits and what the spec does not allow.
@@ -339,134 +378,143 @@ std::vector<Row> asset_field_rows() {
       return "info " + b.write(d.path(name));
     };
   };
-  return {
-      {"asset over the 2 GiB limit (sparse)",
-       [](const TempDir& d) {
-         const std::string file = write_bytes(d.path("big.glb"), "glTF");
-         fs::resize_file(file, uintmax_t(3) << 30);
-         return "info " + file;
-       },
-       2,
-       {"big.glb", "more than the 2 GiB limit"}},
-      {"skeleton over data.max_joints",
-       [](const TempDir& d) {
-         return "info " + tiny_rig().write(d.path("rig.glb")) + " --set data.max_joints=2";
-       },
-       2,
-       {"rig.glb", "skin 0", "3 joints", "data.max_joints = 2"}},
-      {"accessor count beyond its buffer view",
-       changed("count.glb", [](GltfBuilder& b) { b.doc["accessors"][0]["count"] = 100000; }),
-       2,
-       {"count.glb", "accessor 0", "100000 elements", "exceed bufferView"}},
-      {"texture PNG claiming 60000 x 60000",
-       [](const TempDir& d) { return "info " + rig_with_texture(d, 60000, 60000); },
-       2,
-       {"tex.glb", "image 0", "60000 x 60000", "16384"}},
-      {"texture PNG claiming 20000 x 20000",
-       [](const TempDir& d) { return "info " + rig_with_texture(d, 20000, 20000); },
-       2,
-       {"tex.glb", "image 0", "20000 x 20000", "16384"}},
-      {"asset.version 1.0",
-       changed("v1.glb", [](GltfBuilder& b) { b.doc["asset"]["version"] = "1.0"; }),
-       2,
-       {"v1.glb", "asset.version is '1.0'", "glTF 2.x"}},
-      {"asset.version 3.0",
-       changed("v3.glb", [](GltfBuilder& b) { b.doc["asset"]["version"] = "3.0"; }),
-       2,
-       {"v3.glb", "asset.version is '3.0'"}},
-      {"node matrix of 15 numbers",
-       changed("m.glb",
+  const std::vector<std::string> cli = {"asset over the 2 GiB limit (sparse)",
+                                        "texture PNG claiming 60000 x 60000",
+                                        "texture PNG claiming 20000 x 20000"};
+  return in_process(
+      {
+          {"asset over the 2 GiB limit (sparse)",
+           [](const TempDir& d) {
+             const std::string file = write_bytes(d.path("big.glb"), "glTF");
+             fs::resize_file(file, uintmax_t(3) << 30);
+             return "info " + file;
+           },
+           2,
+           {"big.glb", "more than the 2 GiB limit"}},
+          {"skeleton over data.max_joints",
+           [](const TempDir& d) {
+             return "info " + tiny_rig().write(d.path("rig.glb")) + " --set data.max_joints=2";
+           },
+           2,
+           {"rig.glb", "skin 0", "3 joints", "data.max_joints = 2"}},
+          {"accessor count beyond its buffer view",
+           changed("count.glb", [](GltfBuilder& b) { b.doc["accessors"][0]["count"] = 100000; }),
+           2,
+           {"count.glb", "accessor 0", "100000 elements", "exceed bufferView"}},
+          {"texture PNG claiming 60000 x 60000",
+           [](const TempDir& d) { return "info " + rig_with_texture(d, 60000, 60000); },
+           2,
+           {"tex.glb", "image 0", "60000 x 60000", "16384"}},
+          {"texture PNG claiming 20000 x 20000",
+           [](const TempDir& d) { return "info " + rig_with_texture(d, 20000, 20000); },
+           2,
+           {"tex.glb", "image 0", "20000 x 20000", "16384"}},
+          {"asset.version 1.0",
+           changed("v1.glb", [](GltfBuilder& b) { b.doc["asset"]["version"] = "1.0"; }),
+           2,
+           {"v1.glb", "asset.version is '1.0'", "glTF 2.x"}},
+          {"asset.version 3.0",
+           changed("v3.glb", [](GltfBuilder& b) { b.doc["asset"]["version"] = "3.0"; }),
+           2,
+           {"v3.glb", "asset.version is '3.0'"}},
+          {"node matrix of 15 numbers",
+           changed(
+               "m.glb",
                [](GltfBuilder& b) { b.doc["nodes"][1]["matrix"] = std::vector<double>(15, 0.0); }),
-       2,
-       {"m.glb", "node 1", "matrix has 15 numbers"}},
-      {"positions stored as unsigned bytes",
-       changed("u8.glb", [](GltfBuilder& b) { b.doc["accessors"][0]["componentType"] = 5121; }),
-       2,
-       {"u8.glb", "POSITION", "componentType 5121 is not allowed"}},
-      {"JSON number 1e999 (Inf) in a translation",
-       [](const TempDir& d) {
-         std::string text = tiny_rig().gltf_text();
-         const std::string from = "\"translation\":[0,1,0]";
-         text.replace(text.find(from), from.size(), "\"translation\":[0,1e999,0]");
-         return "info " + d.write("inf.gltf", text);
-       },
-       2,
-       {"inf.gltf", "number overflow", "1e999"}},
-      {"node parent cycle",
-       changed("cycle.glb",
-               [](GltfBuilder& b) {
-                 b.doc["nodes"][2]["children"] = {0};
-                 b.doc["scenes"][0]["nodes"] = {3};
-               }),
-       2,
-       {"cycle.glb", "parent cycle"}},
-      {"no skin",
-       changed("box.glb",
-               [](GltfBuilder& b) {
-                 b.doc.erase("skins");
-                 b.doc["nodes"][3].erase("skin");
-               }),
-       2,
-       {"box.glb", "no skin"}},
-      {"animation output shorter than its input",
-       changed("keys.glb",
-               [](GltfBuilder& b) {
-                 const int output = b.doc["animations"][0]["samplers"][0]["output"];
-                 b.doc["accessors"][output]["count"] = 1;
-               }),
-       2,
-       {"keys.glb", "animation 'Bend' channel 0", "2 keyframe times but 1 rotation"}},
-  };
+           2,
+           {"m.glb", "node 1", "matrix has 15 numbers"}},
+          {"positions stored as unsigned bytes",
+           changed("u8.glb", [](GltfBuilder& b) { b.doc["accessors"][0]["componentType"] = 5121; }),
+           2,
+           {"u8.glb", "POSITION", "componentType 5121 is not allowed"}},
+          {"JSON number 1e999 (Inf) in a translation",
+           [](const TempDir& d) {
+             std::string text = tiny_rig().gltf_text();
+             const std::string from = "\"translation\":[0,1,0]";
+             text.replace(text.find(from), from.size(), "\"translation\":[0,1e999,0]");
+             return "info " + d.write("inf.gltf", text);
+           },
+           2,
+           {"inf.gltf", "number overflow", "1e999"}},
+          {"node parent cycle",
+           changed("cycle.glb",
+                   [](GltfBuilder& b) {
+                     b.doc["nodes"][2]["children"] = {0};
+                     b.doc["scenes"][0]["nodes"] = {3};
+                   }),
+           2,
+           {"cycle.glb", "parent cycle"}},
+          {"no skin",
+           changed("box.glb",
+                   [](GltfBuilder& b) {
+                     b.doc.erase("skins");
+                     b.doc["nodes"][3].erase("skin");
+                   }),
+           2,
+           {"box.glb", "no skin"}},
+          {"animation output shorter than its input",
+           changed("keys.glb",
+                   [](GltfBuilder& b) {
+                     const int output = b.doc["animations"][0]["samplers"][0]["output"];
+                     b.doc["accessors"][output]["count"] = 1;
+                   }),
+           2,
+           {"keys.glb", "animation 'Bend' channel 0", "2 keyframe times but 1 rotation"}},
+      },
+      cli, info_line);
 }
 
 // Asset paths.
 std::vector<Row> asset_path_rows() {
   auto rig = [](const TempDir& d) { return tiny_rig().write(d.path("rig.glb")); };
-  return {
-      {"asset path a directory",
-       [](const TempDir& d) {
-         fs::create_directories(d.path("folder.glb"));
-         return "info " + d.path("folder.glb");
-       },
-       2,
-       {"folder.glb", "not a regular file"}},
-      {"asset missing",
-       [](const TempDir& d) { return "info " + d.path("none.glb"); },
-       2,
-       {"none.glb", "cannot open file"}},
-      {"asset path of 5,000 characters",
-       [](const TempDir& d) { return "info " + d.path(std::string(4996, 'a') + ".glb"); },
-       2,
-       {"aaaa.glb", "cannot open file"}},
-      {"asset unreadable (chmod 000)",
-       [rig](const TempDir& d) {
-         const std::string file = rig(d);
-         fs::permissions(file, fs::perms::none);
-         return "info " + file;
-       },
-       2,
-       {"rig.glb", "cannot open file"},
-       {},
-       nullptr,
-       "",
-       true},
-      {"asset empty",
-       [](const TempDir& d) { return "info " + d.write("empty.glb", ""); },
-       2,
-       {"empty.glb", "empty file"}},
-      {"asset truncated GLB",
-       [](const TempDir& d) {
-         const auto bytes = tiny_rig().glb();
-         return "info " +
-                write_bytes(d.path("cut.glb"), std::string(bytes.begin(), bytes.begin() + 60));
-       },
-       2,
-       {"cut.glb", "cannot read GLB"}},
-      {"asset text, not glTF",
-       [](const TempDir& d) { return "info " + d.write("t.gltf", "hi"); },
-       2,
-       {"t.gltf", "cannot read glTF JSON"}},
-  };
+  const std::vector<std::string> cli = {"asset unreadable (chmod 000)"};
+  return in_process(
+      {
+          {"asset path a directory",
+           [](const TempDir& d) {
+             fs::create_directories(d.path("folder.glb"));
+             return "info " + d.path("folder.glb");
+           },
+           2,
+           {"folder.glb", "not a regular file"}},
+          {"asset missing",
+           [](const TempDir& d) { return "info " + d.path("none.glb"); },
+           2,
+           {"none.glb", "cannot open file"}},
+          {"asset path of 5,000 characters",
+           [](const TempDir& d) { return "info " + d.path(std::string(4996, 'a') + ".glb"); },
+           2,
+           {"aaaa.glb", "cannot open file"}},
+          {"asset unreadable (chmod 000)",
+           [rig](const TempDir& d) {
+             const std::string file = rig(d);
+             fs::permissions(file, fs::perms::none);
+             return "info " + file;
+           },
+           2,
+           {"rig.glb", "cannot open file"},
+           {},
+           nullptr,
+           "",
+           true},
+          {"asset empty",
+           [](const TempDir& d) { return "info " + d.write("empty.glb", ""); },
+           2,
+           {"empty.glb", "empty file"}},
+          {"asset truncated GLB",
+           [](const TempDir& d) {
+             const auto bytes = tiny_rig().glb();
+             return "info " +
+                    write_bytes(d.path("cut.glb"), std::string(bytes.begin(), bytes.begin() + 60));
+           },
+           2,
+           {"cut.glb", "cannot read GLB"}},
+          {"asset text, not glTF",
+           [](const TempDir& d) { return "info " + d.write("t.gltf", "hi"); },
+           2,
+           {"t.gltf", "cannot read glTF JSON"}},
+      },
+      cli, info_line);
 }
 
 // skelmo info's flags.
@@ -563,25 +611,6 @@ std::vector<Row> bvh_rows() {
   };
 }
 
-// `skelmo config -c F ... --set K=V ...` in this process: load_config, the call the command
-// makes (a process each would cost LibTorch's start, most of this test's time).
-void config_line(const std::string& line) {
-  std::istringstream words(line);
-  std::vector<std::string> files, overrides;
-  for (std::string word, value; words >> word;)
-    if ((word == "-c" || word == "--set") && words >> value)
-      (word == "-c" ? files : overrides).push_back(value);
-  skelmo::load_config(files, overrides);
-}
-
-// The rows in this process through config_line, but those named in `cli` (which run skelmo:
-// those that could hang it run under a timeout).
-std::vector<Row> in_process(std::vector<Row> rows, const std::vector<std::string>& cli) {
-  for (Row& row : rows)
-    if (std::find(cli.begin(), cli.end(), row.name) == cli.end()) row.library = config_line;
-  return rows;
-}
-
 // Config files, their includes and --set.
 std::vector<Row> config_file_rows() {
   auto file = [](std::string name, std::string text) {
@@ -669,7 +698,7 @@ std::vector<Row> config_file_rows() {
           {"YAML syntax error", file("syntax.yaml", "train: [\n"), 2, {"syntax.yaml"}},
           {"a section that is not a map", file("s.yaml", "train: 3\n"), 2, {"s.yaml", "train"}},
       },
-      cli);
+      cli, config_line);
 }
 
 std::vector<Row> config_set_rows() {
@@ -701,7 +730,7 @@ std::vector<Row> config_set_rows() {
            2,
            {"frobnicate", "unknown command"}},
       },
-      cli);
+      cli, config_line);
 }
 
 // skelmo zoo.
