@@ -46,12 +46,6 @@ void run_sample(const SampleArgs& args) {
   const Motion motion =
       zoo::make_motion(character, kind, args.seed, args.frames, float(resolved.config.data.fps));
 
-  create_directories_or_throw(args.out, "--out");
-  const Asset asset = make_asset(character.name, character.skeleton, character.mesh);
-  GlbExportOptions glb;
-  glb.clip_name = to_string(kind);
-  export_glb(asset, motion, args.out + "/character.glb", glb);
-
   render::VideoOptions video_options;
   video_options.frames = args.frames;
   video_options.size = args.size;
@@ -61,6 +55,12 @@ void run_sample(const SampleArgs& args) {
   const render::Video video =
       render::render_video(character.mesh, character.skeleton, motion, video_options,
                            int(resolved.config.data.max_render_size));
+  // Written once the video is rendered: a refused one leaves no folder.
+  create_directories_or_throw(args.out, "--out");
+  const Asset asset = make_asset(character.name, character.skeleton, character.mesh);
+  GlbExportOptions glb;
+  glb.clip_name = to_string(kind);
+  export_glb(asset, motion, args.out + "/character.glb", glb);
   render::write_video(args.out, video, character.skeleton, asset.normalization);
   logger->info(
       "{} ({}, seed {}): {} joints, {} triangles, motion {} of {} frames -> {}/character.glb, "

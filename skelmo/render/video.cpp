@@ -46,6 +46,14 @@ Video render_video(const SkinnedMesh& mesh, const Skeleton& skeleton, const Moti
   if (L < 1)
     throw InputError("render: no frames to render (motion has " + std::to_string(motion.frames) +
                      ", asked for " + std::to_string(options.frames) + ")");
+  // The frames are held in memory until written: 10,000 frames of 2048 x 2048 are 126 GB.
+  constexpr double kMaxVideoBytes = double(uint64_t(4) << 30);
+  const double bytes = double(L) * options.size * options.size * 3;
+  if (bytes > kMaxVideoBytes)
+    throw InputError("render: " + std::to_string(L) + " frames of " + std::to_string(options.size) +
+                     " x " + std::to_string(options.size) + " pixels are " +
+                     std::to_string(int64_t(bytes / 1e9)) +
+                     " GB in memory, more than the 4 GiB limit (fewer frames or a smaller size)");
   RenderMesh posed = to_render_mesh(mesh);
   check_mesh(posed);
   Rasterizer rasterizer;
