@@ -761,6 +761,13 @@ std::vector<Row> zoo_rows() {
        2,
        {"--frames"},
        {"o"}},
+      {"zoo sample --frames 10000 --size 2048 (126 GB of frames)",
+       [](const TempDir& d) {
+         return "zoo sample --family fish --frames 10000 --size 2048 --out " + d.path("o");
+       },
+       2,
+       {"10000 frames of 2048 x 2048 pixels", "more than the 4 GiB limit"},
+       {"o"}},
       {"zoo sample --seed -1",
        [](const TempDir& d) { return "zoo sample --seed -1 --frames 2 --out " + d.path("o"); },
        2,
@@ -800,6 +807,18 @@ std::vector<Row> render_import_rows() {
        [rig](const TempDir& d) { return "render " + rig(d) + " --anim 5 --out " + d.path("o"); },
        2,
        {"rig.glb", "5"},
+       {"o"}},
+      {"render --frames 100000 --size 2048 of a 1000-second clip",
+       [](const TempDir& d) {
+         auto b = tiny_rig();
+         b.doc["animations"].clear();
+         b.add_animation("Long",
+                         {{1, "rotation", {0, 1000}, {0, 0, 0, 1, 0, 0, 0.7071f, 0.7071f}}});
+         return "render " + b.write(d.path("long.glb")) + " --frames 100000 --size 2048 --out " +
+                d.path("o");
+       },
+       2,
+       {"24001 frames of 2048 x 2048 pixels", "more than the 4 GiB limit"},
        {"o"}},
       {"render --out an existing file",
        [rig](const TempDir& d) {
