@@ -32,7 +32,7 @@ void verify_zip_checksums(const std::string& path, const std::string& what) {
     zip_error_init_with_code(&error, code);
     const std::string message = zip_error_strerror(&error);
     zip_error_fini(&error);
-    throw InputError(where + ": damaged or not a zip archive (" + message + ")");
+    throw InputError(where + ": cannot be read: damaged or not a zip archive (" + message + ")");
   }
   std::vector<char> buffer(1 << 16);
   const zip_int64_t count = zip_get_num_entries(zip.get(), 0);

@@ -1,7 +1,9 @@
 #include "skelmo/data/dataset.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <type_traits>
 
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
@@ -44,7 +46,12 @@ class SlotReader {
       throw InputError(shard_.path + ": tensor '" + name + "': expected " + to_string(dtype) +
                        " of shape " + nlohmann::json(shape).dump() + ", found " +
                        to_string(t.dtype) + " " + nlohmann::json(t.shape).dump());
-    return t.values<T>();
+    std::vector<T> values = t.values<T>();
+    if constexpr (std::is_floating_point_v<T>)  // a NaN would train on or be scored silently
+      for (const T v : values)
+        if (!std::isfinite(v))
+          throw InputError(shard_.path + ": tensor '" + name + "' holds values that are not finite");
+    return values;
   }
   bool has(const char* field) const { return shard_.entries.count(slot_name(slot_, field)) > 0; }
   int64_t length(const char* field) const {

@@ -147,6 +147,20 @@ CheckpointFile::CheckpointFile(const std::string& path) : path_(path) {
   }
 }
 
+namespace {
+
+// A file can hold readable but non-finite weights (saved from a diverged run, or edited); they
+// would train on as NaN loss or reach IK as NaN joints.
+void check_finite(const torch::nn::Module& model, const std::string& path) {
+  torch::NoGradGuard no_grad;
+  for (const auto& named : model.named_parameters())
+    if (!torch::isfinite(named.value()).all().item<bool>())
+      throw InputError(path + ": weight '" + named.key() +
+                       "' holds NaN or Inf (a damaged checkpoint)");
+}
+
+}  // namespace
+
 void CheckpointFile::load_model(torch::nn::Module& model, bool ema) {
   const char* part = ema && has_ema_ ? "ema" : "model";
   const auto before = shapes(model);
@@ -161,6 +175,7 @@ void CheckpointFile::load_model(torch::nn::Module& model, bool ema) {
   if (shapes(model) != before)
     throw InputError("checkpoint '" + path_ + "': its " + part +
                      " weights have other shapes than the model of its config");
+  check_finite(model, path_);
 }
 
 namespace {
@@ -199,6 +214,7 @@ std::vector<std::string> CheckpointFile::load_matching(torch::nn::Module& model)
   archive_.read(has_ema_ ? "ema" : "model", sub);
   std::vector<std::string> missing;
   copy_matching(model, sub, "", path_, missing);
+  check_finite(model, path_);
   return missing;
 }
 
@@ -280,12 +296,6 @@ LoadedModel load_model(const std::string& checkpoint_or_run_dir, bool ema) {
   model_config.video.weights.clear();
   model::SkelMoModel model(model_config);
   file.load_model(*model, ema);
-  // A damaged file can hold readable but non-finite weights; they would reach IK as NaN joints.
-  torch::NoGradGuard no_grad;
-  for (const auto& named : model->named_parameters())
-    if (!torch::isfinite(named.value()).all().item<bool>())
-      throw InputError(path + ": weight '" + named.key() +
-                       "' holds NaN or Inf (a damaged checkpoint)");
   model->eval();
   return {file.config(), model, file.state().step, path};
 }
