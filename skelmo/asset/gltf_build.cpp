@@ -11,52 +11,12 @@
 #include <sstream>
 
 #include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/gltf_source.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 
 namespace skelmo {
 namespace {
-
-constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
-
-// Appends views and accessors to one buffer.
-struct ModelWriter {
-  tinygltf::Model& model;
-  std::vector<unsigned char>& data;
-
-  int view(const void* bytes, size_t size, int target) {
-    while (data.size() % 4) data.push_back(0);
-    tinygltf::BufferView v;
-    v.buffer = 0;
-    v.byteOffset = data.size();
-    v.byteLength = size;
-    v.target = target;
-    const auto* p = static_cast<const unsigned char*>(bytes);
-    data.insert(data.end(), p, p + size);
-    model.bufferViews.push_back(v);
-    return int(model.bufferViews.size()) - 1;
-  }
-
-  template <class T>
-  int accessor(const std::vector<T>& values, int component, int type, int width, int target,
-               bool bounds = false) {
-    tinygltf::Accessor a;
-    a.bufferView = view(values.data(), values.size() * sizeof(T), target);
-    a.componentType = component;
-    a.type = type;
-    a.count = values.size() / width;
-    if (bounds) {  // POSITION must carry min and max
-      a.minValues.assign(width, std::numeric_limits<double>::infinity());
-      a.maxValues.assign(width, -std::numeric_limits<double>::infinity());
-      for (size_t i = 0; i < values.size(); ++i) {
-        a.minValues[i % width] = std::min<double>(a.minValues[i % width], values[i]);
-        a.maxValues[i % width] = std::max<double>(a.maxValues[i % width], values[i]);
-      }
-    }
-    model.accessors.push_back(a);
-    return int(model.accessors.size()) - 1;
-  }
-};
 
 std::vector<float> flat(const std::vector<Eigen::Vector3f>& v) {
   std::vector<float> out;

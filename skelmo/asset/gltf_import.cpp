@@ -51,20 +51,13 @@ bool read_referenced_file(std::vector<unsigned char>* out, std::string* err,
                           const std::string& path, void* user) {
   namespace fs = std::filesystem;
   const fs::path& root = *static_cast<const fs::path*>(user);
+  *err = confinement_problem(root, path);
+  if (!err->empty()) return false;
   std::error_code ec;
   const fs::path file = fs::weakly_canonical(path, ec);
-  const auto [end, _] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
-  if (ec || end != root.end()) {
-    *err = "outside the asset's folder " + root.string() + ": refused";
-    return false;
-  }
-  if (!fs::is_regular_file(file, ec)) {
-    *err = "not a regular file: refused";
-    return false;
-  }
   const uintmax_t size = fs::file_size(file, ec);
-  if (ec || size > kMaxReferencedFile) {
-    *err = ec ? "cannot read its size" : "larger than 2 GiB: refused";
+  if (ec) {
+    *err = "cannot read its size";
     return false;
   }
   std::ifstream in(file, std::ios::binary);
@@ -109,33 +102,13 @@ void check_json_depth(const unsigned char* begin, const unsigned char* end,
   }
 }
 
-// The file's bytes: a regular file under 2 GiB (the GLB's own limit is 4 GiB; rigs are MBs).
-std::vector<unsigned char> read_asset_bytes(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError(
-        path + (std::filesystem::exists(path, ec) ? ": not a regular file" : ": cannot open file"));
-  const uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path + ": cannot read its size");
-  if (size > kMaxReferencedFile)
-    throw InputError(path + ": " + std::to_string(size) + " bytes, more than the 2 GiB limit");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::vector<unsigned char> bytes(static_cast<size_t>(size));
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size)))
-    throw InputError(path + ": cannot read file");
-  if (bytes.empty()) throw InputError(path + ": empty file");
-  return bytes;
-}
-
 void load_model(const std::string& path, tinygltf::Model& model) {
   const std::vector<unsigned char> bytes = read_asset_bytes(path);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_bytes, nullptr);
   std::string err, warn;
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  std::filesystem::path folder =
-      std::filesystem::weakly_canonical(std::filesystem::absolute(path)).parent_path();
+  std::filesystem::path folder = asset_folder(path);
   loader.SetFsCallbacks(
       {referenced_file_exists, unexpanded, read_referenced_file, no_writes, &folder});
   const bool binary = bytes.size() >= 4 && std::equal(bytes.begin(), bytes.begin() + 4, "glTF");
@@ -397,6 +370,48 @@ std::vector<Eigen::Matrix4f> inverse_binds(const GltfSource& s, const JointTree&
 
 }  // namespace
 
+void check_asset_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(
+        path + (std::filesystem::exists(path, ec) ? ": not a regular file" : ": cannot open file"));
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path + ": cannot read its size");
+  if (size > kMaxReferencedFile)
+    throw InputError(path + ": " + std::to_string(size) + " bytes, more than the 2 GiB limit");
+  if (size == 0) throw InputError(path + ": empty file");
+}
+
+// The file's bytes: a regular file under 2 GiB (the GLB's own limit is 4 GiB; rigs are MBs).
+std::vector<unsigned char> read_asset_bytes(const std::string& path) {
+  check_asset_file(path);
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::vector<unsigned char> bytes(static_cast<size_t>(size));
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size)))
+    throw InputError(path + ": cannot read file");
+  return bytes;
+}
+
+std::string confinement_problem(const std::filesystem::path& folder, const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path file = fs::weakly_canonical(path, ec);
+  const auto [end, _] = std::mismatch(folder.begin(), folder.end(), file.begin(), file.end());
+  if (ec || end != folder.end()) return "outside the asset's folder " + folder.string() + ": refused";
+  if (!fs::is_regular_file(file, ec)) return "not a regular file: refused";
+  const uintmax_t size = fs::file_size(file, ec);
+  if (ec) return "cannot read its size";
+  if (size > kMaxReferencedFile) return "larger than 2 GiB: refused";
+  return "";
+}
+
+std::filesystem::path asset_folder(const std::string& path) {
+  return std::filesystem::weakly_canonical(std::filesystem::absolute(path)).parent_path();
+}
+
 ImportOptions import_options(const DataConfig& data) {
   ImportOptions o;
   o.max_joints = int(data.max_joints);
@@ -406,10 +421,16 @@ ImportOptions import_options(const DataConfig& data) {
 }
 
 Asset import_gltf(const std::string& path, const ImportOptions& options) {
+  tinygltf::Model model;
+  load_model(path, model);
+  return import_model(path, std::move(model), options);
+}
+
+Asset import_model(const std::string& path, tinygltf::Model parsed, const ImportOptions& options) {
   auto source = std::make_shared<GltfSource>();
   GltfSource& s = *source;
   s.file = path;
-  load_model(path, s.model);
+  s.model = std::move(parsed);
   const auto& model = s.model;
   check_extensions(model, path);
   check_nodes(s);

@@ -3,6 +3,8 @@
 // glTF .cpp files include this header.
 #include <tiny_gltf.h>
 
+#include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -61,5 +63,63 @@ void merge_meshes(const GltfSource& s, const std::vector<int>& joint_of_node,
 
 // A node's local TRS; throws on non-finite values.
 Transform node_transform(const tinygltf::Node& node, const std::string& where);
+
+// The checks and steps of import_gltf after the file is parsed, on a model parsed or built in
+// code: `path` is the file it stands for, named in every message.
+Asset import_model(const std::string& path, tinygltf::Model model, const ImportOptions& options);
+
+// Why the file at `path` may not be read as part of an asset whose canonical folder is `folder`
+// ("" when it may): the rule glTF uris follow, for every file an asset refers to.
+std::string confinement_problem(const std::filesystem::path& folder, const std::string& path);
+// The asset's canonical folder, as confinement_problem takes it.
+std::filesystem::path asset_folder(const std::string& path);
+
+// The bytes of an asset file: a regular, non-empty file under 2 GiB, or an InputError naming it.
+std::vector<unsigned char> read_asset_bytes(const std::string& path);
+// The same checks without reading (for importers that open the file themselves).
+void check_asset_file(const std::string& path);
+
+constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
+
+// Appends views and accessors to one buffer (models built in code: gltf_build.cpp,
+// assimp_import.cpp). `data` is the model's buffer 0.
+struct ModelWriter {
+  tinygltf::Model& model;
+  std::vector<unsigned char>& data;
+
+  int view(const void* bytes, size_t size, int target) {
+    while (data.size() % 4) data.push_back(0);
+    tinygltf::BufferView v;
+    v.buffer = 0;
+    v.byteOffset = data.size();
+    v.byteLength = size;
+    v.target = target;
+    const auto* p = static_cast<const unsigned char*>(bytes);
+    data.insert(data.end(), p, p + size);
+    model.bufferViews.push_back(v);
+    return int(model.bufferViews.size()) - 1;
+  }
+
+  template <class T>
+  int accessor(const std::vector<T>& values, int component, int type, int width, int target,
+               bool bounds = false) {
+    tinygltf::Accessor a;
+    a.bufferView = view(values.data(), values.size() * sizeof(T), target);
+    a.componentType = component;
+    a.type = type;
+    a.count = values.size() / width;
+    if (bounds) {  // POSITION must carry min and max
+      a.minValues.assign(width, std::numeric_limits<double>::infinity());
+      a.maxValues.assign(width, -std::numeric_limits<double>::infinity());
+      for (size_t i = 0; i < values.size(); ++i) {
+        a.minValues[i % width] = std::min<double>(a.minValues[i % width], values[i]);
+        a.maxValues[i % width] = std::max<double>(a.maxValues[i % width], values[i]);
+      }
+    }
+    model.accessors.push_back(a);
+    return int(model.accessors.size()) - 1;
+  }
+};
+
 
 }  // namespace skelmo
