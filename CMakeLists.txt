@@ -18,6 +18,7 @@ find_package(TinyGLTF REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(assimp REQUIRED)  # Debian: libassimp-dev (FBX, COLLADA, ... import)
 # Debian's libzip CMake package requires its command-line tools; pkg-config does not.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
@@ -54,6 +55,7 @@ set(SKELMO_CORE_SOURCES
 )
 set(SKELMO_ASSET_SOURCES
   skelmo/asset/animation_sampling.cpp
+  skelmo/asset/assimp_import.cpp
   skelmo/asset/bvh.cpp
   skelmo/asset/gltf_accessor.cpp
   skelmo/asset/gltf_animation.cpp
@@ -62,6 +64,7 @@ set(SKELMO_ASSET_SOURCES
   skelmo/asset/gltf_export.cpp
   skelmo/asset/gltf_import.cpp
   skelmo/asset/gltf_mesh.cpp
+  skelmo/asset/import.cpp
   skelmo/asset/joints_json.cpp
   skelmo/asset/motion.cpp
   skelmo/asset/normalize.cpp
@@ -218,7 +221,7 @@ skelmo_target_defaults(skelmo)
 target_include_directories(skelmo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skelmo
   PUBLIC torch spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::LIBZIP pugixml::pugixml ZLIB::ZLIB
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF assimp::assimp PkgConfig::LIBZIP pugixml::pugixml ZLIB::ZLIB
           ${SQUISH_LIBRARY})
 target_precompile_headers(skelmo PRIVATE <torch/torch.h>)
 set_source_files_properties(skelmo/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
@@ -259,6 +262,7 @@ set(SKELMO_TEST_TORCH_SOURCES
 )
 set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_asset.cpp
+  tests/test_asset_assimp.cpp
   tests/test_asset_build.cpp
   tests/test_cli.cpp
   tests/test_config.cpp
@@ -275,7 +279,7 @@ skelmo_target_defaults(skelmo_tests)
 target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json
                       PkgConfig::LIBZIP)
 target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
-set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp tests/test_asset_assimp.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")
 add_dependencies(skelmo_tests skelmo_cli)
 
