@@ -1,0 +1,196 @@
+// Files read through Assimp (assimp_import.h, import.h): a 3-bone skinned COLLADA strip with one
+// animation written as text here (so CI always runs the path), its bad-input paths, and the
+// skinned FBX files of Debian's assimp-testmodels compared with Assimp's own GLB conversion
+// (`assimp export`, assimp-utils); those cases skip with a message when the packages are absent.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "helpers.h"
+#include "skelmo/asset/assimp_import.h"
+#include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/import.h"
+#include "skelmo/core/error.h"
+
+using namespace skelmo;
+using Catch::Matchers::Contains;
+using skelmo::test::run_skelmo;
+using skelmo::test::TempDir;
+
+namespace {
+
+// A strip of 8 vertices up +Y (rows at y = 0, 1, 2, 3), bones b0 -> b1 -> b2 at y = 0, 1, 2, each
+// row bound to the bone below it (the top row to b2), and clip "bend": b1 turns 45 degrees about
+// Z over 2 s. `skinned` false: the same strip without its controller (a plain mesh).
+std::string collada_strip(bool skinned = true) {
+  const std::string geometry = R"(
+  <library_geometries><geometry id="strip-mesh" name="strip"><mesh>
+    <source id="pos"><float_array id="pos-a" count="24">-0.1 0 0 0.1 0 0 -0.1 1 0 0.1 1 0 -0.1 2 0 0.1 2 0 -0.1 3 0 0.1 3 0</float_array>
+      <technique_common><accessor source="#pos-a" count="8" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+    <vertices id="vtx"><input semantic="POSITION" source="#pos"/></vertices>
+    <triangles count="6"><input semantic="VERTEX" source="#vtx" offset="0"/><p>0 1 3 0 3 2 2 3 5 2 5 4 4 5 7 4 7 6</p></triangles>
+  </mesh></geometry></library_geometries>)";
+  const std::string controller = R"(
+  <library_controllers><controller id="strip-skin"><skin source="#strip-mesh">
+    <bind_shape_matrix>1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1</bind_shape_matrix>
+    <source id="joints"><Name_array id="joints-a" count="3">b0 b1 b2</Name_array>
+      <technique_common><accessor source="#joints-a" count="3" stride="1"><param name="JOINT" type="name"/></accessor></technique_common></source>
+    <source id="binds"><float_array id="binds-a" count="48">1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1 0 0 0 0 1 0 -1 0 0 1 0 0 0 0 1 1 0 0 0 0 1 0 -2 0 0 1 0 0 0 0 1</float_array>
+      <technique_common><accessor source="#binds-a" count="3" stride="16"><param name="TRANSFORM" type="float4x4"/></accessor></technique_common></source>
+    <source id="weights"><float_array id="weights-a" count="1">1</float_array>
+      <technique_common><accessor source="#weights-a" count="1" stride="1"><param name="WEIGHT" type="float"/></accessor></technique_common></source>
+    <joints><input semantic="JOINT" source="#joints"/><input semantic="INV_BIND_MATRIX" source="#binds"/></joints>
+    <vertex_weights count="8"><input semantic="JOINT" source="#joints" offset="0"/><input semantic="WEIGHT" source="#weights" offset="1"/>
+      <vcount>1 1 1 1 1 1 1 1</vcount><v>0 0 0 0 1 0 1 0 2 0 2 0 2 0 2 0</v></vertex_weights>
+  </skin></controller></library_controllers>
+  <library_animations><animation id="bend" name="bend">
+    <source id="t"><float_array id="t-a" count="2">0 2</float_array>
+      <technique_common><accessor source="#t-a" count="2" stride="1"><param name="TIME" type="float"/></accessor></technique_common></source>
+    <source id="angle"><float_array id="angle-a" count="2">0 45</float_array>
+      <technique_common><accessor source="#angle-a" count="2" stride="1"><param name="ANGLE" type="float"/></accessor></technique_common></source>
+    <source id="interp"><Name_array id="interp-a" count="2">LINEAR LINEAR</Name_array>
+      <technique_common><accessor source="#interp-a" count="2" stride="1"><param name="INTERPOLATION" type="name"/></accessor></technique_common></source>
+    <sampler id="s"><input semantic="INPUT" source="#t"/><input semantic="OUTPUT" source="#angle"/><input semantic="INTERPOLATION" source="#interp"/></sampler>
+    <channel source="#s" target="b1/rotZ.ANGLE"/>
+  </animation></library_animations>)";
+  const std::string instance =
+      skinned ? R"(<instance_controller url="#strip-skin"><skeleton>#b0</skeleton></instance_controller>)"
+              : R"(<instance_geometry url="#strip-mesh"/>)";
+  return R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Y_UP</up_axis></asset>)" +
+         geometry + (skinned ? controller : "") + R"(
+  <library_visual_scenes><visual_scene id="scene">
+    <node id="b0" sid="b0" name="b0" type="JOINT"><translate sid="location">0 0 0</translate>
+      <node id="b1" sid="b1" name="b1" type="JOINT"><translate sid="location">0 1 0</translate><rotate sid="rotZ">0 0 1 0</rotate>
+        <node id="b2" sid="b2" name="b2" type="JOINT"><translate sid="location">0 1 0</translate></node>
+      </node>
+    </node>
+    <node id="strip" name="strip">)" +
+         instance + R"(</node>
+  </visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+)";
+}
+
+std::string testmodel(const std::string& relative) {
+  const std::string path = "/usr/share/assimp/models/" + relative;
+  return std::filesystem::exists(path) ? path : "";
+}
+
+bool have_assimp_cli() {
+  return std::system("command -v assimp >/dev/null 2>&1") == 0;
+}
+
+}  // namespace
+
+TEST_CASE("a skinned COLLADA file imports through Assimp: joints, rest, weights, clip",
+          "[asset][assimp]") {
+  TempDir dir;
+  const std::string file = dir.write("strip.dae", collada_strip());
+  const Asset asset = import_asset(file);
+  const Skeleton& sk = asset.skeleton;
+  REQUIRE(sk.num_joints() == 3);
+  CHECK(sk.names == std::vector<std::string>{"b0", "b1", "b2"});
+  CHECK(sk.parents == std::vector<int>{-1, 0, 1});
+  // Rest joints 1 apart on a line, in normalized space: equal bone lengths, collinear.
+  const auto p = sk.rest_positions();
+  CHECK((p[1] - p[0]).norm() == Approx((p[2] - p[1]).norm()).epsilon(1e-4));
+  CHECK((p[1] - p[0]).normalized().dot((p[2] - p[1]).normalized()) == Approx(1).epsilon(1e-5));
+  CHECK(asset.mesh.num_vertices() == 8);
+  CHECK(asset.mesh.faces.size() == 6);
+  CHECK(asset.mesh.max_influences() == 1);
+  // The top row follows b2, the bottom row b0.
+  for (int v = 0; v < 8; ++v) {
+    const int j = asset.mesh.influence_joints[asset.mesh.influence_offsets[v]];
+    const float y = asset.mesh.vertices[v].y() - p[0].y();
+    CHECK(j == (y < 0.5f * (p[1] - p[0]).norm() ? 0 : y < 1.5f * (p[1] - p[0]).norm() ? 1 : 2));
+  }
+  REQUIRE(asset.clips.size() == 1);
+  CHECK(asset.clips[0].duration == Approx(2.0f).margin(1e-4));
+  CHECK(asset.clips[0].frames(24) == 49);
+}
+
+TEST_CASE("Assimp files without a skin, unreadable or unknown are refused naming the file",
+          "[asset][assimp]") {
+  TempDir dir;
+  const std::string plain = dir.write("plain.dae", collada_strip(false));
+  CHECK_THROWS_WITH(import_asset(plain), Contains("plain.dae: no skin") &&
+                                             Contains("SkelMo needs a mesh skinned to joints"));
+  const std::string garbage = dir.write("garbage.fbx", "this is not an FBX file\n");
+  CHECK_THROWS_WITH(import_asset(garbage), Contains("garbage.fbx: Assimp cannot read it"));
+  CHECK_THROWS_AS(import_asset(garbage), InputError);
+  CHECK_THROWS_WITH(import_asset(dir.path("missing.fbx")), Contains("missing.fbx: cannot open"));
+  const std::string empty = dir.write("empty.dae", "");
+  CHECK_THROWS_WITH(import_asset(empty), Contains("empty.dae: empty file"));
+  const std::string other = dir.write("rig.xyz", "x");
+  CHECK_THROWS_WITH(import_asset(other), Contains("rig.xyz: unknown format '.xyz'") &&
+                                             Contains("glb gltf") && Contains("fbx") &&
+                                             Contains("dae"));
+  CHECK(assimp_reads(".FBX"));
+  CHECK_FALSE(assimp_reads(".glb"));  // SkelMo's own glTF path
+}
+
+TEST_CASE("skelmo info reads a COLLADA rig; a file without skin exits 2", "[asset][assimp][cli]") {
+  TempDir dir;
+  const auto ok = run_skelmo("info " + dir.write("strip.dae", collada_strip()));
+  CHECK(ok.code == 0);
+  CHECK_THAT(ok.out + ok.err, Contains("b1"));
+  const auto bad = run_skelmo("info " + dir.write("plain.dae", collada_strip(false)));
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Contains("plain.dae: no skin"));
+}
+
+// The done criterion of the issue: the same joints, rest positions (1e-4 after normalization)
+// and clip lengths as Assimp's own GLB conversion.
+TEST_CASE("assimp-testmodels' skinned FBX files import as their GLB conversions do",
+          "[asset][assimp]") {
+  struct Model {
+    const char* file;
+    int joints;
+  };
+  for (const Model& m : {Model{"FBX/animation_with_skeleton.fbx", 15}, Model{"FBX/huesitos.fbx", 9}}) {
+    const std::string file = testmodel(m.file);
+    if (file.empty()) {
+      WARN(std::string(m.file) + ": not installed (apt-get install assimp-testmodels): skipped");
+      continue;
+    }
+    INFO(file);
+    const Asset asset = import_asset(file);
+    CHECK(asset.skeleton.num_joints() == m.joints);
+    REQUIRE(asset.clips.size() == 1);
+    CHECK(asset.clips[0].duration > 0);
+    if (!have_assimp_cli()) {
+      WARN("assimp (assimp-utils) not installed: the comparison with its GLB conversion skipped");
+      continue;
+    }
+    TempDir dir;
+    const std::string glb = dir.path("converted.glb");
+    REQUIRE(std::system(("assimp export '" + file + "' '" + glb + "' >/dev/null 2>&1").c_str()) ==
+            0);
+    const Asset converted = import_gltf(glb);
+    REQUIRE(converted.skeleton.names == asset.skeleton.names);
+    CHECK(converted.skeleton.parents == asset.skeleton.parents);
+    // The joints compared in one normalized space (ours): Assimp's glTF exporter keeps 4
+    // influences per vertex where SkelMo keeps all (animation_with_skeleton has up to 6), and the
+    // rest mesh, skinned by them, sets the normalization (its floor moves by 4e-4 there).
+    const Eigen::Matrix4f to_ours = asset.normalization.matrix() * converted.normalization.inverse();
+    const auto a = asset.skeleton.rest_positions(), c = converted.skeleton.rest_positions();
+    for (size_t j = 0; j < a.size(); ++j) {
+      INFO("joint " << j << " " << asset.skeleton.names[j]);
+      const Eigen::Vector3f cj = (to_ours * c[j].homogeneous()).head<3>();
+      CHECK((a[j] - cj).norm() < 1e-4f);
+    }
+    CHECK(asset.normalization.scale ==
+          Approx(converted.normalization.scale).epsilon(1e-4));
+    if (asset.mesh.max_influences() <= 4)  // the same weights: the same normalization
+      CHECK((asset.normalization.translation - converted.normalization.translation).norm() <
+            1e-4f);
+    REQUIRE(converted.clips.size() == asset.clips.size());
+    for (size_t k = 0; k < asset.clips.size(); ++k)
+      CHECK(asset.clips[k].duration == Approx(converted.clips[k].duration).margin(1e-4));
+  }
+}
