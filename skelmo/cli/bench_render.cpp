@@ -16,7 +16,7 @@
 #include "skelmo/asset/gltf_build.h"
 #include "skelmo/asset/gltf_clip.h"
 #include "skelmo/asset/gltf_export.h"
-#include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/import.h"
 #include "skelmo/cli/commands.h"
 #include "skelmo/core/build_info.h"
 #include "skelmo/core/error.h"
@@ -57,9 +57,14 @@ BenchClip load_clip(const RenderBenchArgs& args, const Config& config, const Run
   BenchClip clip;
   clip.glb = args.asset;
   if (!args.asset.empty()) {
-    clip.asset = import_gltf(args.asset, import_options(config.data));
+    clip.asset = import_asset(args.asset, import_options(config.data));
     if (clip.asset.clips.empty()) throw InputError(args.asset + ": has no clip to render");
     clip.motion = sample_clip(clip.asset, 0, float(config.data.fps));
+    const std::string ext = std::filesystem::path(args.asset).extension().string();
+    if (ext != ".glb" && ext != ".gltf") {  // Blender's timing opens a GLB of it
+      clip.glb = dir.file("asset.glb");
+      export_glb(clip.asset, clip.motion, clip.glb);
+    }
   } else {
     const zoo::Character worm = zoo::worm(8, args.triangles);
     clip.asset = make_asset("procedural worm", worm.skeleton, worm.mesh);

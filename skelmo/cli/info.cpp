@@ -11,7 +11,7 @@
 #include "skelmo/asset/bvh.h"
 #include "skelmo/asset/gltf_clip.h"
 #include "skelmo/asset/gltf_export.h"
-#include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/import.h"
 #include "skelmo/asset/joints_json.h"
 #include "skelmo/cli/commands.h"
 #include "skelmo/core/error.h"
@@ -120,7 +120,7 @@ void add_info_command(CLI::App& app) {
       "show a rigged asset's joints, clips, mesh and normalization; export joint positions");
   auto args = std::make_shared<InfoArgs>();
   args->config.add_to(command);
-  command->add_option("asset", args->asset, "rigged asset (.glb or .gltf)");
+  command->add_option("asset", args->asset, "rigged asset (.glb, .gltf, or what Assimp reads: .fbx, .dae, ...)");
   command->add_flag("--model", args->model,
                     "instead of an asset: the configured model's parameters and FLOPs per forward");
   command->add_flag("--json", args->json, "print JSON instead of text");
@@ -153,7 +153,7 @@ void add_info_command(CLI::App& app) {
     if ((!args->joints_out.empty() || !args->glb_out.empty() || !args->bvh_out.empty()) &&
         args->anim.empty())
       throw InputError("--joints-out, --glb-out and --bvh-out need --anim NAME_OR_INDEX");
-    const Asset asset = import_gltf(args->asset, options);
+    const Asset asset = import_asset(args->asset, options);
     auto j = describe(asset, options.fps);
     if (!args->anim.empty()) {
       const int clip = find_clip(asset, args->anim);

@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "skelmo/asset/gltf_clip.h"
-#include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/import.h"
 #include "skelmo/cli/commands.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/log.h"
@@ -30,7 +30,7 @@ void run_render(const RenderArgs& args) {
   if (args.size < 1 || args.size > limit)
     throw InputError("--size: " + std::to_string(args.size) + " must be in [1, " +
                      std::to_string(limit) + "] (data.max_render_size)");
-  const Asset asset = import_gltf(args.asset, import_options(resolved.config.data));
+  const Asset asset = import_asset(args.asset, import_options(resolved.config.data));
   const int clip = find_clip(asset, args.anim);
   const Motion motion = sample_clip(asset, clip, float(resolved.config.data.fps));
 
@@ -61,7 +61,7 @@ void add_render_command(CLI::App& app) {
       app.add_subcommand("render", "render a clip of a rigged asset as a driving video");
   auto args = std::make_shared<RenderArgs>();
   args->config.add_to(command);
-  command->add_option("asset", args->asset, "rigged .glb or .gltf")->required();
+  command->add_option("asset", args->asset, "rigged .glb, .gltf, or what Assimp reads (.fbx, .dae, ...)")->required();
   command->add_option("--anim", args->anim, "clip name or index");
   command->add_option("--out", args->out, "output folder")->required();
   command->add_option("--frames", args->frames, "at most this many frames")

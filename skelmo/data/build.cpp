@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "skelmo/asset/gltf_clip.h"
-#include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/import.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
@@ -69,7 +69,7 @@ std::vector<std::string> asset_files(const std::string& dir) {
   for (auto it = fs::recursive_directory_iterator(dir, error);
        !error && it != fs::recursive_directory_iterator(); it.increment(error)) {
     const std::string ext = it->path().extension().string();
-    if (it->is_regular_file() && (ext == ".glb" || ext == ".gltf"))
+    if (it->is_regular_file() && rigged_extension(ext))
       files.push_back(it->path().string());
   }
   if (error) throw InputError("--assets " + dir + ": cannot list: " + error.message());
@@ -96,7 +96,7 @@ Plan make_plan(const Config& config, const BuildOptions& options) {
   for (const std::string& file : asset_files(options.assets)) {
     Asset asset;
     try {
-      asset = import_gltf(file, import);
+      asset = import_asset(file, import);
     } catch (const InputError& e) {
       log::get("dataset")->warn("skipping {}", e.what());
       ++plan.assets_skipped;

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <map>
 
-#include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/import.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/log.h"
 #include "skelmo/data/dataset.h"
@@ -116,7 +116,7 @@ RealSource plan_real(const Config& config, const std::string& root) {
       continue;
     }
     try {
-      source.assets.push_back(import_gltf(c.file, import));
+      source.assets.push_back(import_asset(c.file, import));
     } catch (const InputError& e) {
       logger->warn("skipping {}", e.what());
       ++source.skipped;

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "skelmo/asset/gltf_clip.h"
-#include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/import.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
@@ -48,7 +48,7 @@ struct Case {
 // An imported character's window: its GLB's clip from the window's first frame, at most
 // `frames` frames.
 data::ZooDraw draw_real(const Config& config, const data::SampleInfo& info, int frames) {
-  const Asset asset = import_gltf(info.source, import_options(config.data));
+  const Asset asset = import_asset(info.source, import_options(config.data));
   const Motion clip = sample_clip(asset, info.clip, float(config.data.fps));
   data::ZooDraw draw;
   draw.character.name = info.source;

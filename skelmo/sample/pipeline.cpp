@@ -5,7 +5,7 @@
 #include <chrono>
 #include <filesystem>
 
-#include "skelmo/asset/gltf_import.h"
+#include "skelmo/asset/import.h"
 #include "skelmo/asset/joints_json.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
@@ -64,7 +64,7 @@ SampleJob load_job(const SampleRequest& request) {
 
   ImportOptions import = import_options(config.data);
   import.yaw_degrees = request.yaw_degrees;
-  job.asset = import_gltf(request.asset, import);
+  job.asset = import_asset(request.asset, import);
 
   VideoInputOptions video;
   video.size = int(config.data.image_size);
