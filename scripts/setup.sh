@@ -4,7 +4,9 @@
 #   scripts/setup.sh          build, test and run
 #   scripts/setup.sh --bench  also Blender (headless, under Xvfb) for `skelmo bench render`
 #   scripts/setup.sh --real-data  also the game 0 A.D.'s art (0ad-data, 1.4 GB) for
-#                             `skelmo import 0ad`
+#                             `skelmo import 0ad`, and Assimp's test models and converter
+#                             (assimp-testmodels, assimp-utils) that the [assimp] tests compare
+#                             with (they skip with a message without them)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,13 +15,13 @@ packages=(
   libtorch-dev libgloo-dev libopenblas0-openmp
   libopencv-dev libyaml-cpp-dev libspdlog-dev catch2 libtinygltf-dev
   nlohmann-json3-dev libcli11-dev libeigen3-dev libbenchmark-dev
-  libzip-dev libpugixml-dev libsquish-dev zlib1g-dev
+  libzip-dev libpugixml-dev libsquish-dev zlib1g-dev libassimp-dev
   ffmpeg python3 universal-ctags
 )
 for option in "$@"; do
   case $option in
     --bench) packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy) ;;
-    --real-data) packages+=(0ad-data) ;;
+    --real-data) packages+=(0ad-data assimp-testmodels assimp-utils) ;;
     *) echo "scripts/setup.sh: unknown option '$option' (known: --bench, --real-data)" >&2; exit 2 ;;
   esac
 done
