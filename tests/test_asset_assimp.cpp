@@ -3,6 +3,8 @@
 // skinned FBX files of Debian's assimp-testmodels compared with Assimp's own GLB conversion
 // (`assimp export`, assimp-utils); those cases skip with a message when the packages are absent.
 #include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +12,8 @@
 
 #include "helpers.h"
 #include "skelmo/asset/assimp_import.h"
+#include "skelmo/asset/gltf_clip.h"
+#include "skelmo/asset/gltf_export.h"
 #include "skelmo/asset/gltf_import.h"
 #include "skelmo/asset/import.h"
 #include "skelmo/core/error.h"
@@ -23,14 +27,15 @@ namespace {
 
 // A strip of 8 vertices up +Y (rows at y = 0, 1, 2, 3), bones b0 -> b1 -> b2 at y = 0, 1, 2, each
 // row bound to the bone below it (the top row to b2), and clip "bend": b1 turns 45 degrees about
-// Z over 2 s. `skinned` false: the same strip without its controller (a plain mesh).
-std::string collada_strip(bool skinned = true) {
+// Z over 2 s. `skinned` false: the same strip without its controller (a plain mesh). `texture`:
+// the image file its material's diffuse texture names ("": no material).
+std::string collada_strip(bool skinned = true, const std::string& texture = "") {
   const std::string geometry = R"(
   <library_geometries><geometry id="strip-mesh" name="strip"><mesh>
     <source id="pos"><float_array id="pos-a" count="24">-0.1 0 0 0.1 0 0 -0.1 1 0 0.1 1 0 -0.1 2 0 0.1 2 0 -0.1 3 0 0.1 3 0</float_array>
       <technique_common><accessor source="#pos-a" count="8" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
     <vertices id="vtx"><input semantic="POSITION" source="#pos"/></vertices>
-    <triangles count="6"><input semantic="VERTEX" source="#vtx" offset="0"/><p>0 1 3 0 3 2 2 3 5 2 5 4 4 5 7 4 7 6</p></triangles>
+    <triangles count="6" material="skin"><input semantic="VERTEX" source="#vtx" offset="0"/><p>0 1 3 0 3 2 2 3 5 2 5 4 4 5 7 4 7 6</p></triangles>
   </mesh></geometry></library_geometries>)";
   const std::string controller = R"(
   <library_controllers><controller id="strip-skin"><skin source="#strip-mesh">
@@ -55,13 +60,22 @@ std::string collada_strip(bool skinned = true) {
     <sampler id="s"><input semantic="INPUT" source="#t"/><input semantic="OUTPUT" source="#angle"/><input semantic="INTERPOLATION" source="#interp"/></sampler>
     <channel source="#s" target="b1/rotZ.ANGLE"/>
   </animation></library_animations>)";
+  const std::string material = texture.empty() ? "" : R"(
+  <library_images><image id="img" name="img"><init_from>)" + texture + R"(</init_from></image></library_images>
+  <library_effects><effect id="fx"><profile_COMMON>
+    <newparam sid="surf"><surface type="2D"><init_from>img</init_from></surface></newparam>
+    <newparam sid="samp"><sampler2D><source>surf</source></sampler2D></newparam>
+    <technique sid="common"><lambert><diffuse><texture texture="samp" texcoord="UV0"/></diffuse></lambert></technique>
+  </profile_COMMON></effect></library_effects>
+  <library_materials><material id="mat" name="mat"><instance_effect url="#fx"/></material></library_materials>)";
+  const std::string bind = texture.empty() ? "" : R"(<bind_material><technique_common><instance_material symbol="skin" target="#mat"/></technique_common></bind_material>)";
   const std::string instance =
-      skinned ? R"(<instance_controller url="#strip-skin"><skeleton>#b0</skeleton></instance_controller>)"
+      skinned ? R"(<instance_controller url="#strip-skin"><skeleton>#b0</skeleton>)" + bind + "</instance_controller>"
               : R"(<instance_geometry url="#strip-mesh"/>)";
   return R"(<?xml version="1.0" encoding="utf-8"?>
 <COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
   <asset><unit name="meter" meter="1"/><up_axis>Y_UP</up_axis></asset>)" +
-         geometry + (skinned ? controller : "") + R"(
+         material + geometry + (skinned ? controller : "") + R"(
   <library_visual_scenes><visual_scene id="scene">
     <node id="b0" sid="b0" name="b0" type="JOINT"><translate sid="location">0 0 0</translate>
       <node id="b1" sid="b1" name="b1" type="JOINT"><translate sid="location">0 1 0</translate><rotate sid="rotZ">0 0 1 0</rotate>
@@ -112,6 +126,44 @@ TEST_CASE("a skinned COLLADA file imports through Assimp: joints, rest, weights,
   REQUIRE(asset.clips.size() == 1);
   CHECK(asset.clips[0].duration == Approx(2.0f).margin(1e-4));
   CHECK(asset.clips[0].frames(24) == 49);
+}
+
+TEST_CASE("an Assimp file's texture is read from the asset's folder, and only from there",
+          "[asset][assimp]") {
+  TempDir dir;
+  const std::string file = dir.write("sub/strip.dae", collada_strip(true, "tex.png"));
+  REQUIRE(cv::imwrite(dir.path("sub/tex.png"), cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 255))));
+  const Asset asset = import_asset(file);
+  const Material& material = asset.mesh.materials.at(asset.mesh.face_materials.at(0));
+  REQUIRE(material.has_texture());
+  const cv::Vec3b rgb = material.texture.at<cv::Vec3b>(0, 0);
+  CHECK((rgb[0] == 255 && rgb[1] == 0 && rgb[2] == 0));
+  // The glTF rule: a reference out of the asset's folder is refused, naming the material.
+  REQUIRE(cv::imwrite(dir.path("outside.png"), cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 255))));
+  CHECK_THROWS_WITH(import_asset(dir.write("sub/out.dae", collada_strip(true, "../outside.png"))),
+                    Contains("out.dae: material 0: texture '../outside.png': outside the asset's "
+                             "folder"));
+  // A missing texture leaves the base colour (FBX and COLLADA files often travel without theirs).
+  const Asset bare = import_asset(dir.write("sub/bare.dae", collada_strip(true, "missing.png")));
+  CHECK_FALSE(bare.mesh.materials.at(bare.mesh.face_materials.at(0)).has_texture());
+}
+
+TEST_CASE("an Assimp rig exports a GLB the Khronos validator accepts", "[asset][assimp]") {
+  if (!std::filesystem::exists("tests/tools/node_modules/gltf-validator")) {
+    WARN("tests/tools/node_modules/gltf-validator missing (scripts/setup.sh): skipped");
+    return;
+  }
+  TempDir dir;
+  const Asset asset = import_asset(dir.write("strip.dae", collada_strip()));
+  const std::string glb = dir.path("animated.glb");
+  export_glb(asset, sample_clip(asset, 0, 24), glb);
+  const std::string cmd = "node tests/tools/validate.js '" + glb + "' > " + dir.path("report");
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const auto report = nlohmann::json::parse(skelmo::test::read_file(dir.path("report")));
+  INFO(report.dump());
+  CHECK(report["numErrors"] == 0);
+  CHECK(report["numWarnings"] == 0);
+  CHECK(import_gltf(glb).skeleton.names == asset.skeleton.names);
 }
 
 TEST_CASE("Assimp files without a skin, unreadable or unknown are refused naming the file",

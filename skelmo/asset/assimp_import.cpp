@@ -224,11 +224,25 @@ std::vector<std::vector<std::pair<int, float>>> mesh_weights(Builder& b, const a
   return weights;
 }
 
-// JOINTS_k / WEIGHTS_k for the influences [V], in sets of four.
-void add_influences(Builder& b, const std::vector<std::vector<std::pair<int, float>>>& weights,
-                    tinygltf::Primitive& p) {
-  size_t most = 1;
-  for (const auto& v : weights) most = std::max(most, v.size());
+// JOINTS_k / WEIGHTS_k for the influences [V], in sets of four, each vertex's weights summing
+// to 1 as glTF requires (FBX weights need not; export writes these accessors as they are). A
+// vertex without weight follows the skin's first joint.
+void add_influences(Builder& b, std::vector<std::vector<std::pair<int, float>>> weights,
+                    const std::string& where, tinygltf::Primitive& p) {
+  size_t most = 1, unweighted = 0;
+  for (auto& v : weights) {
+    float sum = 0;
+    for (const auto& jw : v) sum += jw.second;
+    if (v.empty() || !(sum > 0)) {
+      v = {{0, 1.0f}};
+      ++unweighted;
+    }
+    for (auto& jw : v) jw.second /= sum > 0 ? sum : 1.0f;
+    most = std::max(most, v.size());
+  }
+  if (unweighted)
+    log::get("asset")->warn("{}: {} vertices have no weight: bound to skin joint 0", where,
+                            unweighted);
   for (size_t k = 0; k * 4 < most; ++k) {
     std::vector<uint16_t> joints(weights.size() * 4, 0);
     std::vector<float> values(weights.size() * 4, 0.0f);
@@ -292,7 +306,7 @@ int build_mesh(Builder& b, unsigned index) {
   if (!colors.empty())
     p.attributes["COLOR_0"] =
         b.w.accessor(colors, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 4, kArrayBuffer);
-  if (m.HasBones()) add_influences(b, weights, p);
+  if (m.HasBones()) add_influences(b, weights, where, p);
   p.indices = b.w.accessor(indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 1,
                            kElementArrayBuffer);
   if (m.mMaterialIndex < b.model.materials.size()) p.material = int(m.mMaterialIndex);
