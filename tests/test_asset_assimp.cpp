@@ -3,8 +3,8 @@
 // skinned FBX files of Debian's assimp-testmodels compared with Assimp's own GLB conversion
 // (`assimp export`, assimp-utils); those cases skip with a message when the packages are absent.
 #include <catch2/catch.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -60,17 +60,24 @@ std::string collada_strip(bool skinned = true, const std::string& texture = "") 
     <sampler id="s"><input semantic="INPUT" source="#t"/><input semantic="OUTPUT" source="#angle"/><input semantic="INTERPOLATION" source="#interp"/></sampler>
     <channel source="#s" target="b1/rotZ.ANGLE"/>
   </animation></library_animations>)";
-  const std::string material = texture.empty() ? "" : R"(
-  <library_images><image id="img" name="img"><init_from>)" + texture + R"(</init_from></image></library_images>
+  const std::string material = texture.empty()
+                                   ? ""
+                                   : R"(
+  <library_images><image id="img" name="img"><init_from>)" +
+                                         texture + R"(</init_from></image></library_images>
   <library_effects><effect id="fx"><profile_COMMON>
     <newparam sid="surf"><surface type="2D"><init_from>img</init_from></surface></newparam>
     <newparam sid="samp"><sampler2D><source>surf</source></sampler2D></newparam>
     <technique sid="common"><lambert><diffuse><texture texture="samp" texcoord="UV0"/></diffuse></lambert></technique>
   </profile_COMMON></effect></library_effects>
   <library_materials><material id="mat" name="mat"><instance_effect url="#fx"/></material></library_materials>)";
-  const std::string bind = texture.empty() ? "" : R"(<bind_material><technique_common><instance_material symbol="skin" target="#mat"/></technique_common></bind_material>)";
+  const std::string bind =
+      texture.empty()
+          ? ""
+          : R"(<bind_material><technique_common><instance_material symbol="skin" target="#mat"/></technique_common></bind_material>)";
   const std::string instance =
-      skinned ? R"(<instance_controller url="#strip-skin"><skeleton>#b0</skeleton>)" + bind + "</instance_controller>"
+      skinned ? R"(<instance_controller url="#strip-skin"><skeleton>#b0</skeleton>)" + bind +
+                    "</instance_controller>"
               : R"(<instance_geometry url="#strip-mesh"/>)";
   return R"(<?xml version="1.0" encoding="utf-8"?>
 <COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
@@ -186,6 +193,20 @@ TEST_CASE("Assimp files without a skin, unreadable or unknown are refused naming
   CHECK_FALSE(assimp_reads(".glb"));  // SkelMo's own glTF path
 }
 
+TEST_CASE("an Assimp file meets the glTF path's limits and messages", "[asset][assimp]") {
+  TempDir dir;
+  const std::string file = dir.write("strip.dae", collada_strip());
+  ImportOptions few_joints;
+  few_joints.max_joints = 2;
+  CHECK_THROWS_WITH(import_asset(file, few_joints),
+                    Contains("strip.dae: skin 0: 3 joints, more than data.max_joints = 2"));
+  ImportOptions few_vertices;
+  few_vertices.max_vertices = 4;
+  CHECK_THROWS_AS(import_asset(file, few_vertices), InputError);
+  CHECK_THROWS_WITH(import_asset(file, few_vertices),
+                    Contains("strip.dae") && Contains("max_vertices"));
+}
+
 TEST_CASE("skelmo info reads a COLLADA rig; a file without skin exits 2", "[asset][assimp][cli]") {
   TempDir dir;
   const auto ok = run_skelmo("info " + dir.write("strip.dae", collada_strip()));
@@ -204,7 +225,8 @@ TEST_CASE("assimp-testmodels' skinned FBX files import as their GLB conversions 
     const char* file;
     int joints;
   };
-  for (const Model& m : {Model{"FBX/animation_with_skeleton.fbx", 15}, Model{"FBX/huesitos.fbx", 9}}) {
+  for (const Model& m :
+       {Model{"FBX/animation_with_skeleton.fbx", 15}, Model{"FBX/huesitos.fbx", 9}}) {
     const std::string file = testmodel(m.file);
     if (file.empty()) {
       WARN(std::string(m.file) + ": not installed (apt-get install assimp-testmodels): skipped");
@@ -229,18 +251,17 @@ TEST_CASE("assimp-testmodels' skinned FBX files import as their GLB conversions 
     // The joints compared in one normalized space (ours): Assimp's glTF exporter keeps 4
     // influences per vertex where SkelMo keeps all (animation_with_skeleton has up to 6), and the
     // rest mesh, skinned by them, sets the normalization (its floor moves by 4e-4 there).
-    const Eigen::Matrix4f to_ours = asset.normalization.matrix() * converted.normalization.inverse();
+    const Eigen::Matrix4f to_ours =
+        asset.normalization.matrix() * converted.normalization.inverse();
     const auto a = asset.skeleton.rest_positions(), c = converted.skeleton.rest_positions();
     for (size_t j = 0; j < a.size(); ++j) {
       INFO("joint " << j << " " << asset.skeleton.names[j]);
       const Eigen::Vector3f cj = (to_ours * c[j].homogeneous()).head<3>();
       CHECK((a[j] - cj).norm() < 1e-4f);
     }
-    CHECK(asset.normalization.scale ==
-          Approx(converted.normalization.scale).epsilon(1e-4));
+    CHECK(asset.normalization.scale == Approx(converted.normalization.scale).epsilon(1e-4));
     if (asset.mesh.max_influences() <= 4)  // the same weights: the same normalization
-      CHECK((asset.normalization.translation - converted.normalization.translation).norm() <
-            1e-4f);
+      CHECK((asset.normalization.translation - converted.normalization.translation).norm() < 1e-4f);
     REQUIRE(converted.clips.size() == asset.clips.size());
     for (size_t k = 0; k < asset.clips.size(); ++k)
       CHECK(asset.clips[k].duration == Approx(converted.clips[k].duration).margin(1e-4));

@@ -127,8 +127,7 @@ std::vector<unsigned char> texture_bytes(Builder& b, const std::string& texture,
       return {};
     }
     const std::string problem = confinement_problem(b.folder, file.string());
-    if (!problem.empty())
-      throw InputError(where + ": texture '" + texture + "': " + problem);
+    if (!problem.empty()) throw InputError(where + ": texture '" + texture + "': " + problem);
     bytes = read_asset_bytes(file.string());
   }
   const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
@@ -262,7 +261,8 @@ void add_influences(Builder& b, std::vector<std::vector<std::pair<int, float>>> 
 int build_mesh(Builder& b, unsigned index) {
   if (b.gltf_mesh[index] != -1) return b.gltf_mesh[index];
   const aiMesh& m = *b.scene.mMeshes[index];
-  const std::string where = b.path + ": mesh " + std::to_string(index) + " '" + m.mName.C_Str() + "'";
+  const std::string where =
+      b.path + ": mesh " + std::to_string(index) + " '" + m.mName.C_Str() + "'";
   std::vector<uint32_t> indices;
   for (unsigned f = 0; f < m.mNumFaces; ++f)
     if (m.mFaces[f].mNumIndices == 3)
@@ -281,8 +281,8 @@ int build_mesh(Builder& b, unsigned index) {
     const Eigen::Vector3f p = (to_skin * Eigen::Vector4f(x.x, x.y, x.z, 1)).head<3>();
     positions.insert(positions.end(), {p.x(), p.y(), p.z()});
     if (m.HasNormals()) {
-      Eigen::Vector3f n = normal_map * Eigen::Vector3f(m.mNormals[v].x, m.mNormals[v].y,
-                                                       m.mNormals[v].z);
+      Eigen::Vector3f n =
+          normal_map * Eigen::Vector3f(m.mNormals[v].x, m.mNormals[v].y, m.mNormals[v].z);
       n = n.norm() > 1e-12f ? Eigen::Vector3f(n.normalized()) : Eigen::Vector3f::UnitY();
       normals.insert(normals.end(), {n.x(), n.y(), n.z()});
     }
@@ -298,8 +298,8 @@ int build_mesh(Builder& b, unsigned index) {
   p.attributes["POSITION"] = b.w.accessor(positions, TINYGLTF_COMPONENT_TYPE_FLOAT,
                                           TINYGLTF_TYPE_VEC3, 3, kArrayBuffer, true);
   if (!normals.empty())
-    p.attributes["NORMAL"] = b.w.accessor(normals, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                          TINYGLTF_TYPE_VEC3, 3, kArrayBuffer);
+    p.attributes["NORMAL"] =
+        b.w.accessor(normals, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 3, kArrayBuffer);
   if (!uvs.empty())
     p.attributes["TEXCOORD_0"] =
         b.w.accessor(uvs, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, 2, kArrayBuffer);
@@ -362,12 +362,12 @@ void add_track(Builder& b, tinygltf::Animation& animation, int node, const char*
   }
   if (times.empty()) return;
   tinygltf::AnimationSampler sampler;
-  sampler.input = b.w.accessor(times, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 1, 0,
-                               true);
+  sampler.input =
+      b.w.accessor(times, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 1, 0, true);
   const bool rotation = std::strcmp(path, "rotation") == 0;
-  sampler.output = b.w.accessor(values, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,
-                                rotation ? 4 : 3, 0);
+  sampler.output =
+      b.w.accessor(values, TINYGLTF_COMPONENT_TYPE_FLOAT,
+                   rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3, rotation ? 4 : 3, 0);
   sampler.interpolation = "LINEAR";
   animation.samplers.push_back(sampler);
   tinygltf::AnimationChannel channel;
@@ -389,20 +389,19 @@ void add_animations(Builder& b) {
   };
   for (unsigned a = 0; a < b.scene.mNumAnimations; ++a) {
     const aiAnimation& source = *b.scene.mAnimations[a];
-    const double tps =
-        source.mTicksPerSecond > 0 ? source.mTicksPerSecond : kDefaultTicksPerSecond;
+    const double tps = source.mTicksPerSecond > 0 ? source.mTicksPerSecond : kDefaultTicksPerSecond;
     tinygltf::Animation animation;
     animation.name = source.mName.C_Str();
     for (unsigned c = 0; c < source.mNumChannels; ++c) {
       const aiNodeAnim& ch = *source.mChannels[c];
       const auto it = b.node_of_name.find(ch.mNodeName.C_Str());
       if (it == b.node_of_name.end()) {
-        log::get("asset")->warn("{}: animation {} channel {}: no node '{}': left out", b.path, a,
-                                c, ch.mNodeName.C_Str());
+        log::get("asset")->warn("{}: animation {} channel {}: no node '{}': left out", b.path, a, c,
+                                ch.mNodeName.C_Str());
         continue;
       }
-      add_track(b, animation, it->second, "translation", ch.mPositionKeys, ch.mNumPositionKeys,
-                tps, vec3);
+      add_track(b, animation, it->second, "translation", ch.mPositionKeys, ch.mNumPositionKeys, tps,
+                vec3);
       add_track(b, animation, it->second, "rotation", ch.mRotationKeys, ch.mNumRotationKeys, tps,
                 quat);
       add_track(b, animation, it->second, "scale", ch.mScalingKeys, ch.mNumScalingKeys, tps, vec3);

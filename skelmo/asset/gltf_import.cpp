@@ -400,7 +400,8 @@ std::string confinement_problem(const std::filesystem::path& folder, const std::
   std::error_code ec;
   const fs::path file = fs::weakly_canonical(path, ec);
   const auto [end, _] = std::mismatch(folder.begin(), folder.end(), file.begin(), file.end());
-  if (ec || end != folder.end()) return "outside the asset's folder " + folder.string() + ": refused";
+  if (ec || end != folder.end())
+    return "outside the asset's folder " + folder.string() + ": refused";
   if (!fs::is_regular_file(file, ec)) return "not a regular file: refused";
   const uintmax_t size = fs::file_size(file, ec);
   if (ec) return "cannot read its size";

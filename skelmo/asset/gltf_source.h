@@ -121,5 +121,4 @@ struct ModelWriter {
   }
 };
 
-
 }  // namespace skelmo
