@@ -55,7 +55,10 @@ set(SKELMO_CORE_SOURCES
 )
 set(SKELMO_ASSET_SOURCES
   skelmo/asset/animation_sampling.cpp
+  skelmo/asset/assimp_animation.cpp
   skelmo/asset/assimp_import.cpp
+  skelmo/asset/assimp_material.cpp
+  skelmo/asset/assimp_mesh.cpp
   skelmo/asset/bvh.cpp
   skelmo/asset/gltf_accessor.cpp
   skelmo/asset/gltf_animation.cpp
