@@ -222,6 +222,7 @@ set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_H
 add_library(skelmo STATIC ${SKELMO_TORCH_SOURCES} ${SKELMO_PLAIN_SOURCES})
 skelmo_target_defaults(skelmo)
 target_include_directories(skelmo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# TinyGLTF::TinyGLTF before assimp::assimp: see skelmo_tests below (libdraco's own tinygltf).
 target_link_libraries(skelmo
   PUBLIC torch spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF assimp::assimp PkgConfig::LIBZIP pugixml::pugixml ZLIB::ZLIB
@@ -279,8 +280,11 @@ set(SKELMO_TEST_PLAIN_SOURCES
 set_source_files_properties(${SKELMO_TEST_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOURCES})
 skelmo_target_defaults(skelmo_tests)
+# TinyGLTF before assimp here and in skelmo: Debian's libdraco, which libassimp needs, exports a
+# tinygltf of its own, and the copy loaded first serves every tinygltf call (draco's corrupts
+# SkelMo's models). The tests call Assimp's exporter to write fixtures.
 target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json
-                      PkgConfig::LIBZIP)
+                      PkgConfig::LIBZIP TinyGLTF::TinyGLTF assimp::assimp)
 target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
 set_source_files_properties(tests/test_cli.cpp tests/test_asset.cpp tests/test_asset_assimp.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")

@@ -2,11 +2,15 @@
 // animation written as text here (so CI always runs the path), its bad-input paths, and the
 // skinned FBX files of Debian's assimp-testmodels compared with Assimp's own GLB conversion
 // (`assimp export`, assimp-utils); those cases skip with a message when the packages are absent.
+#include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -153,6 +157,38 @@ TEST_CASE("an Assimp file's texture is read from the asset's folder, and only fr
   // A missing texture leaves the base colour (FBX and COLLADA files often travel without theirs).
   const Asset bare = import_asset(dir.write("sub/bare.dae", collada_strip(true, "missing.png")));
   CHECK_FALSE(bare.mesh.materials.at(bare.mesh.face_materials.at(0)).has_texture());
+}
+
+// The strip with its texture embedded (a PNG as Assimp's compressed aiTexture, the material
+// naming it "*0"), written by Assimp's exporter as .assbin: the embedded path of import_assimp.
+TEST_CASE("an embedded texture written by Assimp's exporter is read", "[asset][assimp]") {
+  TempDir dir;
+  Assimp::Importer importer;
+  REQUIRE(importer.ReadFile(dir.write("strip.dae", collada_strip(true, "tex.png")), 0));
+  aiScene* scene = importer.GetOrphanedScene();
+  std::vector<uchar> png;
+  REQUIRE(cv::imencode(".png", cv::Mat(2, 2, CV_8UC3, cv::Scalar(255, 0, 0)), png));  // blue
+  auto* texture = new aiTexture;
+  texture->mWidth = unsigned(png.size());
+  texture->mHeight = 0;  // compressed: mWidth bytes
+  std::strcpy(texture->achFormatHint, "png");
+  texture->pcData = reinterpret_cast<aiTexel*>(new char[png.size()]);
+  std::memcpy(texture->pcData, png.data(), png.size());
+  scene->mNumTextures = 1;
+  scene->mTextures = new aiTexture* [1] { texture };
+  const aiString name("*0");
+  for (unsigned m = 0; m < scene->mNumMaterials; ++m)
+    scene->mMaterials[m]->AddProperty(&name, AI_MATKEY_TEXTURE_DIFFUSE(0));
+  const std::string file = dir.path("embedded.assbin");
+  REQUIRE(Assimp::Exporter().Export(scene, "assbin", file) == AI_SUCCESS);
+  delete scene;
+  std::filesystem::remove(dir.path("strip.dae"));
+  const Asset asset = import_asset(file);
+  CHECK(asset.skeleton.num_joints() == 3);
+  const Material& material = asset.mesh.materials.at(asset.mesh.face_materials.at(0));
+  REQUIRE(material.has_texture());
+  const cv::Vec3b rgb = material.texture.at<cv::Vec3b>(0, 0);
+  CHECK((rgb[0] == 0 && rgb[1] == 0 && rgb[2] == 255));
 }
 
 TEST_CASE("an Assimp rig exports a GLB the Khronos validator accepts", "[asset][assimp]") {
