@@ -1,5 +1,5 @@
 // skelmo dataset: training data on disk (format: datasets/README.md).
-//   skelmo dataset build -c CONFIG --out DIR [--count N] [--assets GLB_DIR] [--shard i/n]
+//   skelmo dataset build -c CONFIG --out DIR [--count N] [--assets DIR] [--shard i/n]
 //     zoo samples and windows of every skinned clip of the assets, shard by shard; an
 //     interrupted build resumes where it stopped (finished shards are kept).
 //   skelmo dataset tracks DIR -c CONFIG --out DIR2 [--train N] [--val M] [--shard i/n]
@@ -97,7 +97,8 @@ void add_dataset_command(CLI::App& app) {
   build->add_option("--count", b->options.count, "zoo samples (default: data.zoo_count)")
       ->check(CLI::Range(int64_t(1), int64_t(100000000)));
   build->add_option("--assets", b->options.assets,
-                    "folder of .glb/.gltf rigged assets to add (every skinned clip)");
+                    "folder of rigged assets to add, every skinned clip (.glb .gltf, and through "
+                    "Assimp .fbx .dae .x .smd .md5mesh .ms3d .b3d .iqm)");
   build->add_option("--shard", b->shard, "build only shards s with s % n == i (i/n)");
   build->callback([b] { run_build(*b); });
 
