@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -99,6 +100,32 @@ std::string collada_strip(bool skinned = true, const std::string& texture = "") 
   <scene><instance_visual_scene url="#scene"/></scene>
 </COLLADA>
 )";
+}
+
+std::string replace_all(std::string text, const std::string& from, const std::string& to) {
+  for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+// The strip skinned twice: a second controller on the same geometry whose bind shape matrix
+// moves it 5 along +X, instanced by node "strip2" (two Assimp meshes whose offset matrices differ).
+std::string collada_two_strips() {
+  const std::string doc = collada_strip();
+  const size_t begin = doc.find("<controller id=\"strip-skin\">");
+  const size_t end = doc.find("</controller>", begin) + std::string("</controller>").size();
+  std::string copy = doc.substr(begin, end - begin);
+  for (const char* id : {"strip-skin", "joints", "binds", "weights"})
+    copy = replace_all(copy, std::string("\"") + id, std::string("\"two-") + id);
+  for (const char* id : {"strip-skin", "joints", "binds", "weights"})
+    copy = replace_all(copy, std::string("#") + id, std::string("#two-") + id);
+  copy = replace_all(copy, "<bind_shape_matrix>1 0 0 0 ", "<bind_shape_matrix>1 0 0 5 ");
+  std::string out = doc;
+  out.insert(out.find("</library_controllers>"), copy);
+  out.insert(out.find("</visual_scene>"),
+             R"(<node id="strip2" name="strip2"><instance_controller url="#two-strip-skin">)"
+             R"(<skeleton>#b0</skeleton></instance_controller></node>)");
+  return out;
 }
 
 std::string testmodel(const std::string& relative) {
@@ -227,6 +254,26 @@ TEST_CASE("Assimp files without a skin, unreadable or unknown are refused naming
                                              Contains("dae"));
   CHECK(assimp_reads(".FBX"));
   CHECK_FALSE(assimp_reads(".glb"));  // SkelMo's own glTF path
+}
+
+// Assimp gives each mesh its own offset matrices; the one glTF skin takes the first mesh's, and
+// the other mesh's vertices move into that bind space (Assimp's glTF exporter does not: its GLB
+// of this file puts both strips at x = 0).
+TEST_CASE("skinned meshes with different offset matrices merge where Assimp puts them",
+          "[asset][assimp]") {
+  TempDir dir;
+  ImportOptions raw;
+  raw.normalize = false;
+  const Asset asset = import_asset(dir.write("two.dae", collada_two_strips()), raw);
+  REQUIRE(asset.mesh.num_vertices() == 16);
+  float max_x = -1e9f, min_x = 1e9f;
+  for (const auto& v : asset.mesh.vertices) {
+    max_x = std::max(max_x, v.x());
+    min_x = std::min(min_x, v.x());
+  }
+  CHECK(min_x == Approx(-0.1f).margin(1e-5));
+  CHECK(max_x == Approx(5.1f).margin(1e-5));
+  CHECK(asset.skeleton.num_joints() == 3);
 }
 
 TEST_CASE("an Assimp file meets the glTF path's limits and messages", "[asset][assimp]") {
