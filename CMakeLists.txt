@@ -18,6 +18,7 @@ find_package(TinyGLTF REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(assimp REQUIRED)  # Debian: libassimp-dev (FBX, COLLADA, ... import)
 # Debian's libzip CMake package requires its command-line tools; pkg-config does not.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
@@ -55,6 +56,10 @@ set(SKELMO_CORE_SOURCES
 )
 set(SKELMO_ASSET_SOURCES
   skelmo/asset/animation_sampling.cpp
+  skelmo/asset/assimp_animation.cpp
+  skelmo/asset/assimp_import.cpp
+  skelmo/asset/assimp_material.cpp
+  skelmo/asset/assimp_mesh.cpp
   skelmo/asset/bvh.cpp
   skelmo/asset/gltf_accessor.cpp
   skelmo/asset/gltf_animation.cpp
@@ -63,6 +68,7 @@ set(SKELMO_ASSET_SOURCES
   skelmo/asset/gltf_export.cpp
   skelmo/asset/gltf_import.cpp
   skelmo/asset/gltf_mesh.cpp
+  skelmo/asset/import.cpp
   skelmo/asset/joints_json.cpp
   skelmo/asset/motion.cpp
   skelmo/asset/normalize.cpp
@@ -217,9 +223,10 @@ set_source_files_properties(${SKELMO_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_H
 add_library(skelmo STATIC ${SKELMO_TORCH_SOURCES} ${SKELMO_PLAIN_SOURCES})
 skelmo_target_defaults(skelmo)
 target_include_directories(skelmo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# TinyGLTF::TinyGLTF before assimp::assimp: see skelmo_tests below (libdraco's own tinygltf).
 target_link_libraries(skelmo
   PUBLIC torch spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::LIBZIP pugixml::pugixml ZLIB::ZLIB
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF assimp::assimp PkgConfig::LIBZIP pugixml::pugixml ZLIB::ZLIB
           ${SQUISH_LIBRARY})
 target_precompile_headers(skelmo PRIVATE <torch/torch.h>)
 set_source_files_properties(skelmo/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
@@ -260,6 +267,7 @@ set(SKELMO_TEST_TORCH_SOURCES
 )
 set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_asset.cpp
+  tests/test_asset_assimp.cpp
   tests/test_asset_build.cpp
   tests/test_bad_input.cpp
   tests/test_cli.cpp
@@ -274,10 +282,14 @@ set(SKELMO_TEST_PLAIN_SOURCES
 set_source_files_properties(${SKELMO_TEST_PLAIN_SOURCES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 add_executable(skelmo_tests ${SKELMO_TEST_TORCH_SOURCES} ${SKELMO_TEST_PLAIN_SOURCES})
 skelmo_target_defaults(skelmo_tests)
+# TinyGLTF before assimp here and in skelmo: Debian's libdraco, which libassimp needs, exports a
+# tinygltf of its own, and the copy loaded first serves every tinygltf call (draco's corrupts
+# SkelMo's models). The tests call Assimp's exporter to write fixtures.
 target_link_libraries(skelmo_tests PRIVATE skelmo Catch2::Catch2WithMain nlohmann_json::nlohmann_json
-                      PkgConfig::LIBZIP)
+                      PkgConfig::LIBZIP TinyGLTF::TinyGLTF assimp::assimp)
 target_precompile_headers(skelmo_tests REUSE_FROM skelmo)
-set_source_files_properties(tests/test_cli.cpp tests/test_bad_input.cpp tests/test_asset.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(tests/test_cli.cpp tests/test_bad_input.cpp tests/test_asset.cpp
+  tests/test_asset_assimp.cpp tests/test_train.cpp tests/test_sample.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_BINARY=\"$<TARGET_FILE:skelmo_cli>\"")
 add_dependencies(skelmo_tests skelmo_cli)
 
