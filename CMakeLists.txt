@@ -24,6 +24,8 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_path(SQUISH_INCLUDE_DIR squish.h REQUIRED)
 find_library(SQUISH_LIBRARY squish REQUIRED)
 find_program(SKELMO_CCACHE ccache)
+# libFuzzer targets of the file readers (tests/fuzz/; clang, the preset `fuzz`). Off by default.
+option(SKELMO_FUZZ "build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 # Flags, compiler launcher and precompiled torch header, set per target.
 function(skelmo_target_defaults target)
@@ -282,3 +284,7 @@ include(Catch)
 # The layering and size rules of the README's "Layout" (scripts/check_layout.py).
 add_test(NAME layout COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layout.py)
 catch_discover_tests(skelmo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+
+if(SKELMO_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
