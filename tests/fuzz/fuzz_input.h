@@ -21,13 +21,19 @@ inline std::string text(const uint8_t* data, size_t size) {
 
 // A folder of this process's own, made once and reused (the readers that take a path get their
 // input there); a process's inputs never meet another fuzzer's.
+// Removed at exit; a crash leaves it (the input is in libFuzzer's artifact anyway).
+struct ScratchDir {
+  std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("skelmo-fuzz-" + std::to_string(getpid()));
+  ScratchDir() { std::filesystem::create_directories(path); }
+  ~ScratchDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path, ignored);
+  }
+};
 inline const std::filesystem::path& scratch_dir() {
-  static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("skelmo-fuzz-" + std::to_string(getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const ScratchDir dir;
+  return dir.path;
 }
 
 // Writes `bytes` to `name` in the scratch folder, replacing what was there; returns its path.
