@@ -264,6 +264,7 @@ set(SKELMO_TEST_PLAIN_SOURCES
   tests/test_config.cpp
   tests/test_core.cpp
   tests/test_eval.cpp
+  tests/test_fuzz_regressions.cpp
   tests/test_ik.cpp
   tests/test_render.cpp
   tests/test_zeroad.cpp

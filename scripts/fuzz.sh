@@ -46,7 +46,7 @@ for target in "${run[@]}"; do
   grep -E '^stat::number_of_executed_units' "$log" || true
   if ((rc)); then
     echo "[fuzz] $target: FINDING (exit $rc), input in $findings/; report:" >&2
-    grep -E 'ERROR|SUMMARY|terminate|what\(\)' "$log" | head -5 >&2 || true
+    grep -E '^==[0-9]+==|^SUMMARY|terminate called|what\(\):' "$log" | head -5 >&2 || true
     status=1
   fi
 done

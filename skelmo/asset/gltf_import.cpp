@@ -23,9 +23,25 @@ std::string first_line(const std::string& text) {
 }
 
 // tinygltf decodes images with stb by default; we keep the encoded bytes instead (export writes
-// them back unchanged) and decode base colour textures with OpenCV.
-bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
-                      const unsigned char* bytes, int size, void*) {
+// them back unchanged) and decode base colour textures with OpenCV. The user data is the model
+// being read: tinygltf 2.7 hands over an image's buffer view without checking that the view lies
+// inside its buffer (a fuzzed GLB read past it: tests/fuzz/regressions/gltf), so we check here.
+bool keep_image_bytes(tinygltf::Image* image, const int index, std::string* err, std::string*, int,
+                      int, const unsigned char* bytes, int size, void* user_data) {
+  const auto& model = *static_cast<const tinygltf::Model*>(user_data);
+  bool inside = size >= 0;
+  if (image->bufferView >= 0) {  // tinygltf checked the view's and its buffer's index
+    const tinygltf::BufferView& view = model.bufferViews[size_t(image->bufferView)];
+    const size_t buffer = model.buffers[size_t(view.buffer)].data.size();
+    inside = inside && view.byteOffset <= buffer && view.byteLength <= buffer - view.byteOffset &&
+             size_t(size) == view.byteLength;
+  }
+  if (!inside) {
+    if (err)
+      *err += "image " + std::to_string(index) + ": bufferView " +
+              std::to_string(image->bufferView) + " lies outside its buffer";
+    return false;
+  }
   image->image.assign(bytes, bytes + size);
   image->as_is = true;
   return true;
@@ -131,7 +147,7 @@ std::vector<unsigned char> read_asset_bytes(const std::string& path) {
 void load_model(const std::string& path, tinygltf::Model& model) {
   const std::vector<unsigned char> bytes = read_asset_bytes(path);
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(keep_image_bytes, nullptr);
+  loader.SetImageLoader(keep_image_bytes, &model);
   std::string err, warn;
   const std::string dir = std::filesystem::path(path).parent_path().string();
   std::filesystem::path folder =

@@ -1,8 +1,4 @@
-// A 0 A.D. PSA animation (zeroad/formats.h).
-#include "skelmo/zeroad/formats.h"
+// A 0 A.D. PSA animation (the reader: readers.h, read_psa).
 #include "tests/fuzz/fuzz_input.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return skelmo::fuzz::refuse_or_read(
-      [&] { skelmo::zeroad::read_psa(skelmo::fuzz::text(data, size), "fuzz.psa"); });
-}
+SKELMO_FUZZ_TARGET(read_psa)
