@@ -24,6 +24,7 @@ if ! [[ $2 =~ ^[1-9][0-9]*$ ]]; then
 fi
 seconds=$2
 
+scripts/setup.sh --fuzz
 [[ -f build-fuzz/build.ninja ]] || cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
 rm -rf build-fuzz/seeds

@@ -5,6 +5,7 @@
 #   scripts/setup.sh --bench  also Blender (headless, under Xvfb) for `skelmo bench render`
 #   scripts/setup.sh --real-data  also the game 0 A.D.'s art (0ad-data, 1.4 GB) for
 #                             `skelmo import 0ad`
+#   scripts/setup.sh --fuzz   also clang and its libFuzzer runtime for scripts/fuzz.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,7 +21,8 @@ for option in "$@"; do
   case $option in
     --bench) packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy) ;;
     --real-data) packages+=(0ad-data) ;;
-    *) echo "scripts/setup.sh: unknown option '$option' (known: --bench, --real-data)" >&2; exit 2 ;;
+    --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # Debian 12's clang is 14
+    *) echo "scripts/setup.sh: unknown option '$option' (known: --bench, --real-data, --fuzz)" >&2; exit 2 ;;
   esac
 done
 # Node.js may come from another source than Debian (its npm then conflicts with Debian's npm).
