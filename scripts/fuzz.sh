@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the readers of files users hand SkelMo (tests/fuzz/README.md):
-#   scripts/fuzz.sh TARGET SECONDS   one target (bvh, config, dataset_shard, gltf, pmd, psa,
-#                                    tensor_file) for SECONDS
+#   scripts/fuzz.sh TARGET SECONDS   one target (bvh, config, dataset_shard, dds, gltf, pmd,
+#                                    psa, tensor_file) for SECONDS
 #   scripts/fuzz.sh all SECONDS      each target in turn, SECONDS each
 # Configures and builds build-fuzz/ (preset `fuzz`, clang) when needed, writes the seed corpora
 # with the project's writers, and keeps each target's corpus in build-fuzz/corpus/<target>.
@@ -9,7 +9,7 @@
 # in build-fuzz/findings/<target>/ and makes the exit code non-zero.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-targets=(bvh config dataset_shard gltf pmd psa tensor_file)
+targets=(bvh config dataset_shard dds gltf pmd psa tensor_file)
 usage="usage: scripts/fuzz.sh TARGET|all SECONDS (targets: ${targets[*]})"
 if (($# != 2)); then echo "scripts/fuzz.sh: expected 2 arguments, got $#; $usage" >&2; exit 2; fi
 if [[ $1 == all ]]; then

@@ -8,13 +8,14 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "configure with -DCMAKE_CXX_COMPILER=clang++ (cmake --preset fuzz)")
 endif()
 
-# The sources the readers reach: core, asset (glTF, BVH), the 0 A.D. formats, and the dataset's
+# The sources the readers reach: core, asset (glTF, BVH), the 0 A.D. formats and textures, and the dataset's
 # records and shards, which draw on render/ for the samples' views.
 set(SKELMO_FUZZ_LIBRARY_SOURCES
   ${SKELMO_CORE_SOURCES}
   ${SKELMO_ASSET_SOURCES}
   ${SKELMO_RENDER_SOURCES}
   ${SKELMO_ZOO_SOURCES}
+  skelmo/zeroad/dds.cpp
   skelmo/zeroad/formats.cpp
   skelmo/data/dataset.cpp
   skelmo/data/sample.cpp
@@ -33,11 +34,11 @@ target_compile_options(skelmo_fuzz_lib PUBLIC ${SKELMO_FUZZ_SANITIZE}
 target_link_options(skelmo_fuzz_lib PUBLIC ${SKELMO_FUZZ_SANITIZE})
 target_link_libraries(skelmo_fuzz_lib
   PUBLIC spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp TinyGLTF::TinyGLTF)
+  PRIVATE yaml-cpp TinyGLTF::TinyGLTF ${SQUISH_LIBRARY})
 
 # One executable per reader; `skelmo_fuzz_seeds DIR` writes each one's seed corpus with the
 # project's own writers.
-set(SKELMO_FUZZ_TARGETS bvh config dataset_shard gltf pmd psa tensor_file)
+set(SKELMO_FUZZ_TARGETS bvh config dataset_shard dds gltf pmd psa tensor_file)
 foreach(name ${SKELMO_FUZZ_TARGETS})
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   skelmo_target_defaults(fuzz_${name})

@@ -13,6 +13,7 @@
 #include "skelmo/core/config_io.h"
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/dataset.h"
+#include "skelmo/zeroad/dds.h"
 #include "skelmo/zeroad/formats.h"
 #include "skelmo/zoo/character.h"
 #include "tests/gltf_builder.h"
@@ -64,6 +65,10 @@ void zeroad_seeds(const fs::path& out) {
   psa.states.resize(6);
   psa.states[3].rotation = Eigen::Quaternionf(Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitZ()));
   put(out / "psa", "wiggle.psa", zeroad::write_psa(psa));
+  cv::Mat image(8, 12, CV_8UC3, cv::Scalar(10, 200, 90));
+  image(cv::Rect(0, 0, 4, 4)).setTo(cv::Scalar(250, 0, 0));
+  put(out / "dds", "dxt1.dds", zeroad::write_dds(image, false));
+  put(out / "dds", "dxt5.dds", zeroad::write_dds(image, true));
 }
 
 std::string file_bytes(const std::string& path) {
@@ -118,7 +123,7 @@ void config_seeds(const fs::path& dir, const fs::path& configs) {
     put(dir, flat, file_bytes(entry.path().string()));
     put(dir, "resolved_" + flat, dump_config(load_config({entry.path().string()}).config));
   }
-  put(dir, "overrides.yaml", std::string("train:\n  lr: 0.001\n") + '\0' + "model.layers=2" +
+  put(dir, "overrides.yaml", std::string("train:\n  lr: 0.001\n") + '\0' + "model.blocks=2" +
                                  '\0' + "data.fps=12");
 }
 

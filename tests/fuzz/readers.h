@@ -16,6 +16,7 @@
 #include "skelmo/core/config_io.h"
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/dataset.h"
+#include "skelmo/zeroad/dds.h"
 #include "skelmo/zeroad/formats.h"
 
 namespace skelmo::fuzz {
@@ -76,7 +77,8 @@ inline void read_gltf(const std::string& bytes) {
   import_gltf(write_input(glb ? "input.glb" : "input.gltf", bytes));
 }
 
-// The game 0 A.D.'s mesh and animation formats (zeroad/formats.h).
+// The game 0 A.D.'s textures (zeroad/dds.h), meshes and animations (zeroad/formats.h).
+inline void read_dds(const std::string& bytes) { zeroad::read_dds(bytes, "fuzz.dds"); }
 inline void read_pmd(const std::string& bytes) { zeroad::read_pmd(bytes, "fuzz.pmd"); }
 inline void read_psa(const std::string& bytes) { zeroad::read_psa(bytes, "fuzz.psa"); }
 
@@ -90,9 +92,9 @@ inline void read_tensor_file(const std::string& bytes) {
 using Reader = void (*)(const std::string& bytes);
 inline const std::map<std::string, Reader>& readers() {
   static const std::map<std::string, Reader> all = {
-      {"bvh", read_bvh},   {"config", read_config}, {"dataset_shard", read_dataset_shard},
-      {"gltf", read_gltf}, {"pmd", read_pmd},       {"psa", read_psa},
-      {"tensor_file", read_tensor_file}};
+      {"bvh", read_bvh},     {"config", read_config}, {"dataset_shard", read_dataset_shard},
+      {"dds", read_dds},     {"gltf", read_gltf},     {"pmd", read_pmd},
+      {"psa", read_psa},     {"tensor_file", read_tensor_file}};
   return all;
 }
 
