@@ -3,6 +3,8 @@
 #   scripts/fuzz.sh TARGET SECONDS   one target (bvh, config, dataset_shard, dds, gltf, pmd,
 #                                    psa, tensor_file) for SECONDS
 #   scripts/fuzz.sh all SECONDS      each target in turn, SECONDS each
+#   scripts/fuzz.sh TARGET SECONDS -fork=1 -ignore_crashes=1   further arguments go to libFuzzer
+#                                    (these two go on past a known, open finding)
 # Configures and builds build-fuzz/ (preset `fuzz`, clang) when needed, writes the seed corpora
 # with the project's writers, and keeps each target's corpus in build-fuzz/corpus/<target>.
 # A finding (crash, other exception, sanitizer report, hang over 10 s, over 2 GB, leak) is saved
@@ -14,8 +16,8 @@ set -euo pipefail
 main() {
   cd "$(dirname "$0")/.."
   local targets=(bvh config dataset_shard dds gltf pmd psa tensor_file)
-  usage="usage: scripts/fuzz.sh TARGET|all SECONDS (targets: ${targets[*]})"
-  if (($# != 2)); then echo "scripts/fuzz.sh: expected 2 arguments, got $#; $usage" >&2; exit 2; fi
+  usage="usage: scripts/fuzz.sh TARGET|all SECONDS [-libfuzzer_flag=value ...] (targets: ${targets[*]})"
+  if (($# < 2)); then echo "scripts/fuzz.sh: expected 2 arguments, got $#; $usage" >&2; exit 2; fi
   if [[ $1 == all ]]; then
     run=("${targets[@]}")
   elif [[ " ${targets[*]} " == *" $1 "* ]]; then
@@ -27,6 +29,10 @@ main() {
     echo "scripts/fuzz.sh: SECONDS must be a positive whole number, not '$2'; $usage" >&2; exit 2
   fi
   seconds=$2
+  local extra=("${@:3}") flag
+  for flag in "${extra[@]}"; do
+    [[ $flag == -* ]] || { echo "scripts/fuzz.sh: '$flag' is not a libFuzzer flag (-name=value); $usage" >&2; exit 2; }
+  done
 
   scripts/setup.sh --fuzz
   [[ -f build-fuzz/build.ninja ]] || cmake --preset fuzz >/dev/null
@@ -43,13 +49,14 @@ main() {
     inputs=("$corpus" "build-fuzz/seeds/$target")
     [[ -d tests/fuzz/regressions/$target ]] && inputs+=("tests/fuzz/regressions/$target")
     echo "[fuzz] $target for $seconds s (log: $log)"
-    rc=0
+    rc=0 before=$(find "$findings" -type f | wc -l)
     build-fuzz/tests/fuzz/fuzz_"$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-      -print_final_stats=1 -artifact_prefix="$findings/" "${inputs[@]}" >"$log" 2>&1 || rc=$?
+      -print_final_stats=1 -artifact_prefix="$findings/" "${extra[@]}" "${inputs[@]}" >"$log" 2>&1 || rc=$?
     # The last status line (executions, coverage, features, corpus) and the total executions.
     grep -E '^#[0-9]+' "$log" | tail -1 || true
     grep -E '^stat::number_of_executed_units' "$log" || true
-    if ((rc)); then
+    # -ignore_crashes goes on past a finding and exits 0: a new file in $findings is one too.
+    if ((rc)) || (($(find "$findings" -type f | wc -l) > before)); then
       echo "[fuzz] $target: FINDING (exit $rc), input in $findings/; report:" >&2
       grep -E '^==[0-9]+==|^SUMMARY|terminate called|what\(\):' "$log" | head -5 >&2 || true
       status=1

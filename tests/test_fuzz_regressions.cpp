@@ -1,6 +1,8 @@
-// The inputs the fuzzers found (tests/fuzz/regressions/<target>/, minimized) go through the same
-// readers in the normal build: each must be read or refused with the project's own error
-// (skelmo::Error), never crash or throw anything else (tests/fuzz/README.md).
+// The inputs the fuzzers found (tests/fuzz/regressions/<target>/) go through the same readers in
+// the normal build: each must be read or refused with the project's own error (skelmo::Error),
+// never crash or throw anything else (tests/fuzz/README.md). tests/fuzz/open/<target>/ holds
+// findings not fixed yet; their case expects them to fail until the reader is fixed, and then
+// they move to regressions/.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -12,14 +14,16 @@
 namespace fs = std::filesystem;
 using namespace skelmo;
 
-TEST_CASE("fuzz: every regression input is read or refused with a skelmo::Error", "[fuzz]") {
-  const fs::path root = "tests/fuzz/regressions";
+namespace {
+
+// Feeds every file of root/<target>/ to that target's reader; returns how many there were.
+int feed_all(const fs::path& root) {
   REQUIRE(fs::is_directory(root));
   int inputs = 0;
   for (const auto& folder : fs::directory_iterator(root)) {
     if (!folder.is_directory()) continue;
     const std::string target = folder.path().filename().string();
-    INFO("tests/fuzz/regressions/" << target << ": a folder per fuzz target");
+    INFO(root.string() << "/" << target << ": a folder per fuzz target");
     REQUIRE(fuzz::readers().count(target) == 1);
     for (const auto& file : fs::directory_iterator(folder.path())) {
       INFO(file.path().string());
@@ -28,12 +32,26 @@ TEST_CASE("fuzz: every regression input is read or refused with a skelmo::Error"
         fuzz::readers().at(target)(bytes);
       } catch (const Error&) {
       } catch (const std::exception& e) {
-        FAIL("escaped " << typeid(e).name() << ": " << e.what());
+        CHECK_FALSE("escaped " + std::string(typeid(e).name()) + ": " + e.what());
       }
       ++inputs;
     }
   }
-  CHECK(inputs > 0);
+  return inputs;
+}
+
+}  // namespace
+
+TEST_CASE("fuzz: every regression input is read or refused with a skelmo::Error", "[fuzz]") {
+  CHECK(feed_all("tests/fuzz/regressions") > 0);
+}
+
+// Open: data/dataset.cpp read_sample lets std::out_of_range escape for a shard whose slot lacks
+// "skin_joints" or "positions" or has them with too few dimensions (entries.at, shape.at). When
+// it is fixed this case fails: move tests/fuzz/open/dataset_shard/* to regressions/.
+TEST_CASE("fuzz: open findings still fail (fix the reader, then move them to regressions)",
+          "[fuzz][!shouldfail]") {
+  feed_all("tests/fuzz/open");
 }
 
 // Without ASan the first finding only read past a buffer; its hand-made twin names the problem.
