@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <typeinfo>
 
+#include "skelmo/core/error.h"
 #include "tests/fuzz/readers.h"
 #include "tests/helpers.h"
 
@@ -60,4 +61,10 @@ TEST_CASE("fuzz: a GLB image whose buffer view lies past its buffer is refused",
       test::read_file("tests/fuzz/regressions/gltf/image-view-past-buffer.glb");
   CHECK_THROWS_WITH(fuzz::read_gltf(bytes), Catch::Contains("image 0: bufferView 0 lies outside "
                                                             "its buffer"));
+}
+
+TEST_CASE("fuzz: a config that extends a name the system refuses is a ConfigError", "[fuzz][config]") {
+  CHECK_THROWS_WITH(fuzz::read_config("extends: " + std::string(300, 'n')),
+                    Catch::Contains("extends: cannot read config file") &&
+                        Catch::Contains("File name too long"));
 }

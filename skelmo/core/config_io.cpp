@@ -294,7 +294,12 @@ struct FileLoader {
   std::set<std::string> loaded;  // canonical paths applied already: a shared parent once
 
   void load(const std::string& path, const std::string& context) {
-    const std::string canonical = fs::weakly_canonical(path).string();
+    // An error_code: a name the system refuses (a component over 255 bytes) is the user's
+    // mistake, not an escaping filesystem_error (fuzz_config found it).
+    std::error_code error;
+    const std::string canonical = fs::weakly_canonical(path, error).string();
+    if (error)
+      throw ConfigError(context + "cannot read config file '" + path + "': " + error.message());
     if (std::find(stack.begin(), stack.end(), canonical) != stack.end())
       throw ConfigError(context + "extends cycle back to '" + path + "'");
     if (loaded.count(canonical)) return;

@@ -14,6 +14,7 @@
 #include "skelmo/asset/bvh.h"
 #include "skelmo/asset/gltf_import.h"
 #include "skelmo/core/config_io.h"
+#include "skelmo/core/error.h"
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/dataset.h"
 #include "skelmo/zeroad/dds.h"
