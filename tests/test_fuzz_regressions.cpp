@@ -33,7 +33,7 @@ int feed_all(const fs::path& root) {
         fuzz::readers().at(target)(bytes);
       } catch (const Error&) {
       } catch (const std::exception& e) {
-        CHECK_FALSE("escaped " + std::string(typeid(e).name()) + ": " + e.what());
+        FAIL_CHECK("escaped " << typeid(e).name() << ": " << e.what());
       }
       ++inputs;
     }
@@ -63,8 +63,19 @@ TEST_CASE("fuzz: a GLB image whose buffer view lies past its buffer is refused",
                                                             "its buffer"));
 }
 
-TEST_CASE("fuzz: a config that extends a name the system refuses is a ConfigError", "[fuzz][config]") {
-  CHECK_THROWS_WITH(fuzz::read_config("extends: " + std::string(300, 'n')),
-                    Catch::Contains("extends: cannot read config file") &&
-                        Catch::Contains("File name too long"));
+TEST_CASE("fuzz: a config that extends a name the system refuses is a ConfigError",
+          "[fuzz][config]") {
+  CHECK_THROWS_WITH(
+      fuzz::read_config("extends: " + std::string(300, 'n')),
+      Catch::Contains("extends: cannot read config file") && Catch::Contains("File name too long"));
+}
+
+TEST_CASE("fuzz: a BVH Frames count the text cannot hold is refused before allocating",
+          "[fuzz][asset]") {
+  CHECK_THROWS_WITH(
+      fuzz::read_bvh(test::read_file("tests/fuzz/regressions/bvh/frames-past-text.bvh")),
+      Catch::Contains("Frames: 2000000000 needs 2000000000 values"));
+  CHECK_THROWS_WITH(
+      fuzz::read_bvh(test::read_file("tests/fuzz/regressions/bvh/joint-without-channels.bvh")),
+      Catch::Contains("joint 'a' has no CHANNELS"));
 }

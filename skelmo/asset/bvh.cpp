@@ -146,6 +146,21 @@ BvhClip read_bvh_text(const std::string& text, const std::string& where) {
   if (!in || frames < 0 || !(frame_time > 0)) fail("bad MOTION header");
   clip.fps = 1 / frame_time;
   const int J = int(joints.size());
+  // Each value is at least a digit and a separator: a Frames count the text cannot hold is
+  // refused before [L, J, 3] is allocated (fuzz_bvh: "Frames: 183318330" in 79 bytes asked for
+  // 2 GB), and every joint must consume values, so that L * J stays within the text.
+  if (J == 0) fail("no ROOT joint");
+  size_t channels = 0;
+  for (int j = 0; j < J; ++j) {
+    if (joints[size_t(j)].channels.empty())
+      fail("joint '" + clip.names[size_t(j)] + "' has no CHANNELS");
+    channels += joints[size_t(j)].channels.size();
+  }
+  const size_t left = text.size() - std::min(text.size(), size_t(in.tellg()));
+  if (size_t(frames) * channels > (left + 1) / 2)
+    fail("Frames: " + std::to_string(frames) + " needs " +
+         std::to_string(size_t(frames) * channels) + " values; the " + std::to_string(left) +
+         " bytes after the header cannot hold them");
   clip.positions.frames = frames;
   clip.positions.joints = J;
   clip.positions.xyz.resize(size_t(frames) * J * 3);
