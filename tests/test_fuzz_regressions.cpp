@@ -79,3 +79,10 @@ TEST_CASE("fuzz: a BVH Frames count the text cannot hold is refused before alloc
       fuzz::read_bvh(test::read_file("tests/fuzz/regressions/bvh/joint-without-channels.bvh")),
       Catch::Contains("joint 'a' has no CHANNELS"));
 }
+
+TEST_CASE("fuzz: a DDS of 2^32-1 x 2^32-1 pixels is refused by its size, without overflow",
+          "[fuzz][zeroad]") {
+  CHECK_THROWS_WITH(
+      fuzz::read_dds(test::read_file("tests/fuzz/regressions/dds/size-overflows-int64.dds")),
+      Catch::Contains("DDS size 4294967295 x 4294967295 (limit"));
+}

@@ -39,7 +39,8 @@ cv::Mat read_dds(const std::string& bytes, const std::string& where, int64_t max
   std::memcpy(&h, bytes.data() + 4, sizeof h);
   if (h.size != 124 || h.pf_size != 32)
     throw InputError(where + ": DDS header size " + std::to_string(h.size) + " (expected 124)");
-  if (h.width == 0 || h.height == 0 || int64_t(h.width) * h.height > max_pixels)
+  // Unsigned: two 32-bit sizes overflow int64_t (fuzz_dds found the UB).
+  if (h.width == 0 || h.height == 0 || uint64_t(h.width) * h.height > uint64_t(max_pixels))
     throw InputError(where + ": DDS size " + std::to_string(h.width) + " x " +
                      std::to_string(h.height) + " (limit " + std::to_string(max_pixels) +
                      " pixels)");
