@@ -7,6 +7,7 @@
 #                             `skelmo import 0ad`, and Assimp's test models and converter
 #                             (assimp-testmodels, assimp-utils) that the [assimp] tests compare
 #                             with (they skip with a message without them)
+#   scripts/setup.sh --fuzz   also clang and its libFuzzer runtime for scripts/fuzz.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,7 +23,8 @@ for option in "$@"; do
   case $option in
     --bench) packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy) ;;
     --real-data) packages+=(0ad-data assimp-testmodels assimp-utils) ;;
-    *) echo "scripts/setup.sh: unknown option '$option' (known: --bench, --real-data)" >&2; exit 2 ;;
+    --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # Debian 12's clang is 14
+    *) echo "scripts/setup.sh: unknown option '$option' (known: --bench, --real-data, --fuzz)" >&2; exit 2 ;;
   esac
 done
 # Node.js may come from another source than Debian (its npm then conflicts with Debian's npm).
