@@ -58,6 +58,7 @@ set(SKELMO_CORE_SOURCES
 )
 set(SKELMO_ASSET_SOURCES
   skelmo/asset/animation_sampling.cpp
+  skelmo/asset/asset_files.cpp
   skelmo/asset/assimp_animation.cpp
   skelmo/asset/assimp_import.cpp
   skelmo/asset/assimp_material.cpp

@@ -607,8 +607,10 @@ std::vector<Row> bvh_rows() {
   return {
       row("bvh truncated in the hierarchy", bvh(channels, "1", "0 0 0\n").substr(0, 40),
           {"x.bvh", "unexpected 'CH'"}),
-      row("bvh truncated in the motion", bvh(channels, "3", "0 0 0\n0 0"),
-          {"x.bvh", "frame 1", "too few values"}),
+      row("bvh truncated in the motion", bvh(channels, "3", "10 10 10\n10 10 10\n10 10"),
+          {"x.bvh", "frame 2", "too few values"}),
+      row("bvh Frames past what the text holds", bvh(channels, "3", "0 0 0\n0 0"),
+          {"x.bvh", "Frames: 3 needs 9 values", "cannot hold"}),
       row("bvh 7 channels", bvh("7 Xrotation Yrotation Zrotation", "1", "0 0 0\n"),
           {"x.bvh", "CHANNELS"}),
       row("bvh unknown channel name", bvh("3 Xrotation Yrotation Wrotation", "1", "0 0 0\n"),

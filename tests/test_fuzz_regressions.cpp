@@ -47,15 +47,6 @@ TEST_CASE("fuzz: every regression input is read or refused with a skelmo::Error"
   CHECK(feed_all("tests/fuzz/regressions") > 0);
 }
 
-// Open: data/dataset.cpp lets std::out_of_range escape for a shard whose metadata has no
-// "version" (shard_records: metadata.at) and, in read_sample, for a slot that lacks
-// "skin_joints" or "positions" or has them with too few dimensions (entries.at, shape.at). When
-// it is fixed this case fails: move tests/fuzz/open/dataset_shard/* to regressions/.
-TEST_CASE("fuzz: open findings still fail (fix the reader, then move them to regressions)",
-          "[fuzz][!shouldfail]") {
-  feed_all("tests/fuzz/open");
-}
-
 // Without ASan the first finding only read past a buffer; its hand-made twin names the problem.
 TEST_CASE("fuzz: a GLB image whose buffer view lies past its buffer is refused", "[fuzz][asset]") {
   const std::string bytes =

@@ -100,15 +100,40 @@ void write_bvh(const std::string& path, const Skeleton& skeleton, const Motion& 
   write_file_atomic(path, bvh_text(skeleton, motion, options));
 }
 
+namespace {
+
+struct BvhJoint {
+  Eigen::Vector3f offset = Eigen::Vector3f::Zero();
+  std::vector<std::string> channels;
+};
+
+// Each value is at least a digit and a separator: a Frames count the text cannot hold is refused
+// before [L, J, 3] is allocated (fuzz_bvh: "Frames: 183318330" in 79 bytes asked for 2 GB), and
+// every joint must consume values, so that L * J stays within the text (`left` bytes after the
+// MOTION header).
+void check_frame_count(const std::vector<BvhJoint>& joints, const std::vector<std::string>& names,
+                       int frames, size_t left, const std::string& where) {
+  const auto fail = [&](const std::string& what) { throw InputError(where + ": " + what); };
+  if (joints.empty()) fail("no ROOT joint");
+  size_t channels = 0;
+  for (size_t j = 0; j < joints.size(); ++j) {
+    if (joints[j].channels.empty()) fail("joint '" + names[j] + "' has no CHANNELS");
+    channels += joints[j].channels.size();
+  }
+  if (frames > kMaxBvhFrames || size_t(frames) * channels > (left + 1) / 2)
+    fail("Frames: " + std::to_string(frames) + " needs " +
+         std::to_string(size_t(frames) * channels) + " values; the " + std::to_string(left) +
+         " bytes after the header cannot hold them (limit " + std::to_string(kMaxBvhFrames) +
+         " frames)");
+}
+
+}  // namespace
+
 BvhClip read_bvh_text(const std::string& text, const std::string& where) {
   std::istringstream in(text);
   std::string word;
   BvhClip clip;
-  struct Joint {
-    Eigen::Vector3f offset = Eigen::Vector3f::Zero();
-    std::vector<std::string> channels;
-  };
-  std::vector<Joint> joints;
+  std::vector<BvhJoint> joints;
   std::vector<int> stack;  // open joints (-1 for an End Site)
   auto fail = [&](const std::string& what) { throw InputError(where + ": " + what); };
   if (!(in >> word) || word != "HIERARCHY") fail("expected HIERARCHY");
@@ -157,22 +182,8 @@ BvhClip read_bvh_text(const std::string& text, const std::string& where) {
   if (!in || frames < 0 || !(frame_time > 0)) fail("bad MOTION header");
   clip.fps = 1 / frame_time;
   const int J = int(joints.size());
-  // Each value is at least a digit and a separator: a Frames count the text cannot hold is
-  // refused before [L, J, 3] is allocated (fuzz_bvh: "Frames: 183318330" in 79 bytes asked for
-  // 2 GB), and every joint must consume values, so that L * J stays within the text.
-  if (J == 0) fail("no ROOT joint");
-  size_t channels = 0;
-  for (int j = 0; j < J; ++j) {
-    if (joints[size_t(j)].channels.empty())
-      fail("joint '" + clip.names[size_t(j)] + "' has no CHANNELS");
-    channels += joints[size_t(j)].channels.size();
-  }
-  const size_t left = text.size() - std::min(text.size(), size_t(in.tellg()));
-  if (frames > kMaxBvhFrames || size_t(frames) * channels > (left + 1) / 2)
-    fail("Frames: " + std::to_string(frames) + " needs " +
-         std::to_string(size_t(frames) * channels) + " values; the " + std::to_string(left) +
-         " bytes after the header cannot hold them (limit " + std::to_string(kMaxBvhFrames) +
-         " frames)");
+  check_frame_count(joints, clip.names, frames,
+                    text.size() - std::min(text.size(), size_t(in.tellg())), where);
   clip.positions.frames = frames;
   clip.positions.joints = J;
   clip.positions.xyz.resize(size_t(frames) * J * 3);

@@ -54,6 +54,14 @@ class SlotReader {
     return values;
   }
   bool has(const char* field) const { return shard_.entries.count(slot_name(slot_, field)) > 0; }
+  // Dimension `d` of a field's shape; InputError when the field is missing or has fewer.
+  int64_t dimension(const char* field, size_t d) const {
+    const auto found = shard_.entries.find(slot_name(slot_, field));
+    if (found == shard_.entries.end() || found->second.shape.size() <= d)
+      throw InputError(shard_.path + ": tensor '" + slot_name(slot_, field) +
+                       "' is missing or has fewer than " + std::to_string(d + 1) + " dimensions");
+    return found->second.shape[d];
+  }
   int64_t length(const char* field) const {
     const auto found = shard_.entries.find(slot_name(slot_, field));
     if (found == shard_.entries.end() || found->second.shape.size() != 1)
@@ -85,8 +93,10 @@ nlohmann::json shard_records(const TensorFileHeader& shard) {
   if (found == shard.metadata.end() || shard.metadata.count("format") == 0 ||
       shard.metadata.at("format") != "skelmo-shard")
     throw InputError(shard.path + ": not a SkelMo dataset shard (no sample records)");
-  if (shard.metadata.at("version") != std::to_string(kFormatVersion))
-    throw InputError(shard.path + ": shard format version " + shard.metadata.at("version") +
+  const auto version = shard.metadata.find("version");
+  if (version == shard.metadata.end() || version->second != std::to_string(kFormatVersion))
+    throw InputError(shard.path + ": shard format version " +
+                     (version == shard.metadata.end() ? "missing" : version->second) +
                      ", this build reads version " + std::to_string(kFormatVersion));
   if (!shard.checksummed)
     throw InputError(shard.path + ": the shard carries no CRC-32 of its tensors");
@@ -216,11 +226,11 @@ Sample read_sample(const TensorFileHeader& shard, int slot) {
                      " joints");
   const int64_t L = r.length("video_offsets") - 1, N = r.length("view_offsets") - 1,
                 V = r.length("vertex_ids");
-  const int64_t K = shard.entries.at(slot_name(slot, "skin_joints")).shape.at(1);
+  const int64_t K = r.dimension("skin_joints", 1);
   s.rest = r.get<float>("rest", DType::F32, {J, 3});
   s.hops = r.get<uint8_t>("hops", DType::U8, {J, J});
   s.relations = r.get<uint8_t>("relations", DType::U8, {J, J});
-  const int64_t motion_frames = shard.entries.at(slot_name(slot, "positions")).shape.at(0);
+  const int64_t motion_frames = r.dimension("positions", 0);
   s.positions = r.get<float>("positions", DType::F32, {motion_frames, J, 3});
   s.rotations = r.get<float>("rotations", DType::F32, {motion_frames, J, 4});
   s.root_translations = r.get<float>("root_translations", DType::F32, {motion_frames, 3});
