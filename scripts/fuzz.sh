@@ -50,7 +50,7 @@ main() {
     [[ -d tests/fuzz/regressions/$target ]] && inputs+=("tests/fuzz/regressions/$target")
     echo "[fuzz] $target for $seconds s (log: $log)"
     rc=0 before=$(find "$findings" -type f | wc -l)
-    build-fuzz/tests/fuzz/fuzz_"$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    UBSAN_OPTIONS=print_stacktrace=1 build-fuzz/tests/fuzz/fuzz_"$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$findings/" "${extra[@]}" "${inputs[@]}" >"$log" 2>&1 || rc=$?
     # The last status line (executions, coverage, features, corpus) and the total executions.
     grep -E '^#[0-9]+' "$log" | tail -1 || true

@@ -172,6 +172,12 @@ std::vector<uint32_t> read_uints(const tinygltf::Model& model, int accessor, int
     throw InputError(where + " (accessor " + std::to_string(accessor) +
                      "): float components, expected integers");
   const auto values = read_accessor(model, accessor, type, where);
+  // Signed components (BYTE, SHORT) may be negative: converting those is undefined (fuzz_gltf).
+  for (size_t i = 0; i < values.size(); ++i)
+    if (values[i] < 0)
+      throw InputError(where + " (accessor " + std::to_string(accessor) + "): value " +
+                       std::to_string(i) + " is " + std::to_string(int64_t(values[i])) +
+                       ", expected an index (not negative)");
   return std::vector<uint32_t>(values.begin(), values.end());
 }
 
