@@ -1,8 +1,6 @@
 // The inputs the fuzzers found (tests/fuzz/regressions/<target>/) go through the same readers in
 // the normal build: each must be read or refused with the project's own error (skelmo::Error),
-// never crash or throw anything else (tests/fuzz/README.md). tests/fuzz/open/<target>/ holds
-// findings not fixed yet; their case expects them to fail until the reader is fixed, and then
-// they move to regressions/.
+// never crash or throw anything else (tests/fuzz/README.md).
 #include <catch2/catch.hpp>
 
 #include <filesystem>
