@@ -23,20 +23,13 @@ void add_track(Builder& b, tinygltf::Animation& animation, int node, const char*
     value(keys[k], values);
   }
   if (times.empty()) return;
-  tinygltf::AnimationSampler sampler;
-  sampler.input =
+  const int input =
       b.w.accessor(times, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 1, 0, true);
   const bool rotation = std::strcmp(path, "rotation") == 0;
-  sampler.output =
+  const int output =
       b.w.accessor(values, TINYGLTF_COMPONENT_TYPE_FLOAT,
                    rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3, rotation ? 4 : 3, 0);
-  sampler.interpolation = "LINEAR";
-  animation.samplers.push_back(sampler);
-  tinygltf::AnimationChannel channel;
-  channel.sampler = int(animation.samplers.size()) - 1;
-  channel.target_node = node;
-  channel.target_path = path;
-  animation.channels.push_back(channel);
+  add_linear_channel(animation, input, output, node, path);
 }
 
 }  // namespace

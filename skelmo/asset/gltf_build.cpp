@@ -207,16 +207,9 @@ void add_clip(const std::string& name, const Skeleton& skeleton, const NamedClip
                      int width) {
     for (float v : values)
       if (!std::isfinite(v)) throw Error(name + ": clip '" + clip.name + "' is not finite");
-    tinygltf::AnimationSampler sampler;
-    sampler.input = input;
-    sampler.output = w.accessor(values, TINYGLTF_COMPONENT_TYPE_FLOAT, type, width, 0);
-    sampler.interpolation = "LINEAR";
-    animation.samplers.push_back(sampler);
-    tinygltf::AnimationChannel c;
-    c.sampler = int(animation.samplers.size()) - 1;
-    c.target_node = node;
-    c.target_path = path;
-    animation.channels.push_back(c);
+    add_linear_channel(animation, input,
+                       w.accessor(values, TINYGLTF_COMPONENT_TYPE_FLOAT, type, width, 0), node,
+                       path);
   };
   for (int j = 0; j < J; ++j) {
     std::vector<float> q;

@@ -254,16 +254,8 @@ void add_clip(const Skeleton& sk, const Motion& motion, const NodeTree& tree,
   clip.name = clip_name;
   const int input = add_accessor(model, anim, view_index, times, TINYGLTF_TYPE_SCALAR, true);
   auto add_channel = [&](int node, const char* target, const std::vector<float>& values, int type) {
-    tinygltf::AnimationSampler sampler;
-    sampler.input = input;
-    sampler.output = add_accessor(model, anim, view_index, values, type, false);
-    sampler.interpolation = "LINEAR";
-    clip.samplers.push_back(sampler);
-    tinygltf::AnimationChannel channel;
-    channel.sampler = int(clip.samplers.size()) - 1;
-    channel.target_node = node;
-    channel.target_path = target;
-    clip.channels.push_back(channel);
+    add_linear_channel(clip, input, add_accessor(model, anim, view_index, values, type, false),
+                       node, target);
   };
   for (int j = 0; j < J; ++j) {
     const int n = tree.joint_nodes[j];

@@ -121,4 +121,20 @@ struct ModelWriter {
   }
 };
 
+// Appends a LINEAR sampler over the accessors `input` (times) and `output` (values) and the
+// channel by which it drives `node`'s `path` ("translation", "rotation", "scale").
+inline void add_linear_channel(tinygltf::Animation& animation, int input, int output, int node,
+                               const char* path) {
+  tinygltf::AnimationSampler sampler;
+  sampler.input = input;
+  sampler.output = output;
+  sampler.interpolation = "LINEAR";
+  animation.samplers.push_back(sampler);
+  tinygltf::AnimationChannel channel;
+  channel.sampler = int(animation.samplers.size()) - 1;
+  channel.target_node = node;
+  channel.target_path = path;
+  animation.channels.push_back(channel);
+}
+
 }  // namespace skelmo

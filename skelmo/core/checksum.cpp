@@ -22,18 +22,22 @@ uint32_t crc32_of(const uint8_t* data, size_t size) {
   return uint32_t(crc);
 }
 
+std::string zip_error_text(int code) {
+  zip_error_t error;
+  zip_error_init_with_code(&error, code);
+  const std::string message = zip_error_strerror(&error);
+  zip_error_fini(&error);
+  return message;
+}
+
 void verify_zip_checksums(const std::string& path, const std::string& what) {
   const std::string where = what + " '" + path + "'";
   int code = 0;
   std::unique_ptr<zip_t, decltype(&zip_discard)> zip(
       zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &code), zip_discard);
-  if (!zip) {
-    zip_error_t error;
-    zip_error_init_with_code(&error, code);
-    const std::string message = zip_error_strerror(&error);
-    zip_error_fini(&error);
-    throw InputError(where + ": cannot be read: damaged or not a zip archive (" + message + ")");
-  }
+  if (!zip)
+    throw InputError(where + ": cannot be read: damaged or not a zip archive (" +
+                     zip_error_text(code) + ")");
   std::vector<char> buffer(1 << 16);
   const zip_int64_t count = zip_get_num_entries(zip.get(), 0);
   for (zip_int64_t i = 0; i < count; ++i) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "skelmo/core/checksum.h"
 #include "skelmo/core/error.h"
 
 namespace skelmo::zeroad {
@@ -11,13 +12,8 @@ namespace skelmo::zeroad {
 Archive::Archive(const std::string& path) : path_(path) {
   int code = 0;
   zip_ = zip_open(path.c_str(), ZIP_RDONLY, &code);
-  if (!zip_) {
-    zip_error_t error;
-    zip_error_init_with_code(&error, code);
-    const std::string message = zip_error_strerror(&error);
-    zip_error_fini(&error);
-    throw InputError(path + ": cannot open as a zip archive (" + message + ")");
-  }
+  if (!zip_)
+    throw InputError(path + ": cannot open as a zip archive (" + zip_error_text(code) + ")");
   const zip_int64_t count = zip_get_num_entries(zip_, 0);
   for (zip_int64_t i = 0; i < count; ++i)
     if (const char* name = zip_get_name(zip_, zip_uint64_t(i), 0)) names_.emplace_back(name);
