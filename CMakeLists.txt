@@ -18,6 +18,10 @@ find_package(TinyGLTF REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(ZLIB REQUIRED)
+# libblas.so (Debian's alternatives route it to OpenBLAS, as LibTorch's): the attention's small
+# products call cblas_sgemm directly (skelmo/model/batched_matmul.h).
+set(BLA_VENDOR Generic)
+find_package(BLAS REQUIRED)
 find_package(assimp REQUIRED)  # Debian: libassimp-dev (FBX, COLLADA, ... import)
 # Debian's libzip CMake package requires its command-line tools; pkg-config does not.
 find_package(PkgConfig REQUIRED)
@@ -183,6 +187,7 @@ set(SKELMO_SAMPLE_TORCH_SOURCES
 )
 set(SKELMO_MODEL_SOURCES
   skelmo/model/attention.cpp
+  skelmo/model/batched_matmul.cpp
   skelmo/model/benchmark.cpp
   skelmo/model/cost.cpp
   skelmo/model/denoiser.cpp
@@ -230,7 +235,7 @@ target_include_directories(skelmo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skelmo
   PUBLIC torch spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF assimp::assimp PkgConfig::LIBZIP pugixml::pugixml ZLIB::ZLIB
-          ${SQUISH_LIBRARY})
+          ${SQUISH_LIBRARY} BLAS::BLAS)
 target_precompile_headers(skelmo PRIVATE <torch/torch.h>)
 set_source_files_properties(skelmo/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKELMO_VERSION=\"${PROJECT_VERSION}\";SKELMO_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\";SKELMO_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")

@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake ninja-build ccache git pkg-config
-  libtorch-dev libgloo-dev libopenblas0-openmp
+  libtorch-dev libgloo-dev libopenblas0-openmp libblas-dev
   libopencv-dev libyaml-cpp-dev libspdlog-dev catch2 libtinygltf-dev
   nlohmann-json3-dev libcli11-dev libeigen3-dev libbenchmark-dev
   libzip-dev libpugixml-dev libsquish-dev zlib1g-dev libassimp-dev

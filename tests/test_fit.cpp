@@ -10,6 +10,7 @@
 #include "skelmo/eval/metrics.h"
 #include "skelmo/fit/foreground.h"
 #include "skelmo/fit/optimize.h"
+#include "skelmo/fit/rig.h"
 #include "skelmo/fit/root_search.h"
 #include "skelmo/fit/tracks.h"
 #include "skelmo/render/framing.h"
@@ -139,6 +140,25 @@ TEST_CASE("the root search from an articulated start turns its root and keeps it
   CHECK_THROWS_WITH(search_root(fish.skeleton, fish.mesh, Motion::rest(fish.skeleton, L - 1, 24),
                                 video.cameras, video.frames),
                     Contains("a start motion of 11 frames"));
+}
+
+TEST_CASE("nearest_points finds brute force's first nearest point and its distance", "[fit]") {
+  torch::manual_seed(3);
+  // P = 37 queries: two full blocks of 16 and a short one; points on a coarse grid give ties.
+  const auto queries = torch::rand({3, 37, 2}) * 10;
+  const auto points = torch::randint(0, 5, {3, 50, 2}).to(torch::kFloat) * 2;
+  const Nearest found = nearest_points(queries, points);
+  const auto squared = (queries.unsqueeze(2) - points.unsqueeze(1)).pow(2).sum(-1);  // [L, P, S]
+  const auto [least, first] = squared.min(-1);
+  CHECK(torch::allclose(found.squared_distance, least));
+  // min() may return any index of a tie; the first is the smallest index with the least value.
+  const auto tied = squared <= least.unsqueeze(-1);
+  const auto first_tied =
+      (tied.to(torch::kLong) * (torch::arange(50, torch::kLong) - 1000))  // negative where tied
+          .argmin(-1);
+  CHECK(torch::equal(found.index, first_tied));
+  const Nearest none = nearest_points(queries, torch::zeros({3, 0, 2}));
+  CHECK(torch::isinf(none.squared_distance).all().item<bool>());
 }
 
 TEST_CASE("the optimization baseline refuses inputs that do not fit together", "[fit]") {

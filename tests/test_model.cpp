@@ -8,6 +8,7 @@
 #include "skelmo/diffusion/sampler.h"
 #include "skelmo/fit/tracks.h"
 #include "skelmo/model/attention.h"
+#include "skelmo/model/batched_matmul.h"
 #include "skelmo/model/cost.h"
 #include "skelmo/model/denoiser.h"
 #include "skelmo/model/dinov2.h"
@@ -74,6 +75,25 @@ data::ModelInputs pad(const data::ModelInputs& in, int64_t J2, int64_t L2) {
 }
 
 }  // namespace
+
+TEST_CASE("batched_matmul is torch::matmul, its gradients and broadcasting too", "[model]") {
+  torch::manual_seed(5);
+  // [2, 1, 5, 7, 3] x [1, 4, 5, 3, 6]: odd sizes, leading dimensions broadcast both ways.
+  const auto a = torch::randn({2, 1, 5, 7, 3}, torch::requires_grad());
+  const auto b = torch::randn({1, 4, 5, 3, 6}, torch::requires_grad());
+  const auto c = batched_matmul(a, b);
+  const auto expected = torch::matmul(a, b);
+  REQUIRE(c.sizes() == expected.sizes());
+  CHECK(torch::allclose(c, expected, 1e-5, 1e-6));
+  const auto weight = torch::randn(c.sizes());
+  const auto grads = torch::autograd::grad({(c * weight).sum()}, {a, b});
+  const auto expected_grads = torch::autograd::grad({(expected * weight).sum()}, {a, b});
+  CHECK(torch::allclose(grads[0], expected_grads[0], 1e-5, 1e-5));
+  CHECK(torch::allclose(grads[1], expected_grads[1], 1e-5, 1e-5));
+  // Other dtypes take torch::matmul, with the same result.
+  const auto a64 = a.detach().to(torch::kDouble), b64 = b.detach().to(torch::kDouble);
+  CHECK(torch::equal(batched_matmul(a64, b64), torch::matmul(a64, b64)));
+}
 
 TEST_CASE("attention adds the topology terms and gives zeros for fully masked rows", "[model]") {
   torch::manual_seed(0);

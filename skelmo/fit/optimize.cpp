@@ -53,7 +53,7 @@ Loss fit_loss(const Skeleton& skeleton, const Rig& rig, const Targets& targets,
   // Coverage: each foreground pixel's distance to its nearest projected point (the nearest
   // found without gradients; the distance to it carries them, as min() would), image units.
   const torch::Tensor near =
-      px.gather(1, nearest_indices(targets.pixels, px).unsqueeze(-1).expand({-1, -1, 2}));
+      px.gather(1, nearest_points(targets.pixels, px).index.unsqueeze(-1).expand({-1, -1, 2}));
   const torch::Tensor gap = (near - targets.pixels) / rig.size;            // [L, P, 2]
   const torch::Tensor nearest = torch::sqrt((gap * gap).sum(-1) + 1e-10);  // [L, P]
   loss.coverage =

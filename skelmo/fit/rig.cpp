@@ -2,6 +2,9 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
+#include <limits>
+
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/skinned.h"
 
@@ -84,25 +87,62 @@ torch::Tensor skin(const Rig& rig, const torch::Tensor& linear, const torch::Ten
   return (blended.narrow(3, 0, 3) * rig.bind.view({1, S, 1, 3})).sum(-1) + blended.select(3, 3);
 }
 
-torch::Tensor nearest_indices(const torch::Tensor& queries, const torch::Tensor& points) {
-  const torch::Tensor q = queries.contiguous(), x = points.detach().contiguous();
+namespace {
+
+// Queries handled together: the inner loop runs across them, which the compiler vectorizes (a
+// loop across points with a running argmin does not).
+constexpr int64_t kQueryBlock = 32;
+
+// The nearest of S points `x` [S, 2] to each of kQueryBlock queries `qx`, `qy`: the first index
+// of least squared distance, and that distance. One clone per instruction set: the default
+// build targets baseline x86-64.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void nearest_in_block(
+    const float* qx, const float* qy, const float* x, int64_t S, int32_t* index, float* squared) {
+  float best[kQueryBlock];
+  int32_t at[kQueryBlock];
+  for (int64_t i = 0; i < kQueryBlock; ++i) best[i] = std::numeric_limits<float>::infinity();
+  for (int64_t i = 0; i < kQueryBlock; ++i) at[i] = 0;
+  for (int64_t k = 0; k < S; ++k) {
+    const float px = x[2 * k], py = x[2 * k + 1];
+    for (int64_t i = 0; i < kQueryBlock; ++i) {
+      const float dx = px - qx[i], dy = py - qy[i], d = dx * dx + dy * dy;
+      const bool closer = d < best[i];
+      best[i] = closer ? d : best[i];
+      at[i] = closer ? int32_t(k) : at[i];
+    }
+  }
+  for (int64_t i = 0; i < kQueryBlock; ++i) index[i] = at[i], squared[i] = best[i];
+}
+
+}  // namespace
+
+Nearest nearest_points(const torch::Tensor& queries, const torch::Tensor& points) {
+  const torch::Tensor q = queries.detach().to(torch::kFloat).contiguous(),
+                      x = points.detach().to(torch::kFloat).contiguous();
   const int64_t L = q.size(0), P = q.size(1), S = x.size(1);
-  torch::Tensor out = torch::empty({L, P}, torch::kInt64);
+  TORCH_CHECK(x.size(0) == L && q.size(2) == 2 && x.size(2) == 2 && S < (int64_t(1) << 31),
+              "nearest_points: queries ", q.sizes(), " and points ", x.sizes(),
+              " must be [L, P, 2] and [L, S, 2]");
+  Nearest out{torch::zeros({L, P}, torch::kInt64), torch::full({L, P}, INFINITY)};
+  if (S == 0 || P == 0) return out;
   const float* qd = q.data_ptr<float>();
   const float* xd = x.data_ptr<float>();
-  int64_t* od = out.data_ptr<int64_t>();
-  at::parallel_for(0, L * P, 64, [&](int64_t begin, int64_t end) {
-    for (int64_t i = begin; i < end; ++i) {
-      const float* a = qd + i * 2;
-      const float* base = xd + (i / P) * S * 2;
-      float best = std::numeric_limits<float>::infinity();
-      int64_t best_index = 0;
-      for (int64_t k = 0; k < S; ++k) {
-        const float dx = base[2 * k] - a[0], dy = base[2 * k + 1] - a[1];
-        const float d = dx * dx + dy * dy;
-        if (d < best) best = d, best_index = k;
+  int64_t* od = out.index.data_ptr<int64_t>();
+  float* sd = out.squared_distance.data_ptr<float>();
+  const int64_t blocks = (P + kQueryBlock - 1) / kQueryBlock;
+  at::parallel_for(0, L * blocks, 4, [&](int64_t begin, int64_t end) {
+    float qx[kQueryBlock], qy[kQueryBlock], squared[kQueryBlock];
+    int32_t index[kQueryBlock];
+    for (int64_t b = begin; b < end; ++b) {
+      const int64_t l = b / blocks, p0 = (b % blocks) * kQueryBlock;
+      const int64_t n = std::min(kQueryBlock, P - p0);
+      for (int64_t i = 0; i < kQueryBlock; ++i) {  // a short last block repeats its last query
+        const float* a = qd + (l * P + p0 + std::min(i, n - 1)) * 2;
+        qx[i] = a[0], qy[i] = a[1];
       }
-      od[i] = best_index;
+      nearest_in_block(qx, qy, xd + l * S * 2, S, index, squared);
+      for (int64_t i = 0; i < n; ++i)
+        od[l * P + p0 + i] = index[i], sd[l * P + p0 + i] = squared[i];
     }
   });
   return out;

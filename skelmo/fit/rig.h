@@ -49,10 +49,14 @@ std::pair<torch::Tensor, torch::Tensor> forward_kinematics(const Skeleton& skele
 // transforms `linear` [L, J, 3, 3] and `position` [L, J, 3].
 torch::Tensor skin(const Rig& rig, const torch::Tensor& linear, const torch::Tensor& position);
 
-// For each query point [L, P, 2] the index of its nearest point of `points` [L, S, 2]: [L, P]
-// int64. Brute force without autograd (the fit's largest cost if done as a dense [L, P, S]
-// tensor with gradients).
-torch::Tensor nearest_indices(const torch::Tensor& queries, const torch::Tensor& points);
+// For each query point [L, P, 2], its nearest point of `points` [L, S, 2]: the first index of
+// least distance [L, P] int64 and the squared distance [L, P] (inf without points). Brute force
+// without autograd (the fit's and the root search's largest cost; as a dense [L, P, S] tensor
+// with gradients it would be larger still).
+struct Nearest {
+  torch::Tensor index, squared_distance;
+};
+Nearest nearest_points(const torch::Tensor& queries, const torch::Tensor& points);
 
 // Pixel coordinates [L, S, 2] of world points [L, S, 3].
 torch::Tensor project(const Rig& rig, const torch::Tensor& world);

@@ -41,9 +41,9 @@ struct Scores {
 // Each frame's surface points `world` [L, S, 3] turned about the vertical through its centre
 // `centre` [L, 3] by each hypothesis' heading, moved along the view by its depth, projected,
 // slid onto the foreground's centroid and scored.
-Scores score_hypotheses(const Rig& rig, const Targets& targets, const OptimizeOptions& o,
-                        const Hypotheses& hyp, const torch::Tensor& world,
-                        const torch::Tensor& centre) {
+Scores score_frames(const Rig& rig, const Targets& targets, const OptimizeOptions& o,
+                    const Hypotheses& hyp, const torch::Tensor& world,
+                    const torch::Tensor& centre) {
   const int N = hyp.count();
   const int64_t L = world.size(0), S = world.size(1);
   // Turned [L, N, S, 3] (x' = x cos + z sin, z' = -x sin + z cos).
@@ -71,6 +71,44 @@ Scores score_hypotheses(const Rig& rig, const Targets& targets, const OptimizeOp
   s.score = data_terms(rig, targets, o, px).contiguous();  // [L, N]
   s.mean_depth = zc.mean(-1);
   return s;
+}
+
+// Frames [begin, begin + n) of what scoring reads per frame: the cameras and the targets.
+Rig frames_of(const Rig& rig, int64_t begin, int64_t n) {
+  Rig r = rig;
+  r.camera_rotation = rig.camera_rotation.narrow(0, begin, n);
+  r.camera_translation = rig.camera_translation.narrow(0, begin, n);
+  r.intrinsics = rig.intrinsics.narrow(0, begin, n);
+  return r;
+}
+
+Targets frames_of(const Targets& t, int64_t begin, int64_t n) {
+  Targets r;
+  r.outside = t.outside.narrow(0, begin, n);
+  r.pixels = t.pixels.narrow(0, begin, n);
+  r.has_pixels = t.has_pixels.narrow(0, begin, n);
+  r.centroid = t.centroid.narrow(0, begin, n);
+  return r;
+}
+
+// score_frames a few frames at a time: its [frames, N, S] tensors then stay near a million
+// values (a few MB, in cache, and below glibc's 32 MB threshold above which every allocation
+// is a fresh mmap, page-faulted in again: 30% of the search at 40 frames at once).
+Scores score_hypotheses(const Rig& rig, const Targets& targets, const OptimizeOptions& o,
+                        const Hypotheses& hyp, const torch::Tensor& world,
+                        const torch::Tensor& centre) {
+  const int64_t L = world.size(0),
+                per_chunk = std::max<int64_t>(1, (1 << 20) / (hyp.count() * world.size(1)));
+  std::vector<torch::Tensor> score, shift, mean_depth;
+  for (int64_t begin = 0; begin < L; begin += per_chunk) {
+    const int64_t n = std::min(per_chunk, L - begin);
+    const Scores s = score_frames(frames_of(rig, begin, n), frames_of(targets, begin, n), o, hyp,
+                                  world.narrow(0, begin, n), centre.narrow(0, begin, n));
+    score.push_back(s.score);
+    shift.push_back(s.shift);
+    mean_depth.push_back(s.mean_depth);
+  }
+  return {torch::cat(score), torch::cat(shift), torch::cat(mean_depth)};
 }
 
 // The hypothesis of each frame [L] on the sequence of least total cost: the scores [L, N], a

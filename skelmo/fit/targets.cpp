@@ -135,10 +135,10 @@ torch::Tensor data_terms(const Rig& rig, const Targets& targets, const OptimizeO
   const int64_t P = targets.pixels.size(1);
   const torch::Tensor queries =
       targets.pixels.unsqueeze(1).expand({L, N, P, 2}).reshape({L * N, P, 2});
-  const torch::Tensor flat = px.reshape({L * N, S, 2});
-  const torch::Tensor near = flat.gather(
-      1, nearest_indices(queries, flat).unsqueeze(-1).expand({-1, -1, 2}));  // [L * N, P, 2]
-  const torch::Tensor gap = ((near - queries) / rig.size).norm(2, -1);
+  // Each foreground pixel's distance to its nearest point; no gradients flow here (the search
+  // and the video costs only score).
+  const torch::Tensor gap =
+      nearest_points(queries, px.reshape({L * N, S, 2})).squared_distance.sqrt() / rig.size;
   const torch::Tensor coverage = (gap - o.coverage_radius / rig.size).relu().mean(-1).view({L, N});
   return (o.silhouette * silhouette + o.coverage * coverage) * targets.has_pixels.view({L, 1});
 }

@@ -4,6 +4,8 @@
 #include <limits>
 #include <vector>
 
+#include "skelmo/model/batched_matmul.h"
+
 namespace skelmo::model {
 namespace {
 
@@ -52,7 +54,7 @@ torch::Tensor attention(const torch::Tensor& q, const torch::Tensor& k, const to
   // The 1/sqrt(C) scale goes on q (and the query table), the smaller tensors, not on the logits.
   const double scale = 1.0 / std::sqrt(double(q.size(-1)));
   const auto qs = q * scale;
-  auto logits = torch::matmul(qs, k.transpose(-2, -1));  // [..., H, Q, K]
+  auto logits = batched_matmul(qs, k.transpose(-2, -1));  // [..., H, Q, K]
   if (topology != nullptr) {
     if (topology->key_table.defined() || topology->query_table.defined()) {
       // The per-pair embeddings e[b, i, j] = table[index[b, i, j]] are small ([B, Q, K, C]); the
@@ -71,13 +73,13 @@ torch::Tensor attention(const torch::Tensor& q, const torch::Tensor& k, const to
       logits = logits.reshape({B, M, Q, K});  // a view: the matmul output is contiguous
       if (topology->key_table.defined()) {
         const auto e = topology->key_table.index_select(0, flat).view({B, Q, K, C});
-        const auto term = torch::matmul(qm, e.transpose(-2, -1));  // [B, Q, M, K]
+        const auto term = batched_matmul(qm, e.transpose(-2, -1));  // [B, Q, M, K]
         logits = logits + term.transpose(1, 2);
       }
       if (topology->query_table.defined()) {
         const auto e = (topology->query_table * scale).index_select(0, flat).view({B, Q, K, C});
         const auto km = k.flatten(1, -3).transpose(1, 2);              // [B, K, M, C]
-        const auto term = torch::matmul(km, e.permute({0, 2, 3, 1}));  // [B, K, M, Q]
+        const auto term = batched_matmul(km, e.permute({0, 2, 3, 1}));  // [B, K, M, Q]
         logits = logits + term.permute({0, 2, 3, 1});                  // [B, M, Q, K]
       }
       logits = logits.view(shape);
@@ -91,7 +93,7 @@ torch::Tensor attention(const torch::Tensor& q, const torch::Tensor& k, const to
                           .masked_fill(mask.logical_not(), std::numeric_limits<float>::lowest());
     logits = logits + bias;
   }
-  auto out = torch::matmul(torch::softmax(logits, -1), v);  // [..., H, Q, C]
+  auto out = batched_matmul(torch::softmax(logits, -1), v);  // [..., H, Q, C]
   if (mask.defined()) {
     const auto valid = mask.any(-1, /*keepdim=*/true);  // [..., Q, 1], small: mask is broadcast
     if (!valid.all().item<bool>()) out = out * valid.to(out.dtype());

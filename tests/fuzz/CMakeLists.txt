@@ -34,7 +34,7 @@ target_compile_options(skelmo_fuzz_lib PUBLIC ${SKELMO_FUZZ_SANITIZE}
 target_link_options(skelmo_fuzz_lib PUBLIC ${SKELMO_FUZZ_SANITIZE})
 target_link_libraries(skelmo_fuzz_lib
   PUBLIC spdlog::spdlog Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp TinyGLTF::TinyGLTF ${SQUISH_LIBRARY})
+  PRIVATE yaml-cpp TinyGLTF::TinyGLTF ${SQUISH_LIBRARY} PkgConfig::LIBZIP ZLIB::ZLIB)
 
 # One executable per reader; `skelmo_fuzz_seeds DIR` writes each one's seed corpus with the
 # project's own writers.
