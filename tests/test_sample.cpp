@@ -690,8 +690,7 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
   CHECK(count_lines(file.err) == 1);
 }
 
-TEST_CASE("generation is deterministic, one motion per sample, the same whatever K or batch",
-          "[sample]") {
+TEST_CASE("generation is deterministic, one motion per sample, the same whatever K", "[sample]") {
   const auto& f = fixture();
   auto loaded = skelmo::train::load_model(f.checkpoint);
   const skelmo::Asset asset = skelmo::import_gltf(f.asset, skelmo::import_options(f.config.data));
@@ -711,11 +710,6 @@ TEST_CASE("generation is deterministic, one motion per sample, the same whatever
   CHECK(a.positions[0].joints == asset.skeleton.num_joints());
   CHECK(a.positions[0].xyz == b.positions[0].xyz);
   for (float x : a.positions[0].xyz) REQUIRE(std::isfinite(x));
-  // Windows denoised together (the default) give the motion they give one at a time.
-  options.denoiser_batch = 1;
-  const auto alone = sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
-  options.denoiser_batch = 8;
-  CHECK(max_abs_diff(alone.positions[0].xyz, a.positions[0].xyz) < 1e-5f);
 
   options.samples = 2;
   options.diffusion.guidance = 2.0;

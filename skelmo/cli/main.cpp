@@ -5,6 +5,7 @@
 
 #include "skelmo/cli/commands.h"
 #include "skelmo/core/error.h"
+#include "skelmo/core/machine.h"
 
 namespace {
 
@@ -27,6 +28,7 @@ std::string unknown_command(CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  skelmo::keep_freed_memory();
   CLI::App app{"SkelMo: skeletal animation for any rigged 3D shape from a monocular driving video.",
                "skelmo"};
   app.require_subcommand(1);

@@ -1,5 +1,6 @@
 #include "skelmo/core/machine.h"
 
+#include <malloc.h>
 #include <torch/torch.h>
 
 #include <chrono>
@@ -9,6 +10,11 @@
 #include "skelmo/core/error.h"
 
 namespace skelmo {
+
+void keep_freed_memory() {
+  mallopt(M_MMAP_MAX, 0);              // large blocks from the heap, reused once freed
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);  // the heap's free top is returned above 1 GB only
+}
 
 int configure_threads(int64_t requested) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -10,6 +10,14 @@
 
 namespace skelmo {
 
+// Keeps freed memory in the process for reuse (glibc: no mmap for large blocks, no trimming of the
+// heap's free top), instead of handing it back to the kernel and page-faulting it in again on the
+// next allocation. Tensors of tens of MB are allocated and freed many times per training step;
+// each page fault costs microseconds on these virtual machines, and a configs/small.yaml step
+// spent more than half its time in them (2.4 s against 0.93 s, experiments/benchmark-speed). The
+// process keeps its peak memory. Call first in main(), before any thread starts.
+void keep_freed_memory();
+
 // Sets torch's intra-op (and OpenBLAS-OpenMP) threads; 0 = all cores. Returns the count used.
 int configure_threads(int64_t requested);
 

@@ -219,18 +219,10 @@ torch::Tensor SkelMoModelImpl::backbone_features(const torch::Tensor& images,
   return dinov2->forward(images);
 }
 
-Condition SkelMoModelImpl::condition(const data::ModelInputs& in, const Condition* texture) {
+Condition SkelMoModelImpl::condition(const data::ModelInputs& in) {
   check_inputs(in);
   Condition cond;
-  if (config_.injection.enabled && texture != nullptr) {
-    const int64_t B = in.rest.size(0), Bt = texture->joint_features.size(0);
-    TORCH_CHECK(Bt > 0 && B % Bt == 0, "model: texture features of ", Bt,
-                " samples for a batch of ", B);
-    cond.joint_features = texture->joint_features.repeat({B / Bt, 1, 1});
-    cond.injection_mask = texture->injection_mask.repeat({B / Bt, 1, 1});
-  } else if (config_.injection.enabled) {
-    cond = texture_condition(in);
-  }
+  if (config_.injection.enabled) cond = texture_condition(in);
   cond.parents = parents_from_relations(in.relations, in.joint_mask);
   cond.rest = in.rest;
   window_condition(in, cond);

@@ -116,10 +116,8 @@ class SkelMoModelImpl : public torch::nn::Module {
   explicit SkelMoModelImpl(const ModelConfig& config);
 
   // Once per sample: video tokens, joint texture features, injection mask, parents, and what
-  // window_condition() sets. `texture` (optional): texture_condition() of inputs of the same
-  // characters, [B / R] of in's B (R whole repeats, batch index r * B / R + b), used instead of
-  // computing it again (the sampler's windows of one video).
-  Condition condition(const data::ModelInputs& in, const Condition* texture = nullptr);
+  // window_condition() sets.
+  Condition condition(const data::ModelInputs& in);
   // What changes from window to window of one video, in place: the video tokens, the joints'
   // places, tracks, heading and origin.
   void window_condition(const data::ModelInputs& in, Condition& condition);

@@ -129,31 +129,6 @@ data::ModelInputs window_inputs(const WholeVideo& video, const Window& win, size
                            [&](const torch::Tensor& x) { return repeat_batch(x, K).to(device); });
 }
 
-// Inputs [B0, ...] and [B1, ...] -> [B0 + B1, ...]: what every inputs defines, concatenated.
-data::ModelInputs concat_inputs(const std::vector<data::ModelInputs>& parts) {
-  data::ModelInputs out = parts[0];
-  for (size_t i = 1; i < parts.size(); ++i) {
-    const data::ModelInputs& p = parts[i];
-    for (auto [to, from] : std::vector<std::pair<torch::Tensor*, const torch::Tensor*>>{
-             {&out.rest, &p.rest},
-             {&out.joint_mask, &p.joint_mask},
-             {&out.frame_mask, &p.frame_mask},
-             {&out.hops, &p.hops},
-             {&out.relations, &p.relations},
-             {&out.video, &p.video},
-             {&out.views, &p.views},
-             {&out.projections, &p.projections},
-             {&out.visibility, &p.visibility},
-             {&out.skin, &p.skin},
-             {&out.video_features, &p.video_features},
-             {&out.view_features, &p.view_features},
-             {&out.tracks, &p.tracks},
-             {&out.roots, &p.roots}})
-      if (to->defined()) *to = torch::cat({*to, *from}, 0);
-  }
-  return out;
-}
-
 }  // namespace
 
 Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
@@ -168,24 +143,18 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   const torch::Tensor noise = video_noise(options, K, std::max(F, L), J);
   const WholeVideo video = whole_video(rest, frames, options);
   std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
-  const size_t W = out.windows.size(),
-               per_pass = size_t(std::max<int64_t>(1, options.denoiser_batch / K));
-  Progress progress("sample", int64_t(W));
-  // The texture features hold for every window: computed once, for the K samples.
-  auto start = Clock::now();
-  model::Condition texture;
-  if (model.config().injection.enabled)
-    texture = model.texture_condition(window_inputs(video, out.windows[0], 0, K, options, device));
-  out.condition_seconds += seconds_since(start);
-  for (size_t first = 0; first < W; first += per_pass) {
-    const size_t last = std::min(W, first + per_pass);  // windows [first, last), batch (w, k)
-    start = Clock::now();
-    std::vector<data::ModelInputs> window_parts;
-    for (size_t w = first; w < last; ++w)
-      window_parts.push_back(window_inputs(video, out.windows[w], w, K, options, device));
-    const data::ModelInputs in = concat_inputs(window_parts);
-    const model::Condition condition =
-        model.condition(in, model.config().injection.enabled ? &texture : nullptr);
+  model::Condition condition;
+  Progress progress("sample", int64_t(out.windows.size()));
+  for (size_t w = 0; w < out.windows.size(); ++w) {
+    const Window& win = out.windows[w];
+    auto start = Clock::now();
+    const data::ModelInputs in = window_inputs(video, win, w, K, options, device);
+    // The texture features, injection mask and parents hold for every window; the video tokens,
+    // tracks and heading are the window's.
+    if (w == 0)
+      condition = model.condition(in);
+    else
+      model.window_condition(in, condition);
     out.condition_seconds += seconds_since(start);
 
     start = Clock::now();
@@ -199,30 +168,22 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
           kept.to(torch::kLong) * (model::kDropPatches - model::kDropVideo) + model::kDropVideo;
       return model.forward(x, t, in, condition, code);
     };
-    torch::Tensor x_T = torch::zeros({int64_t(last - first) * K, L, J, 3});
-    for (size_t w = first; w < last; ++w) {
-      const Window& win = out.windows[w];
-      x_T.slice(0, int64_t(w - first) * K, int64_t(w - first + 1) * K)
-          .slice(1, 0, win.frames)
-          .copy_(noise.slice(1, win.start, win.start + win.frames));
-    }
-    torch::manual_seed(train::mix_seed(options.seed, train::hash_text("window") + first));
+    torch::Tensor x_T = torch::zeros({K, L, J, 3});
+    x_T.slice(1, 0, win.frames).copy_(noise.slice(1, win.start, win.start + win.frames));
+    torch::manual_seed(train::mix_seed(options.seed, train::hash_text("window") + w));
     const auto x0 = diffusion::sample(diffusion, denoise, x_T.to(device),
                                       model::SkelMoModelImpl::motion_mask(in), options.diffusion);
     const auto global = model.decode_motion(x0, condition).to(torch::kCPU).contiguous();
-    for (size_t w = first; w < last; ++w) {
-      for (int64_t k = 0; k < K; ++k) {
-        JointPositions p;
-        p.frames = out.windows[w].frames;
-        p.joints = J;
-        const auto part =
-            global[int64_t(w - first) * K + k].slice(0, 0, out.windows[w].frames).contiguous();
-        p.xyz.assign(part.data_ptr<float>(), part.data_ptr<float>() + part.numel());
-        parts[size_t(k)].push_back(std::move(p));
-      }
-      progress.advance();
+    for (int64_t k = 0; k < K; ++k) {
+      JointPositions p;
+      p.frames = win.frames;
+      p.joints = J;
+      const auto part = global[k].slice(0, 0, win.frames).contiguous();
+      p.xyz.assign(part.data_ptr<float>(), part.data_ptr<float>() + part.numel());
+      parts[size_t(k)].push_back(std::move(p));
     }
     out.sampling_seconds += seconds_since(start);
+    progress.advance();
   }
   progress.finish();
   for (int64_t k = 0; k < K; ++k)

@@ -1,8 +1,8 @@
 #pragma once
 // The model's part of sampling (paper Sec. 4.4): one data::Sample of the user's asset (rest pose,
 // topology, N static views, vertex projections, skin subsample; no motion), then per window of the
-// driving video: collate (as in training, without augmentation), condition (texture features and
-// video tokens, reused by every denoising step; windows batched together), DDIM or DDPM with
+// driving video: collate (as in training, without augmentation), condition (the texture features
+// once, the video tokens per window, both reused by every denoising step), DDIM or DDPM with
 // optional classifier-free guidance, decode to global joint positions; windows are cross-faded
 // into one motion per sample (windows.h).
 #include <torch/torch.h>
@@ -31,10 +31,6 @@ struct GenerateOptions {
   int jpeg_quality = 90;                  // data.jpeg_quality: frames pass JPEG as in the dataset
   bool tracks_alone = false;              // sample.tracks_alone: the video's patches dropped
   bool clip_tracks = false;               // data.clip_tracks: tracks from the video's first frame
-  // Windows are denoised together, up to this many samples (windows x K) per forward pass: a pass
-  // at batch 8 costs little more than at 1 (the step is bound by per-op overhead,
-  // experiments/benchmark-speed), and a long video's memory stays bounded.
-  int denoiser_batch = 8;
   // [F, J, 3] clip tracks to use instead of tracking the video (eval --truth-tracks, with
   // clip_tracks); undefined: tracked.
   torch::Tensor given_tracks;
@@ -55,12 +51,12 @@ struct Generated {
   double sampling_seconds = 0;            // the denoising loops
 };
 
-// Samples K motions for `frames` (RGB, data.image_size, data.fps). The initial noise of sample k
-// is one tensor over the whole video [F, J, 3] drawn from (run.seed, k); each window takes its
-// slice, so overlapping windows start from the same noise on the frames they share. Windows are
-// denoised several at a time (one batch); stochastic steps (DDPM, DDIM with eta > 0) draw from
-// (run.seed, the batch's first window). The same inputs and seed give the same motions. `model`
-// must be on `device`, in eval mode.
+// Samples K motions for `frames` (RGB, data.image_size, data.fps), each the mean of A draws
+// (draws k * A .. k * A + A - 1). The initial noise of draw d is one tensor over the whole video
+// [F, J, 3] drawn from (run.seed, d); each window takes its slice, so overlapping windows start
+// from the same noise on the frames they share. Stochastic steps (DDPM, DDIM with eta > 0) draw
+// from (run.seed, window). The same inputs and seed give the same motions. `model` must be on
+// `device`, in eval mode.
 Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
                    const data::Sample& rest, const std::vector<cv::Mat>& frames,
                    const GenerateOptions& options, c10::Device device);
