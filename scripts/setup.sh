@@ -2,7 +2,8 @@
 # Installs everything SkelMo needs on Debian 12, as root, non-interactively. Safe to run again:
 # packages already present are skipped, and the BLAS selection is re-applied.
 #   scripts/setup.sh          build, test and run
-#   scripts/setup.sh --bench  also Blender (headless, under Xvfb) for `skelmo bench render`
+#   scripts/setup.sh --bench  also Blender (headless, under Xvfb) for `skelmo bench render`, and
+#                             PyTorch (python3-torch) for the twin of scripts/bench.sh
 #   scripts/setup.sh --real-data  also the game 0 A.D.'s art (0ad-data, 1.4 GB) for
 #                             `skelmo import 0ad`, and Assimp's test models and converter
 #                             (assimp-testmodels, assimp-utils) that the [assimp] tests compare
@@ -21,7 +22,7 @@ packages=(
 )
 for option in "$@"; do
   case $option in
-    --bench) packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy) ;;
+    --bench) packages+=(blender xvfb xauth libgl1-mesa-dri python3-numpy python3-torch python3-yaml) ;;
     --real-data) packages+=(0ad-data assimp-testmodels assimp-utils) ;;
     --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # Debian 12's clang is 14
     *) echo "scripts/setup.sh: unknown option '$option' (known: --bench, --real-data, --fuzz)" >&2; exit 2 ;;

@@ -1,7 +1,9 @@
-// skelmo bench sample [-c configs/small.yaml] [--joints 24] [--frames 40] [--steps 10,50]: the
-// sampler's wall time by stage (load, views + features, sampling, IK, export) for a zoo humanoid
-// and a driving video, with a randomly initialized model of the configured size (the weights do
-// not change the time), written into a run directory (skelmo/sample/benchmark.h).
+// skelmo bench sample [-c configs/small.yaml] [--joints 24] [--triangles N] [--frames 40]
+// [--steps 10,50] [--optimize]: the sampler's wall time by stage (load, views + features, search,
+// sampling, IK, export) for a zoo humanoid (or the procedural worm) and a driving video, and the
+// optimization baseline's on the same case, with a randomly initialized model of the configured
+// size (the weights do not change the time), written into a run directory
+// (skelmo/sample/benchmark.h).
 #include <cstdio>
 #include <memory>
 
@@ -38,8 +40,9 @@ void run_bench_sample(const SampleBenchArgs& args) {
   write_file_atomic(dir.file("results.json"), results.dump(2) + "\n");
   write_file_atomic(dir.file("results.md"), table);
   std::printf("%s", table.c_str());
-  log::get("bench")->info("{} joints, {} frames in {} windows; results in {}", result.joints,
-                          result.frames, result.windows, dir.file("results.json"));
+  log::get("bench")->info("{} joints, {} vertices, {} frames in {} windows; results in {}",
+                          result.joints, result.vertices, result.frames, result.windows,
+                          dir.file("results.json"));
 }
 
 }  // namespace
@@ -51,6 +54,13 @@ void add_bench_sample_command(CLI::App& bench) {
   args->config.add_to(command);
   command->add_option("--joints", args->options.joints, "joints of the zoo humanoid (closest)")
       ->check(CLI::Range(2, 1024));
+  command
+      ->add_option("--triangles", args->options.triangles,
+                   "the procedural worm of --joints joints and about this many triangles "
+                   "(0: the zoo humanoid)")
+      ->check(CLI::Range(0, 2000000));
+  command->add_flag("--optimize", args->options.optimize,
+                    "also time the optimization baseline on the same case");
   command->add_option("--frames", args->options.frames, "driving-video frames")
       ->check(CLI::Range(1, 10000));
   command->add_option("--steps", args->options.steps, "DDIM step counts")->delimiter(',');

@@ -7,8 +7,11 @@
 #include <sstream>
 
 #include "skelmo/asset/gltf_build.h"
+#include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
+#include "skelmo/fit/optimize.h"
+#include "skelmo/fit/video_search.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/pipeline.h"
@@ -37,7 +40,9 @@ nlohmann::json SamplerBenchmark::to_json() const {
     out.push_back({{"steps", row.steps}, {"seconds", row.seconds.to_json()}});
   return {{"benchmark", "sample"},
           {"joints", joints},
+          {"vertices", vertices},
           {"frames", frames},
+          {"optimize_seconds", optimize_seconds},
           {"windows", windows},
           {"threads", threads},
           {"asset", asset},
@@ -79,6 +84,15 @@ std::string SamplerBenchmark::table() const {
   t << "\n";
   line("export (GLB, BVH, JSON, preview)", &StageSeconds::export_);
   line("total", &StageSeconds::load, true);
+  if (optimize_seconds > 0) {
+    t << "| optimization baseline (per-case fit, 300 Adam steps) |";
+    for (size_t i = 0; i < rows.size(); ++i) {
+      char cell[32];
+      std::snprintf(cell, sizeof cell, " %.3f |", optimize_seconds);
+      t << cell;
+    }
+    t << "\n";
+  }
   return t.str();
 }
 
@@ -98,14 +112,21 @@ SamplerBenchmark benchmark_sampler(const Config& config, const SamplerBenchmarkO
   const train::TrainState state;
   train::save_checkpoint(result.checkpoint, {&model_config, &state, model.get()});
 
-  const zoo::Character character = humanoid_with(options.joints);
+  const zoo::Character character = options.triangles > 0
+                                       ? zoo::worm(options.joints, options.triangles)
+                                       : humanoid_with(options.joints);
   const auto glb = build_glb(character.name, character.skeleton, character.mesh);
   write_file_atomic(result.asset, std::string(glb.begin(), glb.end()));
   result.joints = character.skeleton.num_joints();
+  result.vertices = character.mesh.num_vertices();
 
-  // The character itself walking: its true joints give the IK a target like a trained model's.
+  // The character itself walking (the worm waving): its true joints give the IK a target like a
+  // trained model's.
   const Motion motion =
-      zoo::make_motion(character, zoo::MotionKind::walk, 0, options.frames, float(config.data.fps));
+      options.triangles > 0
+          ? zoo::wave_motion(character.skeleton, options.frames, float(config.data.fps))
+          : zoo::make_motion(character, zoo::MotionKind::walk, 0, options.frames,
+                             float(config.data.fps));
   render::VideoOptions video;
   video.frames = options.frames;
   video.size = options.video_size;
@@ -150,6 +171,24 @@ SamplerBenchmark benchmark_sampler(const Config& config, const SamplerBenchmarkO
   result.ik_plausible_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.ik_plausible_iterations = solved.max_iterations;
+
+  if (options.optimize) {  // the baseline on the sampler's frames, with the search's cameras
+    SampleRequest request;
+    request.checkpoint = result.checkpoint;
+    request.asset = result.asset;
+    request.video = result.video;
+    request.out = dir + "/optimize";
+    const SampleJob job = load_job(request);
+    const auto cameras = fit::search_cameras(job.asset, job.video.frames, job.resolved.config);
+    if (!cameras) throw InputError("bench sample: the video's backdrop is not plain");
+    fit::OptimizeOptions fit;
+    fit.seed = uint64_t(config.run.seed);
+    const auto begin = std::chrono::steady_clock::now();
+    fit::optimize_motion(job.asset.skeleton, job.asset.mesh, *cameras, job.video.frames,
+                         job.video.fps, fit);
+    result.optimize_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  }
   return result;
 }
 

@@ -12,7 +12,9 @@
 namespace skelmo::sample {
 
 struct SamplerBenchmarkOptions {
-  int joints = 24;                        // the zoo humanoid closest to this many joints
+  int joints = 24;    // the zoo humanoid closest to this many joints (exactly, with triangles)
+  int triangles = 0;  // > 0: the procedural worm of `joints` joints and about this many triangles
+  bool optimize = false;                  // also time the optimization baseline on the same case
   int frames = 40;                        // driving-video frames
   int video_size = 256;                   // driving-video side before the sampler's normalization
   std::vector<int64_t> steps = {10, 50};  // DDIM steps per run
@@ -24,7 +26,8 @@ struct SamplerBenchmarkRow {
 };
 
 struct SamplerBenchmark {
-  int joints = 0, frames = 0, windows = 0, threads = 0;
+  int joints = 0, vertices = 0, frames = 0, windows = 0, threads = 0;
+  double optimize_seconds = 0;      // the per-case optimization baseline (optimize = true), whole
   double ik_plausible_seconds = 0;  // IK on the video's true joints + 1 cm noise
   int ik_plausible_iterations = 0;
   std::string asset, video, checkpoint;
