@@ -302,14 +302,20 @@ TEST_CASE("skelmo info reads a COLLADA rig; a file without skin exits 2", "[asse
 
 // The done criterion of the issue: the same joints, rest positions (1e-4 after normalization)
 // and clip lengths as Assimp's own GLB conversion.
-TEST_CASE("assimp-testmodels' skinned FBX files import as their GLB conversions do",
+TEST_CASE("assimp-testmodels' skinned FBX and COLLADA files import as their GLB conversions do",
           "[asset][assimp]") {
   struct Model {
     const char* file;
-    int joints;
+    int joints, clips;
+    bool converts = true;  // false: Assimp 5.2's own glTF exporter fails on it ("Failed to write")
   };
+  // Every FBX and COLLADA file of assimp-testmodels whose meshes Assimp reads with bones (the
+  // cameras and lights files: a mesh bound to the scene's nodes). library_animation_clips.dae
+  // has a skin too, but Assimp cannot read it: exit 2 naming it, like a garbage file.
   for (const Model& m :
-       {Model{"FBX/animation_with_skeleton.fbx", 15}, Model{"FBX/huesitos.fbx", 9}}) {
+       {Model{"FBX/animation_with_skeleton.fbx", 15, 1}, Model{"FBX/huesitos.fbx", 9, 1},
+        Model{"Collada/box_nested_animation.dae", 1, 1, false}, Model{"Collada/cameras.dae", 4, 0},
+        Model{"Collada/lights.dae", 6, 0}}) {
     const std::string file = testmodel(m.file);
     if (file.empty()) {
       WARN(std::string(m.file) + ": not installed (apt-get install assimp-testmodels): skipped");
@@ -318,12 +324,13 @@ TEST_CASE("assimp-testmodels' skinned FBX files import as their GLB conversions 
     INFO(file);
     const Asset asset = import_asset(file);
     CHECK(asset.skeleton.num_joints() == m.joints);
-    REQUIRE(asset.clips.size() == 1);
-    CHECK(asset.clips[0].duration > 0);
+    REQUIRE(int(asset.clips.size()) == m.clips);
+    for (const auto& clip : asset.clips) CHECK(clip.duration > 0);
     if (!have_assimp_cli()) {
       WARN("assimp (assimp-utils) not installed: the comparison with its GLB conversion skipped");
       continue;
     }
+    if (!m.converts) continue;
     TempDir dir;
     const std::string glb = dir.path("converted.glb");
     REQUIRE(std::system(("assimp export '" + file + "' '" + glb + "' >/dev/null 2>&1").c_str()) ==

@@ -796,6 +796,30 @@ TEST_CASE("skelmo sample writes an animated GLB, BVH, joints JSON and preview", 
   CHECK(preview.get(cv::CAP_PROP_FRAME_COUNT) == 12);
 }
 
+TEST_CASE("skelmo sample animates the FBX and COLLADA rigs of assimp-testmodels",
+          "[sample][assimp]") {
+  const auto& f = fixture();
+  for (const char* file : {"FBX/animation_with_skeleton.fbx", "FBX/huesitos.fbx",
+                           "Collada/box_nested_animation.dae", "Collada/lights.dae"}) {
+    const std::string path = std::string("/usr/share/assimp/models/") + file;
+    if (!fs::exists(path)) {
+      WARN(path + ": not installed (apt-get install assimp-testmodels): skipped");
+      continue;
+    }
+    TempDir dir;
+    const std::string out = dir.path("out");
+    const Run r = run_skelmo("sample --checkpoint " + f.checkpoint + " --asset " + path +
+                             " --video " + f.video + " --out " + out + " --set sample.steps=2");
+    INFO(path << ": " << r.err);
+    REQUIRE(r.code == 0);
+    const json record = read_json(out + "/sample.json");
+    CHECK(record["frames"] == 12);
+    const skelmo::Asset animated = skelmo::import_gltf(out + "/animated.glb");
+    CHECK(animated.skeleton.num_joints() == record["asset"]["joints"].get<int>());
+    CHECK(animated.clips.size() >= 1);
+  }
+}
+
 TEST_CASE("skelmo sample: frames folders, --fps, seeds, K samples, raw joints", "[sample]") {
   const auto& f = fixture();
   TempDir dir;
