@@ -119,6 +119,7 @@ TEST_CASE("IK refuses targets that do not fit the skeleton", "[ik]") {
   wrong.joints = 3;
   CHECK_THROWS_WITH(ik::solve(rig.skeleton, wrong, 24),
                     Contains("targets have 3 joints, the skeleton 4"));
-  targets.xyz[5] = std::nanf("");
-  CHECK_THROWS_AS(ik::solve(rig.skeleton, targets, 24), InputError);
+  targets.xyz[3 * 4 + 5] = std::nanf("");  // frame 1 (of 4 joints), joint 1, z
+  CHECK_THROWS_WITH(ik::solve(rig.skeleton, targets, 24),
+                    Contains("joint 1 in frame 1 is nan, not a finite position"));
 }

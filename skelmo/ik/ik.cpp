@@ -79,8 +79,11 @@ IkResult solve(const Skeleton& skeleton, const JointPositions& targets, float fp
   if (targets.joints != J)
     throw InputError("ik: targets have " + std::to_string(targets.joints) +
                      " joints, the skeleton " + std::to_string(J));
-  for (float x : targets.xyz)
-    if (!std::isfinite(x)) throw InputError("ik: targets contain NaN or Inf");
+  for (size_t i = 0; i < targets.xyz.size(); ++i)
+    if (!std::isfinite(targets.xyz[i]))
+      throw InputError("ik: the target of joint " + std::to_string(i / 3 % size_t(J)) +
+                       " in frame " + std::to_string(i / 3 / size_t(J)) + " is " +
+                       std::to_string(targets.xyz[i]) + ", not a finite position");
   const auto children = skeleton.children();
 
   IkResult result;
