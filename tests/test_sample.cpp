@@ -690,7 +690,8 @@ TEST_CASE("skelmo dataset tracks: samples with the clip tracks the sampler reads
   CHECK(count_lines(file.err) == 1);
 }
 
-TEST_CASE("generation is deterministic, one motion per sample, the same whatever K", "[sample]") {
+TEST_CASE("generation is deterministic, one motion per sample, the same whatever K or workers",
+          "[sample]") {
   const auto& f = fixture();
   auto loaded = skelmo::train::load_model(f.checkpoint);
   const skelmo::Asset asset = skelmo::import_gltf(f.asset, skelmo::import_options(f.config.data));
@@ -710,6 +711,23 @@ TEST_CASE("generation is deterministic, one motion per sample, the same whatever
   CHECK(a.positions[0].joints == asset.skeleton.num_joints());
   CHECK(a.positions[0].xyz == b.positions[0].xyz);
   for (float x : a.positions[0].xyz) REQUIRE(std::isfinite(x));
+  {  // windows on two worker threads (one per thread: the CPU's way) give the same motions
+    const int threads = at::get_num_threads();
+    auto noisy = options;
+    noisy.diffusion.eta = 0.5;  // stochastic steps: each window draws from its own generator
+    at::set_num_threads(1);
+    const auto noisy_one =
+        sample::generate(*loaded.model, diffusion, rest, frames, noisy, torch::kCPU);
+    at::set_num_threads(2);
+    const auto two = sample::generate(*loaded.model, diffusion, rest, frames, options, torch::kCPU);
+    const auto noisy_two =
+        sample::generate(*loaded.model, diffusion, rest, frames, noisy, torch::kCPU);
+    at::set_num_threads(threads);
+    CHECK(max_abs_diff(two.positions[0].xyz, a.positions[0].xyz) < 1e-5f);
+    CHECK(max_abs_diff(noisy_two.positions[0].xyz, noisy_one.positions[0].xyz) < 1e-5f);
+    CHECK(max_abs_diff(noisy_one.positions[0].xyz, a.positions[0].xyz) > 1e-4f);  // eta acts
+    CHECK(at::get_num_threads() == threads);
+  }
 
   options.samples = 2;
   options.diffusion.guidance = 2.0;

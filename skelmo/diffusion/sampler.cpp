@@ -41,7 +41,11 @@ std::vector<int64_t> respaced_timesteps(int64_t steps, int64_t count) {
 
 torch::Tensor sample(const GaussianDiffusion& diffusion, const DenoiseFn& denoise,
                      const torch::Tensor& x_T, const torch::Tensor& mask,
-                     const SampleOptions& options) {
+                     const SampleOptions& options, at::Generator generator) {
+  const auto noise = [&](const torch::Tensor& like) {
+    return generator.defined() ? torch::randn(like.sizes(), generator, like.options())
+                               : torch::randn_like(like);
+  };
   torch::NoGradGuard no_grad;
   const int64_t B = x_T.size(0);
   const auto long_options = torch::TensorOptions().dtype(torch::kLong).device(x_T.device());
@@ -68,7 +72,7 @@ torch::Tensor sample(const GaussianDiffusion& diffusion, const DenoiseFn& denois
       const double sigma = options.eta * std::sqrt((1.0 - ab_prev) / (1.0 - ab)) *
                            std::sqrt(std::max(0.0, 1.0 - ab / ab_prev));
       x = std::sqrt(ab_prev) * x0 + std::sqrt(std::max(0.0, 1.0 - ab_prev - sigma * sigma)) * eps;
-      if (sigma > 0.0) x = x + sigma * torch::randn_like(x);
+      if (sigma > 0.0) x = x + sigma * noise(x);
     } else {
       // Ancestral step of the respaced chain: the posterior q(x_prev | x_t, x0).
       const double beta = 1.0 - ab / ab_prev;
@@ -76,7 +80,7 @@ torch::Tensor sample(const GaussianDiffusion& diffusion, const DenoiseFn& denois
       const double mean_xt = std::sqrt(1.0 - beta) * (1.0 - ab_prev) / (1.0 - ab);
       const double variance = beta * (1.0 - ab_prev) / (1.0 - ab);
       x = mean_x0 * x0 + mean_xt * x;
-      if (prev >= 0 && variance > 0.0) x = x + std::sqrt(variance) * torch::randn_like(x);
+      if (prev >= 0 && variance > 0.0) x = x + std::sqrt(variance) * noise(x);
     }
     x = apply_mask(x, mask);
   }

@@ -23,9 +23,10 @@ std::vector<int64_t> respaced_timesteps(int64_t steps, int64_t count);
 // Runs the reverse process from x_T [B, ...] (the caller's noise: the same x_T gives the same
 // sample with DDIM eta = 0). mask (bool, broadcastable like GaussianDiffusion::masked_mse's)
 // zeroes padding after every step; undefined = all real. The regression objective makes one call.
+// Stochastic steps (DDPM, DDIM with eta > 0) draw from `generator` (undefined: torch's default).
 // Returns the x0 sample [B, ...] in the model's representation.
 torch::Tensor sample(const GaussianDiffusion& diffusion, const DenoiseFn& denoise,
                      const torch::Tensor& x_T, const torch::Tensor& mask,
-                     const SampleOptions& options);
+                     const SampleOptions& options, at::Generator generator = {});
 
 }  // namespace skelmo::diffusion

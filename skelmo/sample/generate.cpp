@@ -2,8 +2,13 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "skelmo/core/error.h"
 #include "skelmo/core/progress.h"
@@ -131,6 +136,56 @@ data::ModelInputs window_inputs(const WholeVideo& video, const Window& win, size
 
 }  // namespace
 
+namespace {
+
+// Window w denoised: its K motions [window frames, J, 3] each, global positions. `condition`
+// holds the texture features (and is the window's afterwards).
+std::vector<JointPositions> sample_window(model::SkelMoModelImpl& model,
+                                          const diffusion::GaussianDiffusion& diffusion,
+                                          const WholeVideo& video, const torch::Tensor& noise,
+                                          const Window& win, size_t w, model::Condition& condition,
+                                          const GenerateOptions& options, c10::Device device) {
+  const int J = video.sample.num_joints(), L = options.window;
+  const int64_t K = options.samples;
+  const data::ModelInputs in = window_inputs(video, win, w, K, options, device);
+  model.window_condition(in, condition);
+  const diffusion::DenoiseFn denoise = [&](const torch::Tensor& x, const torch::Tensor& t,
+                                           const torch::Tensor& drop) {
+    if (!options.tracks_alone) return model.forward(x, t, in, condition, drop);
+    // sample.tracks_alone: the patches go wherever guidance keeps the video.
+    const auto kept = drop.defined() ? drop.to(torch::kBool).logical_not()
+                                     : torch::ones({x.size(0)}, t.options().dtype(torch::kBool));
+    const auto code =
+        kept.to(torch::kLong) * (model::kDropPatches - model::kDropVideo) + model::kDropVideo;
+    return model.forward(x, t, in, condition, code);
+  };
+  torch::Tensor x_T = torch::zeros({K, L, J, 3});
+  x_T.slice(1, 0, win.frames).copy_(noise.slice(1, win.start, win.start + win.frames));
+  const uint64_t seed = train::mix_seed(options.seed, train::hash_text("window") + w);
+  at::Generator generator;
+  if (device.is_cpu()) {
+    generator = at::detail::createCPUGenerator(seed);
+  } else {
+    torch::manual_seed(seed);
+  }
+  const auto x0 =
+      diffusion::sample(diffusion, denoise, x_T.to(device), model::SkelMoModelImpl::motion_mask(in),
+                        options.diffusion, generator);
+  const auto global = model.decode_motion(x0, condition).to(torch::kCPU).contiguous();
+  std::vector<JointPositions> out;
+  for (int64_t k = 0; k < K; ++k) {
+    JointPositions p;
+    p.frames = win.frames;
+    p.joints = J;
+    const auto part = global[k].slice(0, 0, win.frames).contiguous();
+    p.xyz.assign(part.data_ptr<float>(), part.data_ptr<float>() + part.numel());
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace
+
 Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
                    const data::Sample& rest, const std::vector<cv::Mat>& frames,
                    const GenerateOptions& options, c10::Device device) {
@@ -140,52 +195,60 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   const int64_t K = options.samples;
   Generated out;
   out.windows = plan_windows(F, L, options.overlap);
+  const size_t W = out.windows.size();
   const torch::Tensor noise = video_noise(options, K, std::max(F, L), J);
   const WholeVideo video = whole_video(rest, frames, options);
-  std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
-  model::Condition condition;
-  Progress progress("sample", int64_t(out.windows.size()));
-  for (size_t w = 0; w < out.windows.size(); ++w) {
-    const Window& win = out.windows[w];
-    auto start = Clock::now();
-    const data::ModelInputs in = window_inputs(video, win, w, K, options, device);
-    // The texture features, injection mask and parents hold for every window; the video tokens,
-    // tracks and heading are the window's.
-    if (w == 0)
-      condition = model.condition(in);
-    else
-      model.window_condition(in, condition);
-    out.condition_seconds += seconds_since(start);
+  // The texture features, injection mask and parents hold for every window.
+  auto start = Clock::now();
+  const model::Condition texture =
+      model.condition(window_inputs(video, out.windows[0], 0, K, options, device));
+  out.condition_seconds = seconds_since(start);
 
-    start = Clock::now();
-    const diffusion::DenoiseFn denoise = [&](const torch::Tensor& x, const torch::Tensor& t,
-                                             const torch::Tensor& drop) {
-      if (!options.tracks_alone) return model.forward(x, t, in, condition, drop);
-      // sample.tracks_alone: the patches go wherever guidance keeps the video.
-      const auto kept = drop.defined() ? drop.to(torch::kBool).logical_not()
-                                       : torch::ones({x.size(0)}, t.options().dtype(torch::kBool));
-      const auto code =
-          kept.to(torch::kLong) * (model::kDropPatches - model::kDropVideo) + model::kDropVideo;
-      return model.forward(x, t, in, condition, code);
-    };
-    torch::Tensor x_T = torch::zeros({K, L, J, 3});
-    x_T.slice(1, 0, win.frames).copy_(noise.slice(1, win.start, win.start + win.frames));
-    torch::manual_seed(train::mix_seed(options.seed, train::hash_text("window") + w));
-    const auto x0 = diffusion::sample(diffusion, denoise, x_T.to(device),
-                                      model::SkelMoModelImpl::motion_mask(in), options.diffusion);
-    const auto global = model.decode_motion(x0, condition).to(torch::kCPU).contiguous();
-    for (int64_t k = 0; k < K; ++k) {
-      JointPositions p;
-      p.frames = win.frames;
-      p.joints = J;
-      const auto part = global[k].slice(0, 0, win.frames).contiguous();
-      p.xyz.assign(part.data_ptr<float>(), part.data_ptr<float>() + part.numel());
-      parts[size_t(k)].push_back(std::move(p));
+  // Windows are independent given the video: on the CPU each worker thread denoises whole
+  // windows on one core, which uses the cores better than one window at a time on all of them
+  // (the denoiser's ops are too small to split well: 2 workers took 0.6x the time of 2 threads
+  // on the demo clip, experiments/benchmark-speed). Each window's noise and generator are its
+  // own, so the motions do not depend on the number of workers.
+  const int threads = at::get_num_threads();
+  const size_t workers = device.is_cpu() ? std::clamp<size_t>(size_t(threads), 1, W) : 1;
+  std::vector<std::vector<JointPositions>> windows(W);
+  std::atomic<size_t> next{0};
+  std::mutex progress_lock;
+  Progress progress("sample", int64_t(W));
+  std::exception_ptr failed;  // the first worker's error, under progress_lock
+  std::atomic<bool> stop{false};
+  const auto work = [&](bool own_thread) {
+    torch::NoGradGuard worker_no_grad;       // grad mode is per thread
+    if (own_thread) at::set_num_threads(1);  // this thread's ops: one core each
+    model::Condition condition = texture;
+    try {
+      for (size_t w = next++; w < W && !stop; w = next++) {
+        windows[w] = sample_window(model, diffusion, video, noise, out.windows[w], w, condition,
+                                   options, device);
+        const std::lock_guard<std::mutex> lock(progress_lock);
+        progress.advance();
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(progress_lock);
+      if (!failed) failed = std::current_exception();
+      stop = true;
     }
-    out.sampling_seconds += seconds_since(start);
-    progress.advance();
+  };
+  start = Clock::now();
+  if (workers == 1) {
+    work(false);
+  } else {
+    std::vector<std::thread> pool;
+    for (size_t i = 0; i < workers; ++i) pool.emplace_back(work, true);
+    for (std::thread& t : pool) t.join();
+    at::set_num_threads(threads);  // also torch's thread pool, which the workers set to one
   }
+  if (failed) std::rethrow_exception(failed);
+  out.sampling_seconds = seconds_since(start);
   progress.finish();
+  std::vector<std::vector<JointPositions>> parts(static_cast<size_t>(K));
+  for (size_t w = 0; w < W; ++w)
+    for (int64_t k = 0; k < K; ++k) parts[size_t(k)].push_back(std::move(windows[w][size_t(k)]));
   for (int64_t k = 0; k < K; ++k)
     out.positions.push_back(blend_windows(out.windows, parts[size_t(k)], F));
   return out;
