@@ -134,10 +134,6 @@ data::ModelInputs window_inputs(const WholeVideo& video, const Window& win, size
                            [&](const torch::Tensor& x) { return repeat_batch(x, K).to(device); });
 }
 
-}  // namespace
-
-namespace {
-
 // Window w denoised: its K motions [window frames, J, 3] each, global positions. `condition`
 // holds the texture features (and is the window's afterwards).
 std::vector<JointPositions> sample_window(model::SkelMoModelImpl& model,
