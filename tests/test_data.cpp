@@ -82,6 +82,20 @@ TEST_CASE("tensor files round trip and reject damaged headers", "[data]") {
   std::ofstream(dir.path("short.safetensors"), std::ios::binary) << text.substr(0, text.size() - 4);
   CHECK_THROWS_WITH(read_tensor_file(dir.path("short.safetensors"), nullptr),
                     Catch::Contains("data_offsets outside"));
+  // A dimension or offset that is not a whole number (nlohmann casts a float to int64 without a
+  // check, undefined behaviour: found by fuzz_tensor_file).
+  for (const std::string& bad :
+       {std::string(R"("shape":[5e123],"data_offsets":[0,4])"),
+        std::string(R"("shape":[1],"data_offsets":[0,4.5])"),
+        std::string(R"("shape":[-9223372036854775809],"data_offsets":[0,4])")}) {
+    const std::string header = R"({"a":{"dtype":"F32",)" + bad + "}}";
+    std::string file(8, '\0');
+    for (int i = 0; i < 8; ++i) file[size_t(i)] = char((uint64_t(header.size()) >> (8 * i)) & 0xff);
+    std::ofstream(dir.path("float.safetensors"), std::ios::binary) << file << header << "abcd";
+    CHECK_THROWS_WITH(read_tensor_header(dir.path("float.safetensors")),
+                      Catch::Contains("float.safetensors: tensor 'a'") &&
+                          Catch::Contains("is not a whole number"));
+  }
   std::ofstream(dir.path("tiny.safetensors"), std::ios::binary) << "abc";
   CHECK_THROWS_AS(read_tensor_header(dir.path("tiny.safetensors")), InputError);
 

@@ -8,6 +8,7 @@
 #include "skelmo/core/checksum.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
+#include "skelmo/core/json_number.h"
 
 namespace skelmo {
 namespace {
@@ -110,8 +111,8 @@ TensorFileHeader read_tensor_header(const std::string& path) {
       TensorEntry entry;
       if (!enum_from_string(item.at("dtype").get<std::string>(), entry.dtype))
         throw InputError(where + ": unknown dtype " + item.at("dtype").dump());
-      entry.shape = item.at("shape").get<std::vector<int64_t>>();
-      const auto offsets = item.at("data_offsets").get<std::vector<int64_t>>();
+      entry.shape = whole_numbers(item.at("shape"), where + ": shape");
+      const auto offsets = whole_numbers(item.at("data_offsets"), where + ": data_offsets");
       if (offsets.size() != 2 || offsets[0] < 0 || offsets[0] > offsets[1] ||
           offsets[1] > data_size)
         throw InputError(where + ": data_offsets outside the " + std::to_string(data_size) +

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "skelmo/core/error.h"
+#include "skelmo/core/json_number.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/views.h"
 
@@ -37,17 +38,20 @@ SampleInfo sample_info_from_json(const nlohmann::json& j) {
     info.motion = j.at("motion").get<std::string>();
     info.source = j.at("source").get<std::string>();
     info.species = j.value("species", "");  // datasets before imported characters have none
-    info.seed = j.at("seed").get<uint64_t>();
+    info.seed = whole_number<uint64_t>(j.at("seed"), "sample record: seed");
     if (!enum_from_string(j.at("split").get<std::string>(), info.split))
       throw InputError("sample record: split " + j.at("split").dump() + " is not " +
                        enum_list<Split>());
     info.split_reason = j.at("split_reason").get<std::string>();
-    info.joints = j.at("joints").get<int>();
-    info.frames = j.at("frames").get<int>();
-    info.clip = j.value("clip", -1);  // datasets before imported characters have none
-    info.start_frame = j.at("start_frame").get<int>();
-    info.shard = j.at("shard").get<int>();
-    info.slot = j.at("slot").get<int>();
+    const auto count = [&](const char* key) {
+      return whole_number<int>(j.at(key), std::string("sample record: ") + key);
+    };
+    info.joints = count("joints");
+    info.frames = count("frames");
+    info.clip = j.contains("clip") ? count("clip") : -1;  // none before imported characters
+    info.start_frame = count("start_frame");
+    info.shard = count("shard");
+    info.slot = count("slot");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("sample record: ") + e.what());
   }
