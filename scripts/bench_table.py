@@ -82,7 +82,8 @@ def sampler_rows(runs):
             rows.append(row(label, f"{total:.2f}", f"<= {target:g}", total <= target))
         else:
             rows.append(row(label, f"{total:.2f}"))
-        rows.append(row("  the optimization baseline on the same case / the sampler",
+        rows.append(row("  the optimization baseline (fit::OptimizeOptions' defaults) on the same "
+                        "case / the sampler",
                         f"{r['optimize_seconds']:.2f} / {total:.2f} = {speedup:.1f}x", ">= 20x",
                         speedup >= 20))
         summary[name] = {"sampler": r["rows"][0]["seconds"], "optimize_seconds":

@@ -65,7 +65,7 @@ torch::Tensor batched_matmul(const torch::Tensor& a, const torch::Tensor& b) {
   const int64_t M = a.size(-2), K = a.size(-1), N = b.size(-1);
   TORCH_CHECK(b.size(-2) == K, "batched_matmul: a ", a.sizes(), " and b ", b.sizes(),
               " do not multiply");
-  if (M * K * N > kLargestProduct) return torch::matmul(a, b);
+  if (M * K * N == 0 || M * K * N > kLargestProduct) return torch::matmul(a, b);
   std::vector<int64_t> batch =
       at::infer_size(a.sizes().slice(0, a.dim() - 2), b.sizes().slice(0, b.dim() - 2));
   std::vector<int64_t> a_shape = batch, b_shape = batch;

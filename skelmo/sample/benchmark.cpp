@@ -85,7 +85,7 @@ std::string SamplerBenchmark::table() const {
   line("export (GLB, BVH, JSON, preview)", &StageSeconds::export_);
   line("total", &StageSeconds::load, true);
   if (optimize_seconds > 0) {
-    t << "| optimization baseline (per-case fit, 300 Adam steps) |";
+    t << "| optimization baseline (per-case fit, fit::OptimizeOptions defaults) |";
     for (size_t i = 0; i < rows.size(); ++i) {
       char cell[32];
       std::snprintf(cell, sizeof cell, " %.3f |", optimize_seconds);
