@@ -202,9 +202,9 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
 
   // Windows are independent given the video: on the CPU each worker thread denoises whole
   // windows on one core, which uses the cores better than one window at a time on all of them
-  // (the denoiser's ops are too small to split well: 2 workers took 0.6x the time of 2 threads
-  // on the demo clip, experiments/benchmark-speed). Each window's noise and generator are its
-  // own, so the motions do not depend on the number of workers.
+  // (the denoiser's ops are too small to split well: on the demo clip 1.29 s of sampling with 2
+  // workers against 2.49-2.53 s with 2 threads, experiments/benchmark-speed/LOG.md). Each
+  // window's noise and generator are its own, so the motions do not depend on the workers.
   const int threads = at::get_num_threads();
   const size_t workers = device.is_cpu() ? std::clamp<size_t>(size_t(threads), 1, W) : 1;
   std::vector<std::vector<JointPositions>> windows(W);
