@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # How SkelMo stands against its limits and its peers, in one table of ratios measured in one run
-# (issue 34): scripts/bench.sh [--quick] [--out DIR]
+# (issue 34): scripts/bench.sh [--out DIR]
 #   - the configs/small.yaml training step against the matmul peak measured in the same process,
 #     and its split by part (skelmo bench model);
 #   - the same step in PyTorch (scripts/bench_twin.py, Debian's python3-torch) against LibTorch,
 #     run alternately, the fastest of each;
 #   - `skelmo sample` end to end with the bundled model on the demo's clip (every default stage),
-#     and on a 43-joint, 7,000-vertex character, per stage, against the per-case optimization
+#     and on a 43-joint worm of 6,225 vertices, per stage, against the per-case optimization
 #     baseline on the same case (skelmo bench sample --optimize);
 #   - the renderer's frames/s against Blender Workbench (skelmo bench render);
 #   - dataset samples/s and the loader against the step (skelmo bench data);
@@ -14,15 +14,13 @@
 # Writes DIR/README.md's table (scripts/bench_table.py), DIR/results.json and the runs under
 # runs/bench-speed/ (default DIR: experiments/benchmark-speed). A few minutes on 2 cores; timings
 # mean nothing while other processes share the cores (the script refuses to start under load).
-# --quick: fewer repetitions and no sweeps (a smoke run of the script itself).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=experiments/benchmark-speed quick=0
+out=experiments/benchmark-speed
 while (($#)); do
   case $1 in
-    --quick) quick=1 ;;
     --out) out=${2:?--out needs a folder}; shift ;;
-    *) echo "scripts/bench.sh: unknown argument '$1' (known: --quick, --out DIR)" >&2; exit 2 ;;
+    *) echo "scripts/bench.sh: unknown argument '$1' (known: --out DIR)" >&2; exit 2 ;;
   esac
   shift
 done
@@ -51,7 +49,7 @@ runs=runs/bench-speed
 rm -rf "$runs"
 mkdir -p "$runs" "$out"
 set_run() { echo "--set run.dir=$runs --set run.name=$1"; }
-reps=$((quick ? 1 : 2)) steps=$((quick ? 2 : 5))
+reps=2 steps=5
 
 echo "== the training step by part against the matmul peak (both in one process), and the PyTorch twin, alternately"
 for i in $(seq "$reps"); do
@@ -73,7 +71,7 @@ for i in $(seq "$reps"); do
     --out "$runs/demo/sample-$i" >/dev/null 2>&1
 done
 
-echo "== the sampler per stage against the optimization baseline, on the demo's size and on 43 joints / 7,000 vertices"
+echo "== the sampler per stage against the optimization baseline, on the demo's size and on 43 joints / 6,225 vertices"
 $skelmo bench sample -c configs/bundled.yaml --steps 50 --optimize $(set_run sample-24) >/dev/null
 $skelmo bench sample -c configs/bundled.yaml --joints 43 --triangles 16000 --steps 50 --optimize \
   $(set_run sample-43) >/dev/null
@@ -82,16 +80,14 @@ echo "== the renderer against Blender Workbench, and the dataset's rate"
 $skelmo bench render $(set_run render) >/dev/null
 $skelmo bench data -c configs/small.yaml --count 64 --batches 10 --steps 3 $(set_run data) >/dev/null
 
-if ((!quick)); then
-  echo "== the sampler's cost across joints (the worm, 4,000 triangles) and frames (the humanoid), DDIM 10"
-  for j in 8 16 32 64 128; do  # data.max_joints (64) raised: a random model reads any count
-    $skelmo bench sample -c configs/bundled.yaml --joints "$j" --triangles 4000 --steps 10 --set data.max_joints=128 \
-      $(set_run "joints-$j") >/dev/null
-  done
-  for f in 16 40 80 160; do
-    $skelmo bench sample -c configs/bundled.yaml --frames "$f" --steps 10 $(set_run "frames-$f") >/dev/null
-  done
-fi
+echo "== the sampler's cost across joints (the worm, 4,000 triangles) and frames (the humanoid), DDIM 10"
+for j in 8 16 32 64 128; do  # data.max_joints (64) raised: a random model reads any count
+  $skelmo bench sample -c configs/bundled.yaml --joints "$j" --triangles 4000 --steps 10 \
+    --set data.max_joints=128 $(set_run "joints-$j") >/dev/null
+done
+for f in 16 40 80 160; do
+  $skelmo bench sample -c configs/bundled.yaml --frames "$f" --steps 10 $(set_run "frames-$f") >/dev/null
+done
 
 "$py" scripts/bench_table.py "$runs" "$out"
 echo "== table: $out/README.md (results.json beside it)"
