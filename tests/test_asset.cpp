@@ -187,7 +187,8 @@ TEST_CASE("FK on a 3-joint chain gives hand-computed positions", "[asset]") {
   CHECK(tree_depth(sk) == 2);
 
   // The whole motion turned 90 degrees about +Y (x' = x cos + z sin): every joint of every frame
-  // turned as a point, the bones' articulation kept. Frame 1's root at (1, 0, 0) goes to (0, 0, -1).
+  // turned as a point, the bones' articulation kept. Frame 1's root at (1, 0, 0) goes to (0, 0,
+  // -1).
   const JointPositions turned = joint_positions(sk, turned_about_vertical(sk, m, float(M_PI / 2)));
   for (int l = 0; l < 2; ++l)
     for (int j = 0; j < 3; ++j) {

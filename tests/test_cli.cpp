@@ -244,8 +244,8 @@ TEST_CASE("dataset build and stats on a full disk or a damaged shard: exit 2, no
   REQUIRE(run_skelmo(dataset_args(ds)).code == 0);
   const std::string shard = ds + "/shards/shard-00000.safetensors";
   std::string bytes = read_file(shard);
-  const size_t header = size_t(uint8_t(bytes[0])) | size_t(uint8_t(bytes[1])) << 8 |
-                        size_t(uint8_t(bytes[2])) << 16;
+  const size_t header =
+      size_t(uint8_t(bytes[0])) | size_t(uint8_t(bytes[1])) << 8 | size_t(uint8_t(bytes[2])) << 16;
   bytes[8 + header + 16] ^= 0x01;  // inside the first tensor of slot 0 (stats reads sample 0)
   std::ofstream(shard, std::ios::binary) << bytes;
   const Run stats = run_skelmo("dataset stats " + ds + " --out " + dir.path("report"));

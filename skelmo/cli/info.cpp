@@ -120,7 +120,8 @@ void add_info_command(CLI::App& app) {
       "show a rigged asset's joints, clips, mesh and normalization; export joint positions");
   auto args = std::make_shared<InfoArgs>();
   args->config.add_to(command);
-  command->add_option("asset", args->asset, "rigged asset (.glb, .gltf, or what Assimp reads: .fbx, .dae, ...)");
+  command->add_option("asset", args->asset,
+                      "rigged asset (.glb, .gltf, or what Assimp reads: .fbx, .dae, ...)");
   command->add_flag("--model", args->model,
                     "instead of an asset: the configured model's parameters and FLOPs per forward");
   command->add_flag("--json", args->json, "print JSON instead of text");

@@ -52,8 +52,7 @@ void verify_zip_checksums(const std::string& path, const std::string& what) {
     }
     const std::string message = n < 0 ? zip_file_strerror(file) : "";
     zip_fclose(file);
-    if (n < 0)
-      throw InputError(where + ": entry '" + entry + "' is damaged (" + message + ")");
+    if (n < 0) throw InputError(where + ": entry '" + entry + "' is damaged (" + message + ")");
   }
 }
 

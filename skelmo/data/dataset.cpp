@@ -50,7 +50,8 @@ class SlotReader {
     if constexpr (std::is_floating_point_v<T>)  // a NaN would train on or be scored silently
       for (const T v : values)
         if (!std::isfinite(v))
-          throw InputError(shard_.path + ": tensor '" + name + "' holds values that are not finite");
+          throw InputError(shard_.path + ": tensor '" + name +
+                           "' holds values that are not finite");
     return values;
   }
   bool has(const char* field) const { return shard_.entries.count(slot_name(slot_, field)) > 0; }

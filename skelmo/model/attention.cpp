@@ -78,9 +78,9 @@ torch::Tensor attention(const torch::Tensor& q, const torch::Tensor& k, const to
       }
       if (topology->query_table.defined()) {
         const auto e = (topology->query_table * scale).index_select(0, flat).view({B, Q, K, C});
-        const auto km = k.flatten(1, -3).transpose(1, 2);              // [B, K, M, C]
+        const auto km = k.flatten(1, -3).transpose(1, 2);               // [B, K, M, C]
         const auto term = batched_matmul(km, e.permute({0, 2, 3, 1}));  // [B, K, M, Q]
-        logits = logits + term.permute({0, 2, 3, 1});                  // [B, M, Q, K]
+        logits = logits + term.permute({0, 2, 3, 1});                   // [B, M, Q, K]
       }
       logits = logits.view(shape);
     }

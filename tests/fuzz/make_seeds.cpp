@@ -32,8 +32,10 @@ void put(const fs::path& dir, const std::string& name, const std::string& bytes)
 void gltf_seeds(const fs::path& dir, const zoo::Character& worm, const Motion& motion) {
   const auto glb = build_glb("worm", worm.skeleton, worm.mesh, {{"wave", motion}});
   put(dir, "worm.glb", std::string(glb.begin(), glb.end()));
-  auto u32 = [&](size_t at) { return uint32_t(glb[at]) | uint32_t(glb[at + 1]) << 8 |
-                                     uint32_t(glb[at + 2]) << 16 | uint32_t(glb[at + 3]) << 24; };
+  auto u32 = [&](size_t at) {
+    return uint32_t(glb[at]) | uint32_t(glb[at + 1]) << 8 | uint32_t(glb[at + 2]) << 16 |
+           uint32_t(glb[at + 3]) << 24;
+  };
   const uint32_t json_size = u32(12);
   nlohmann::json doc = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_size);
   const size_t bin = 20 + json_size;
@@ -86,8 +88,8 @@ void tensor_seeds(const fs::path& out, const zoo::Character& worm, const Motion&
     s.info.slot = slot;
     data::add_rest(s, worm.skeleton, worm.mesh, {1, 16, 8, 80, 255}, 1);
     data::add_motion(s, worm.skeleton, motion);
-    data::add_video(s, std::vector<cv::Mat>(size_t(motion.frames), cv::Mat(16, 16, CV_8UC3,
-                                                                           cv::Scalar(9, 99, 199))));
+    data::add_video(s, std::vector<cv::Mat>(size_t(motion.frames),
+                                            cv::Mat(16, 16, CV_8UC3, cv::Scalar(9, 99, 199))));
     s.camera = nlohmann::json::object();
     s.render = {{"background", "plain"}};
     if (slot == 1) {
@@ -107,9 +109,8 @@ void tensor_seeds(const fs::path& out, const zoo::Character& worm, const Motion&
   tensors["bool"] = RawTensor::of(DType::BOOL, {}, std::vector<uint8_t>{1});
   write_tensor_file(shard, tensors, {{"format", "pt"}});
   put(out / "tensor_file", "dtypes.safetensors", file_bytes(shard));
-  put(out / "tensor_file", "shard-00000.safetensors", file_bytes((out / "dataset_shard" /
-                                                                   "shard-00000.safetensors")
-                                                                      .string()));
+  put(out / "tensor_file", "shard-00000.safetensors",
+      file_bytes((out / "dataset_shard" / "shard-00000.safetensors").string()));
   fs::remove(shard);
 }
 
@@ -123,8 +124,8 @@ void config_seeds(const fs::path& dir, const fs::path& configs) {
     put(dir, flat, file_bytes(entry.path().string()));
     put(dir, "resolved_" + flat, dump_config(load_config({entry.path().string()}).config));
   }
-  put(dir, "overrides.yaml", std::string("train:\n  lr: 0.001\n") + '\0' + "model.blocks=2" +
-                                 '\0' + "data.fps=12");
+  put(dir, "overrides.yaml",
+      std::string("train:\n  lr: 0.001\n") + '\0' + "model.blocks=2" + '\0' + "data.fps=12");
 }
 
 }  // namespace

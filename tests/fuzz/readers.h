@@ -47,7 +47,9 @@ inline std::string write_input(const std::string& name, const std::string& bytes
 }
 
 // BVH text (asset/bvh.h: the subset SkelMo writes) -> joints and positions by FK.
-inline void read_bvh(const std::string& bytes) { read_bvh_text(bytes, "fuzz.bvh"); }
+inline void read_bvh(const std::string& bytes) {
+  read_bvh_text(bytes, "fuzz.bvh");
+}
 
 // A config as `-c FILE --set ...` gives it (core/config_io.h): the bytes up to the first NUL are
 // the YAML file, each further NUL-separated part one `--set section.key=value` text.
@@ -79,9 +81,15 @@ inline void read_gltf(const std::string& bytes) {
 }
 
 // The game 0 A.D.'s textures (zeroad/dds.h), meshes and animations (zeroad/formats.h).
-inline void read_dds(const std::string& bytes) { zeroad::read_dds(bytes, "fuzz.dds"); }
-inline void read_pmd(const std::string& bytes) { zeroad::read_pmd(bytes, "fuzz.pmd"); }
-inline void read_psa(const std::string& bytes) { zeroad::read_psa(bytes, "fuzz.psa"); }
+inline void read_dds(const std::string& bytes) {
+  zeroad::read_dds(bytes, "fuzz.dds");
+}
+inline void read_pmd(const std::string& bytes) {
+  zeroad::read_pmd(bytes, "fuzz.pmd");
+}
+inline void read_psa(const std::string& bytes) {
+  zeroad::read_psa(bytes, "fuzz.psa");
+}
 
 // A safetensors-layout file (core/tensor_file.h), the model weights' and dataset shards' reader:
 // the header, then every tensor at its offset.
@@ -92,10 +100,14 @@ inline void read_tensor_file(const std::string& bytes) {
 
 using Reader = void (*)(const std::string& bytes);
 inline const std::map<std::string, Reader>& readers() {
-  static const std::map<std::string, Reader> all = {
-      {"bvh", read_bvh},     {"config", read_config}, {"dataset_shard", read_dataset_shard},
-      {"dds", read_dds},     {"gltf", read_gltf},     {"pmd", read_pmd},
-      {"psa", read_psa},     {"tensor_file", read_tensor_file}};
+  static const std::map<std::string, Reader> all = {{"bvh", read_bvh},
+                                                    {"config", read_config},
+                                                    {"dataset_shard", read_dataset_shard},
+                                                    {"dds", read_dds},
+                                                    {"gltf", read_gltf},
+                                                    {"pmd", read_pmd},
+                                                    {"psa", read_psa},
+                                                    {"tensor_file", read_tensor_file}};
   return all;
 }
 
