@@ -378,6 +378,6 @@ TEST_CASE("write_mp4 on a full disk: an error naming the file, nothing renamed i
   std::signal(SIGXFSZ, handler);
   CHECK(refused);
   CHECK(std::filesystem::is_empty(dir.path()));  // neither the file nor a temporary
-  skelmo::render::write_mp4(path, frames, 24);    // the limit lifted: the same call succeeds
+  skelmo::render::write_mp4(path, frames, 24);   // the limit lifted: the same call succeeds
   CHECK(cv::VideoCapture(path).get(cv::CAP_PROP_FRAME_COUNT) == 24);
 }

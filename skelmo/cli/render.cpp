@@ -61,7 +61,10 @@ void add_render_command(CLI::App& app) {
       app.add_subcommand("render", "render a clip of a rigged asset as a driving video");
   auto args = std::make_shared<RenderArgs>();
   args->config.add_to(command);
-  command->add_option("asset", args->asset, "rigged .glb, .gltf, or what Assimp reads (.fbx, .dae, ...)")->required();
+  command
+      ->add_option("asset", args->asset,
+                   "rigged .glb, .gltf, or what Assimp reads (.fbx, .dae, ...)")
+      ->required();
   command->add_option("--anim", args->anim, "clip name or index");
   command->add_option("--out", args->out, "output folder")->required();
   command->add_option("--frames", args->frames, "at most this many frames")

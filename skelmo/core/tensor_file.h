@@ -46,8 +46,8 @@ struct TensorFileHeader {
   std::string path;
   std::map<std::string, TensorEntry> entries;
   std::map<std::string, std::string> metadata;  // the writer's, without "crc32"
-  bool checksummed = false;  // every tensor has its CRC-32
-  int64_t data_start = 0;    // file offset of the data section
+  bool checksummed = false;                     // every tensor has its CRC-32
+  int64_t data_start = 0;                       // file offset of the data section
 };
 
 // Parses and checks the header (entries inside the file, sizes agree with dtype and shape).

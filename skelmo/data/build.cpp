@@ -69,8 +69,7 @@ std::vector<std::string> asset_files(const std::string& dir) {
   for (auto it = fs::recursive_directory_iterator(dir, error);
        !error && it != fs::recursive_directory_iterator(); it.increment(error)) {
     const std::string ext = it->path().extension().string();
-    if (it->is_regular_file() && rigged_extension(ext))
-      files.push_back(it->path().string());
+    if (it->is_regular_file() && rigged_extension(ext)) files.push_back(it->path().string());
   }
   if (error) throw InputError("--assets " + dir + ": cannot list: " + error.message());
   std::sort(files.begin(), files.end());

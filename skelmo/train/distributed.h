@@ -2,8 +2,8 @@
 // Data-parallel training over torch's c10d: Gloo on CPU, NCCL when this LibTorch has it and the
 // model runs on CUDA. Processes are started by a launcher (scripts/train_distributed.sh, torchrun)
 // that sets RANK, WORLD_SIZE, LOCAL_RANK, MASTER_ADDR and MASTER_PORT; without WORLD_SIZE (or
-// with 1) the process trains alone and every collective is a no-op. Every collective waits at most the
-// timeout, so a peer that died or hangs turns into an Error naming the operation, not a hang.
+// with 1) the process trains alone and every collective is a no-op. Every collective waits at most
+// the timeout, so a peer that died or hangs turns into an Error naming the operation, not a hang.
 #include <torch/torch.h>
 
 #include <memory>
