@@ -220,12 +220,17 @@ torch::Tensor SkelMoModelImpl::backbone_features(const torch::Tensor& images,
 }
 
 Condition SkelMoModelImpl::condition(const data::ModelInputs& in) {
+  Condition cond = character_condition(in);
+  window_condition(in, cond);
+  return cond;
+}
+
+Condition SkelMoModelImpl::character_condition(const data::ModelInputs& in) {
   check_inputs(in);
   Condition cond;
   if (config_.injection.enabled) cond = texture_condition(in);
   cond.parents = parents_from_relations(in.relations, in.joint_mask);
   cond.rest = in.rest;
-  window_condition(in, cond);
   return cond;
 }
 

@@ -118,6 +118,9 @@ class SkelMoModelImpl : public torch::nn::Module {
   // Once per sample: video tokens, joint texture features, injection mask, parents, and what
   // window_condition() sets.
   Condition condition(const data::ModelInputs& in);
+  // The part of condition() that holds for every window of one video: texture features,
+  // injection mask, parents and rest pose (window_condition() then sets the rest).
+  Condition character_condition(const data::ModelInputs& in);
   // What changes from window to window of one video, in place: the video tokens, the joints'
   // places, tracks, heading and origin.
   void window_condition(const data::ModelInputs& in, Condition& condition);

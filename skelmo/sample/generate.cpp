@@ -197,7 +197,7 @@ Generated generate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffu
   // The texture features, injection mask and parents hold for every window.
   auto start = Clock::now();
   const model::Condition texture =
-      model.condition(window_inputs(video, out.windows[0], 0, K, options, device));
+      model.character_condition(window_inputs(video, out.windows[0], 0, K, options, device));
   out.condition_seconds = seconds_since(start);
 
   // Windows are independent given the video: on the CPU each worker thread denoises whole

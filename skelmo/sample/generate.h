@@ -47,8 +47,8 @@ data::Sample rest_sample(const Asset& asset, const Config& config);
 struct Generated {
   std::vector<Window> windows;
   std::vector<JointPositions> positions;  // [K] global joint positions [F, J, 3], normalized space
-  double condition_seconds = 0;  // collate + texture features (with the first window's tokens)
-  double sampling_seconds = 0;   // the windows (their video tokens and denoising loops), wall
+  double condition_seconds = 0;           // collate + texture features, injection mask, parents
+  double sampling_seconds = 0;  // the windows (their video tokens and denoising loops), wall
 };
 
 // Samples K motions for `frames` (RGB, data.image_size, data.fps), each the mean of A draws
