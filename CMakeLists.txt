@@ -84,6 +84,7 @@ set(SKELMO_ASSET_SOURCES
   skelmo/asset/transform.cpp
 )
 set(SKELMO_RENDER_SOURCES
+  skelmo/render/blender.cpp
   skelmo/render/camera.cpp
   skelmo/render/preview.cpp
   skelmo/render/rasterizer.cpp

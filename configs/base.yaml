@@ -69,6 +69,12 @@ data:
   real_val_species: ["wolf", "goat", "hawk"]
   # share of the other imported characters held out for test (paper Sec. 5.1: unseen characters of seen families); data.val_fraction more go to val; must be in [0, 0.5]
   real_test_fraction: 0.1
+  # share of the samples `skelmo dataset build` renders from a random view (the motion turned by a heading drawn from the whole circle, the camera raised by up to data.view_max_elevation and framed by up to data.view_max_framing times the protocol's extent); the others get the protocol's front camera (0: all, as the benchmark); must be in [0, 1]
+  view_share: 0.0
+  # largest camera elevation of a random view, in degrees (drawn uniformly from 0); must be in [0, 80]
+  view_max_elevation: 3.0e+01
+  # largest framing of a random view: the frame spans up to this many times the protocol's extent (4: the subject a quarter of the frame), drawn log-uniformly from 0.9; must be in [1, 8]
+  view_max_framing: 4.0
 
 # the denoiser (paper Sec. 4)
 model:

@@ -184,6 +184,54 @@ TEST_CASE("dataset build: splits, records, determinism and the format round trip
                     Catch::Contains("dataset.json: version: 2") && Catch::Contains("rebuild it"));
 }
 
+TEST_CASE("dataset build: a random view turns the motion and moves the camera; share 0 none",
+          "[data]") {
+  test::TempDir dir;
+  Config config = small_data_config();
+  config.data.frames = 12;
+  config.data.image_size = 64;
+  build_dataset(config, zoo_build(dir.path("front"), 6));
+  config.data.view_share = 1;
+  config.data.view_max_elevation = 30;
+  config.data.view_max_framing = 4;
+  build_dataset(config, zoo_build(dir.path("views"), 6));
+  const auto front = Dataset::open(dir.path("front")), views = Dataset::open(dir.path("views"));
+  std::set<int> quadrants;
+  for (int64_t i = 0; i < 6; ++i) {
+    const Sample a = front->read(i), b = views->read(i);
+    INFO(a.info.id);
+    CHECK_FALSE(a.render.contains("heading_degrees"));
+    const float heading = b.render.at("heading_degrees").get<float>();
+    const float elevation = b.render.at("elevation_degrees").get<float>();
+    const float framing = b.render.at("framing").get<float>();
+    CHECK((heading >= -180 && heading <= 180));
+    CHECK((elevation >= 0 && elevation <= 30));
+    CHECK((framing >= 0.9f && framing <= 4.0f));
+    quadrants.insert(int(std::floor((heading + 180) / 90)));
+    // The same character and motion, turned about the vertical (x' = x cos + z sin) ...
+    REQUIRE(a.positions.size() == b.positions.size());
+    const float c = std::cos(heading * float(M_PI) / 180),
+                s = std::sin(heading * float(M_PI) / 180);
+    float worst = 0;
+    for (size_t p = 0; p < a.positions.size(); p += 3) {
+      const float x = a.positions[p], y = a.positions[p + 1], z = a.positions[p + 2];
+      worst = std::max({worst, std::abs(b.positions[p] - (x * c + z * s)),
+                        std::abs(b.positions[p + 1] - y),
+                        std::abs(b.positions[p + 2] - (z * c - x * s))});
+    }
+    CHECK(worst < 1e-4f);
+    CHECK(a.rest == b.rest);
+    // ... seen from a camera raised by the elevation, looking at the origin.
+    const auto eye = b.camera.at("position").get<std::vector<float>>();
+    const float height = b.render.at("height").get<float>(),
+                distance = b.render.at("distance").get<float>();
+    const float e = elevation * float(M_PI) / 180;
+    CHECK(eye[1] == Approx(height + distance * std::sin(e)).margin(1e-4));
+    CHECK(eye[2] == Approx(distance * std::cos(e)).margin(1e-4));
+  }
+  CHECK(quadrants.size() >= 2);  // the whole circle, not a narrow range
+}
+
 TEST_CASE("an interrupted dataset build resumes without redoing finished shards", "[data]") {
   test::TempDir dir;
   const Config config = small_data_config();

@@ -19,6 +19,7 @@
 #include "skelmo/eval/truth_tracks.h"
 #include "skelmo/fit/tracks.h"
 #include "skelmo/fit/video_search.h"
+#include "skelmo/render/blender.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/skinned.h"
@@ -83,6 +84,10 @@ TEST_CASE("MPJPE of positions shifted by a vector is its length", "[eval]") {
   for (int l = 0; l < truth.frames; ++l) one_off.at(l, 2) += Eigen::Vector3f(1, 0, 0);
   CHECK(mpjpe(one_off, truth) == Approx(1.0 / 7).epsilon(1e-5));
   CHECK(mpjpe(one_off, truth, {1, 1, 0, 1, 1, 1, 1}) == Approx(0.0).margin(1e-7));
+  // Root-aligned: a shift of the whole body is no error, a joint off its place still is.
+  CHECK(root_aligned_mpjpe(shifted(truth, {0.3f, 0.4f, 0.0f}), truth) == Approx(0).margin(1e-6));
+  CHECK(root_aligned_mpjpe(one_off, truth) == Approx(1.0 / 7).epsilon(1e-5));
+  CHECK_THROWS_WITH(root_aligned_mpjpe(truth, truth, 7), Contains("root 7 of 7 joints"));
   CHECK_THROWS_WITH(mpjpe(random_positions(5, 6, 2), truth),
                     Contains("predicted positions are [5, 6], true ones [5, 7]"));
   CHECK_THROWS_WITH(mpjpe(truth, truth, {1, 1}), Contains("joint mask has 2 entries"));
@@ -330,6 +335,8 @@ TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, re
   CHECK(r["methods"]["optimize"]["by_split"]["overall"]["mpjpe"]["mean_of_k"]["count"] == 2);
   CHECK(r["methods"]["search"]["by_split"]["overall"]["mpjpe"]["mean_of_k"]["count"] == 2);
   CHECK(fs::exists(dir.path("out/results.json")));
+  CHECK(fs::exists(dir.path("out/contact.png")));
+  CHECK(r["protocol"]["renderer"] == "skelmo");
   CHECK_THAT(test::read_file(dir.path("out/results.md")), Contains("| static |"));
 
   // The first model window (data.frames frames): what the trainer's validation sees of a clip.
@@ -355,6 +362,40 @@ TEST_CASE("evaluate: a fixed seeded list of test cases, the baselines scored, re
   CHECK_THROWS_WITH(evaluate(config, options, dir.path("x")),
                     Contains("needs the model method and data.clip_tracks=true"));
   CHECK_FALSE(fs::exists(dir.path("x")));
+}
+
+TEST_CASE("evaluate --renderer blender: Blender's frames, the same truth, the camera recorded",
+          "[eval][blender]") {
+  if (!render::blender_installed()) {
+    WARN("blender or xvfb-run not installed (scripts/setup.sh --bench): skipped");
+    return;
+  }
+  const Config config =
+      load_config({"configs/ci.yaml"}, {"eval.limit=1", "eval.chamfer_points=256"}).config;
+  EvalOptions options;
+  options.methods = {"static", "search"};
+  options.frames = 4;
+  options.video_size = 64;
+  test::TempDir dir;
+  const nlohmann::json ours = evaluate(config, options, dir.path("ours"));
+  options.renderer = Renderer::blender;
+  const nlohmann::json r = evaluate(config, options, dir.path("blender"));
+  CHECK(r["protocol"]["renderer"] == "blender");
+  const auto& camera = r["cases"][0]["camera"];
+  CHECK(camera["renderer"] == "blender");
+  const double distance = camera["eye"][2], fov = camera["fov_y_degrees"];
+  CHECK((distance >= 1.5 && distance <= 4));
+  CHECK((fov >= 2 * std::atan(18.0 / 85) * 180 / M_PI - 1e-3 &&
+         fov <= 2 * std::atan(18.0 / 35) * 180 / M_PI + 1e-3));
+  // The truth does not depend on the renderer; what the search sees of the video does.
+  CHECK(r["cases"][0]["metrics"]["static"]["mpjpe"][0].get<double>() ==
+        Approx(ours["cases"][0]["metrics"]["static"]["mpjpe"][0].get<double>()).epsilon(1e-9));
+  CHECK(r["cases"][0]["metrics"]["search"]["mpjpe"][0].get<double>() !=
+        Approx(ours["cases"][0]["metrics"]["search"]["mpjpe"][0].get<double>()).epsilon(1e-6));
+  CHECK(fs::exists(dir.path("blender/contact.png")));
+  // Blender's working files are gone.
+  for (const auto& entry : fs::directory_iterator(dir.path("blender")))
+    CHECK(entry.path().filename().string().rfind("blender-", 0) != 0);
 }
 
 TEST_CASE("truth tracks start at the framed rest places and move with the chosen positions",

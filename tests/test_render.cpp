@@ -225,8 +225,12 @@ TEST_CASE("a mesh that cannot be drawn is a clear input error", "[render]") {
 #include <csignal>
 #include <opencv2/videoio.hpp>
 
+#include <fstream>
+
 #include "helpers.h"
+#include "skelmo/asset/gltf_build.h"
 #include "skelmo/asset/motion.h"
+#include "skelmo/render/blender.h"
 #include "skelmo/render/preview.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/video.h"
@@ -380,4 +384,63 @@ TEST_CASE("write_mp4 on a full disk: an error naming the file, nothing renamed i
   CHECK(std::filesystem::is_empty(dir.path()));  // neither the file nor a temporary
   skelmo::render::write_mp4(path, frames, 24);   // the limit lifted: the same call succeeds
   CHECK(cv::VideoCapture(path).get(cv::CAP_PROP_FRAME_COUNT) == 24);
+}
+
+TEST_CASE("Blender draws the same silhouette through the same raised camera (without: skipped)",
+          "[render][blender]") {
+  if (!blender_installed()) {
+    WARN("blender or xvfb-run not installed (scripts/setup.sh --bench): skipped");
+    return;
+  }
+  const Column c;
+  skelmo::Motion motion = skelmo::Motion::rest(c.skeleton, 2, 24);
+  for (int l = 0; l < 2; ++l)  // the top bent sideways: a silhouette that shows a wrong camera
+    motion.rotation(l, 1) = Eigen::AngleAxisf(0.6f, Eigen::Vector3f(0.0f, 0.3f, 1.0f).normalized());
+  VideoOptions options;
+  options.size = 64;
+  options.frames = 2;
+  options.distance = 1.6f;
+  options.elevation_degrees = 25;
+  options.fov_y_degrees = 40;
+  const Video ours = render_video(c.mesh, c.skeleton, motion, options);
+  const Eigen::Vector3f eye = ours.cameras[0].position();
+  CHECK(eye.y() == Approx(1.6 * std::sin(25 * M_PI / 180)).margin(1e-5));
+  CHECK(eye.z() == Approx(1.6 * std::cos(25 * M_PI / 180)).margin(1e-5));
+
+  skelmo::test::TempDir dir;
+  const auto glb = skelmo::build_glb("column", c.skeleton, c.mesh, {{"bent", motion}});
+  std::ofstream(dir.path("column.glb"), std::ios::binary)
+      .write(reinterpret_cast<const char*>(glb.data()), std::streamsize(glb.size()));
+  BlenderCamera camera;
+  camera.eye = eye;
+  camera.fov_y_degrees = 40;
+  const BlenderRender r = render_with_blender(dir.path("column.glb"), dir.path("frames"), 64, 2,
+                                              skelmo::Normalization{}, camera);
+  REQUIRE(r.ran);
+  const auto frames = read_blender_frames(dir.path("frames"), 2);
+  // Covered pixels: ours differ from the white backdrop, Blender's from its corner's colour.
+  auto covered = [](const cv::Mat& rgb, const cv::Vec3b& backdrop) {
+    cv::Mat diff, mask;
+    cv::absdiff(rgb, cv::Scalar(backdrop[0], backdrop[1], backdrop[2]), diff);
+    cv::transform(diff, mask, cv::Matx13f(1, 1, 1));
+    return mask > 20;
+  };
+  for (int l = 0; l < 2; ++l) {
+    const cv::Mat a = covered(ours.frames[size_t(l)], {255, 255, 255});
+    const cv::Mat b = covered(frames[size_t(l)], frames[size_t(l)].at<cv::Vec3b>(0, 0));
+    const double both = cv::countNonZero(a & b), either = cv::countNonZero(a | b);
+    INFO("frame " << l << ": " << cv::countNonZero(a) << " px ours, " << cv::countNonZero(b)
+                  << " Blender's");
+    CHECK(cv::countNonZero(a) > 100);
+    CHECK(both / either > 0.85);
+  }
+  // A camera moved sideways draws another silhouette: the test can tell cameras apart.
+  camera.eye = Eigen::AngleAxisf(0.5f, Eigen::Vector3f::UnitY()) * eye;
+  REQUIRE(render_with_blender(dir.path("column.glb"), dir.path("moved"), 64, 1,
+                              skelmo::Normalization{}, camera)
+              .ran);
+  const cv::Mat moved = read_blender_frames(dir.path("moved"), 1)[0];
+  const cv::Mat a = covered(ours.frames[0], {255, 255, 255}),
+                b = covered(moved, moved.at<cv::Vec3b>(0, 0));
+  CHECK(double(cv::countNonZero(a & b)) / cv::countNonZero(a | b) < 0.85);
 }

@@ -1,7 +1,7 @@
 // skelmo bench render [--asset FILE.glb]: renderer speed on one core. A textured, skinned mesh
 // of about 10k triangles (the procedural worm, written as GLB, or the first clip of the given
 // asset) is skinned and rendered frame by frame at each size; the multi-view + visibility pass is
-// timed per mesh; and Blender (Workbench, headless, scripts/blender_bench_render.py) renders the
+// timed per mesh; and Blender (Workbench, headless, scripts/blender_render.py) renders the
 // same frames of the same file at the same size in the same run, when it is installed, for a
 // per-frame ratio.
 #include <opencv2/core.hpp>
@@ -18,13 +18,13 @@
 #include "skelmo/asset/gltf_export.h"
 #include "skelmo/asset/import.h"
 #include "skelmo/cli/commands.h"
-#include "skelmo/core/build_info.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
 #include "skelmo/core/machine.h"
 #include "skelmo/core/run_dir.h"
 #include "skelmo/core/stopwatch.h"
+#include "skelmo/render/blender.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/views.h"
 #include "skelmo/zoo/character.h"
@@ -106,58 +106,6 @@ SkelmoTiming time_skelmo(render::RenderMesh& posed, const SkinnedMesh& mesh,
   return {rendered, 1e3 * skin_s / rendered, 1e3 * raster_s / rendered};
 }
 
-// The Blender script, run from the source tree this binary was built from. Resolved only when
-// Blender is there to run it; a missing file is refused rather than reported as a skipped
-// comparison, since it means a broken checkout, not a machine without Blender.
-std::string blender_script() {
-  const std::string path = source_dir() + "/scripts/blender_bench_render.py";
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError(path +
-                     ": no such file (the Blender render script of `skelmo bench render`, read "
-                     "from the source tree this binary was built from; --no-blender skips it)");
-  return path;
-}
-
-struct BlenderTiming {
-  bool ran = false;
-  std::string note;
-  double ms_per_frame = 0, load_s = 0;
-};
-
-// Blender renders frames 0..frames-1 of the file's first clip with Workbench at `size`, from the
-// front camera of the protocol, after the same normalization SkelMo applies; its frames go to
-// dir/frames.
-BlenderTiming time_blender(const std::string& glb, const std::string& dir, int size, int frames,
-                           const Normalization& n) {
-  BlenderTiming t;
-  if (std::system("command -v blender >/dev/null && command -v xvfb-run >/dev/null") != 0) {
-    t.note = "blender or xvfb-run not installed (scripts/setup.sh --bench installs them)";
-    return t;
-  }
-  const std::string script = blender_script(), out = dir + "/frames";
-  create_directories_or_throw(out, "blender frames");
-  char command[2048];
-  std::snprintf(
-      command, sizeof command,
-      "xvfb-run -a blender -b --factory-startup --python '%s' -- '%s' '%s' %d %d %.9g %.9g "
-      "%.9g %.9g 2>&1",
-      script.c_str(), glb.c_str(), out.c_str(), size, frames, n.scale, n.translation.x(),
-      n.translation.y(), n.translation.z());
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(command, "r"), ::pclose);
-  char line[4096];
-  double load = 0, render = 0;
-  int count = 0;
-  while (pipe && std::fgets(line, sizeof line, pipe.get()))
-    if (std::sscanf(line, "SKELMO_BLENDER load_s=%lf render_s=%lf frames=%d", &load, &render,
-                    &count) == 3) {
-      t.ran = true;
-      t.load_s = load;
-      t.ms_per_frame = 1e3 * render / std::max(1, count);
-    }
-  if (!t.ran) t.note = "blender ran but printed no timing (see " + script + ")";
-  return t;
-}
-
 constexpr const char* kTableHeader =
     "| size | skin ms/frame | raster ms/frame | frames/s (raster) | frames/s (skin + raster) | "
     "Blender ms/frame | Blender / SkelMo |\n|---|---|---|---|---|---|---|\n";
@@ -180,15 +128,17 @@ SizeRow size_row(const RenderBenchArgs& args, const BenchClip& clip, const RunDi
               {"skin_raster_fps", 1e3 / s.frame_ms()}};
   std::string blender_cells = "| - | - |";
   if (args.blender) {
-    const BlenderTiming b = time_blender(clip.glb, dir.path() + "/blender-" + std::to_string(size),
-                                         size, clip.frames, clip.asset.normalization);
+    const render::BlenderRender b = render::render_with_blender(
+        clip.glb, dir.path() + "/blender-" + std::to_string(size) + "/frames", size, clip.frames,
+        clip.asset.normalization);
     if (b.ran) {
-      const double ratio = b.ms_per_frame / s.frame_ms();
-      row.json["blender_ms_per_frame"] = b.ms_per_frame;
+      const double ms_per_frame = 1e3 * b.render_s / std::max(1, b.frames);
+      const double ratio = ms_per_frame / s.frame_ms();
+      row.json["blender_ms_per_frame"] = ms_per_frame;
       row.json["blender_load_s"] = b.load_s;
       row.json["blender_over_skelmo"] = ratio;
       char cells[64];
-      std::snprintf(cells, sizeof cells, "| %.1f | %.0fx |", b.ms_per_frame, ratio);
+      std::snprintf(cells, sizeof cells, "| %.1f | %.0fx |", ms_per_frame, ratio);
       blender_cells = cells;
     } else {
       row.json["blender_note"] = b.note;

@@ -21,7 +21,7 @@ namespace {
 
 struct EvalArgs {
   ConfigOptions config;
-  std::string run, checkpoint, out, split, source, truth_tracks;
+  std::string run, checkpoint, out, split, source, truth_tracks, renderer = "skelmo";
   int64_t limit = 0, samples = 0, steps = 0;
   eval::EvalOptions options;
 };
@@ -41,6 +41,7 @@ void run_eval(EvalArgs& args) {
   for (auto mode : {eval::TruthTracks::joints, eval::TruthTracks::rigid, eval::TruthTracks::turn,
                     eval::TruthTracks::travel})
     if (args.truth_tracks == eval::to_string(mode)) args.options.truth_tracks = mode;
+  enum_from_string(args.renderer, args.options.renderer);  // checked by CLI11
   ResolvedConfig resolved;
   if (args.options.checkpoint.empty()) {
     ConfigOptions layers = args.config;
@@ -98,6 +99,12 @@ void add_eval_command(CLI::App& app) {
                    "degrees the whole motion is turned about the vertical before rendering, as "
                    "a camera that far around sees it (90: its right side); the truth is turned")
       ->check(CLI::Range(-180.0, 180.0));
+  command
+      ->add_option("--renderer", args->renderer,
+                   "who renders the videos: skelmo (the protocol's camera), or blender (a camera "
+                   "per case 1.5-4 away, 35-85 mm, not framed on the character; needs "
+                   "scripts/setup.sh --bench)")
+      ->check(CLI::IsMember(enum_names(eval::Renderer{})));
   command
       ->add_option("--optimize-iterations", args->options.optimize_iterations,
                    "the optimization baseline's steps")

@@ -80,6 +80,7 @@ struct DataConfig {
   int64_t real_count;
   Names real_test_species, real_val_species;
   double real_test_fraction;
+  double view_share, view_max_elevation, view_max_framing;
   SKELMO_SECTION_DEFAULTS(DataConfig)
   template <class V>
   void visit(V& v) {
@@ -136,6 +137,19 @@ struct DataConfig {
       "share of the other imported characters held out for test (paper Sec. 5.1: unseen "
       "characters of seen families); data.val_fraction more go to val",
       in_range(0.0, 0.5));
+    v("view_share", view_share, 0.0,
+      "share of the samples `skelmo dataset build` renders from a random view (the motion turned "
+      "by a heading drawn from the whole circle, the camera raised by up to "
+      "data.view_max_elevation and framed by up to data.view_max_framing times the protocol's "
+      "extent); the others get the protocol's front camera (0: all, as the benchmark)",
+      in_range(0.0, 1.0));
+    v("view_max_elevation", view_max_elevation, 30.0,
+      "largest camera elevation of a random view, in degrees (drawn uniformly from 0)",
+      in_range(0.0, 80.0));
+    v("view_max_framing", view_max_framing, 4.0,
+      "largest framing of a random view: the frame spans up to this many times the protocol's "
+      "extent (4: the subject a quarter of the frame), drawn log-uniformly from 0.9",
+      in_range(1.0, 8.0));
   }
 };
 

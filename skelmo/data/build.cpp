@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
 #include "skelmo/asset/gltf_clip.h"
 #include "skelmo/asset/import.h"
+#include "skelmo/asset/motion.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
 #include "skelmo/core/log.h"
@@ -140,17 +142,36 @@ Plan make_plan(const Config& config, const BuildOptions& options) {
   return plan;
 }
 
+// A random view (data.view_share of the samples; issue 31: users film from any side, framed
+// loosely or tightly): the heading the motion is turned by, about the vertical through the
+// origin, the camera's elevation and how many times the protocol's extent the frame spans.
+struct View {
+  float heading_degrees = 0, elevation_degrees = 0, framing = 0;  // framing 0: the protocol's
+};
+
+View random_view(const DataConfig& data, zoo::Rng& rng) {
+  View view;
+  if (!(data.view_share > 0 && rng.uniform() < float(data.view_share))) return view;
+  view.heading_degrees = rng.range(-180.0f, 180.0f);
+  view.elevation_degrees = rng.range(0.0f, float(data.view_max_elevation));
+  view.framing = 0.9f * std::pow(float(data.view_max_framing) / 0.9f, rng.uniform());
+  return view;
+}
+
 // The protocol's front camera framed on the character (render/framing.h), with what does not
 // carry motion randomized (DESIGN.md, "Videos the model has never seen"): background, light,
-// shading, camera distance, height and framing (how much around the character is seen).
+// shading, camera distance, height and framing (how much around the character is seen); and
+// `view`'s elevation and framing where it has them.
 render::VideoOptions random_video_options(const DataConfig& data, const Skeleton& skeleton,
-                                          zoo::Rng& rng, nlohmann::json& record) {
+                                          const View& view, zoo::Rng& rng, nlohmann::json& record) {
   render::VideoOptions video;
   video.frames = int(data.frames);
   video.size = int(data.image_size);
   video.distance = rng.range(1.8f, 2.3f);
   video.height = rng.range(-0.1f, 0.4f);
-  const float framing = rng.range(0.9f, 1.15f);
+  video.elevation_degrees = view.elevation_degrees;
+  const float protocol_framing = rng.range(0.9f, 1.15f);
+  const float framing = view.framing > 0 ? view.framing : protocol_framing;
   video.fov_y_degrees =
       render::framed_fov_degrees(skeleton.rest_positions(), video.distance, framing);
   render::RenderOptions& r = video.render;
@@ -193,6 +214,10 @@ render::VideoOptions random_video_options(const DataConfig& data, const Skeleton
       {"light_direction", {r.light_direction.x(), r.light_direction.y(), r.light_direction.z()}},
       {"ambient", r.ambient},
       {"shading", r.shading}};
+  if (view.framing > 0) {
+    record["heading_degrees"] = view.heading_degrees;
+    record["elevation_degrees"] = view.elevation_degrees;
+  }
   return video;
 }
 
@@ -219,6 +244,9 @@ Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item
     mesh = &asset.mesh;
   }
   sample.info.joints = skeleton->num_joints();
+  const View view = random_view(data, rng);
+  if (view.heading_degrees != 0)
+    motion = turned_about_vertical(*skeleton, motion, view.heading_degrees * float(M_PI) / 180.0f);
   RestOptions rest;
   rest.views = int(data.views);
   rest.view_size = int(data.view_size);
@@ -227,7 +255,7 @@ Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item
   add_rest(sample, *skeleton, *mesh, rest, zoo::mix_seed(item.info.seed, 5));
   add_motion(sample, *skeleton, motion);
   const render::VideoOptions video_options =
-      random_video_options(data, *skeleton, rng, sample.render);
+      random_video_options(data, *skeleton, view, rng, sample.render);
   const render::Video video = render::render_video(*mesh, *skeleton, motion, video_options);
   add_video(sample, video.frames, int(data.jpeg_quality));
   sample.camera = nlohmann::json::parse(video.cameras.front().to_json());
@@ -262,7 +290,11 @@ nlohmann::json build_parameters(const Config& config, const BuildOptions& option
             {"val_fraction", d.val_fraction},
             {"real_test_species", d.real_test_species},
             {"real_val_species", d.real_val_species},
-            {"real_test_fraction", d.real_test_fraction}}}};
+            {"real_test_fraction", d.real_test_fraction}}},
+          {"random_views",
+           {{"share", d.view_share},
+            {"max_elevation", d.view_max_elevation},
+            {"max_framing", d.view_max_framing}}}};
 }
 
 void check_or_write_info(const std::string& dir, const nlohmann::json& parameters) {

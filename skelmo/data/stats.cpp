@@ -15,14 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void write_png(const std::string& path, const cv::Mat& rgb) {
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  std::vector<uchar> png;
-  cv::imencode(".png", bgr, png);
-  write_file_atomic(path, std::string(png.begin(), png.end()));
-}
-
 // A bar chart of value -> count with axis labels, RGB.
 cv::Mat histogram(const std::map<int, int>& counts, const std::string& title,
                   const std::string& x_label) {
@@ -152,8 +144,8 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
   md << motion_table(by_motion, categories);
   md << "\n## Splits\n\n| split / reason | samples |\n|---|---:|\n";
   for (const auto& [reason, n] : by_reason) md << "| " << reason << " | " << n << " |\n";
-  write_png(files.joints_png, histogram(joints, "samples per joint count", "joints"));
-  write_png(files.frames_png, histogram(frames, "samples per window length", "frames"));
+  render::write_png(files.joints_png, histogram(joints, "samples per joint count", "joints"));
+  render::write_png(files.frames_png, histogram(frames, "samples per window length", "frames"));
 
   // A static view of the first few samples of every category.
   std::vector<cv::Mat> images, frames_shown;
@@ -179,13 +171,13 @@ StatsFiles write_stats(const Dataset& dataset, const std::string& report_dir,
   }
   md << "\n![joints](joints.png)\n![frames](frames.png)\n";
   if (!images.empty()) {
-    write_png(files.sheet_png,
-              render::contact_sheet(images, characters_per_category * 2, 160, labels));
+    render::write_png(files.sheet_png,
+                      render::contact_sheet(images, characters_per_category * 2, 160, labels));
     md << "![characters](characters.png)\n";
   }
   if (!frames_shown.empty()) {
-    write_png(files.videos_png,
-              render::contact_sheet(frames_shown, kFramesShown, 128, frame_labels));
+    render::write_png(files.videos_png,
+                      render::contact_sheet(frames_shown, kFramesShown, 128, frame_labels));
     md << "![videos](videos.png)\n";
   }
   // Last: a stats.md on disk links only plots that were written (a damaged sample stops above).

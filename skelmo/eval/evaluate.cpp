@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <random>
 #include <sstream>
 
+#include "skelmo/asset/gltf_build.h"
 #include "skelmo/asset/gltf_clip.h"
 #include "skelmo/asset/import.h"
 #include "skelmo/core/error.h"
@@ -24,7 +26,9 @@
 #include "skelmo/eval/rerig.h"
 #include "skelmo/fit/root_search.h"
 #include "skelmo/fit/video_search.h"
+#include "skelmo/render/blender.h"
 #include "skelmo/render/framing.h"
+#include "skelmo/render/preview.h"
 #include "skelmo/render/video.h"
 #include "skelmo/sample/animate.h"
 #include "skelmo/sample/subject_framing.h"
@@ -43,6 +47,7 @@ struct Case {
   std::vector<cv::Mat>
       model_frames;                // the same frames at data.image_size, as the sampler cuts them
   sample::SubjectFraming framing;  // how they were cut (sample.frame_subject)
+  nlohmann::json camera;           // Renderer::blender: the camera drawn for the case
 };
 
 // An imported character's window: its GLB's clip from the window's first frame, at most
@@ -59,7 +64,43 @@ data::ZooDraw draw_real(const Config& config, const data::SampleInfo& info, int 
   return draw;
 }
 
-Case make_case(const Config& config, const data::SampleInfo& info, const EvalOptions& o) {
+// The case's camera for Blender, drawn from its seed (Renderer::blender).
+render::BlenderCamera blender_camera(const data::SampleInfo& info) {
+  std::mt19937_64 rng(train::mix_seed(info.seed, train::hash_text("blender camera")));
+  auto uniform = [&](double lo, double hi) {
+    return float(std::uniform_real_distribution<double>(lo, hi)(rng));
+  };
+  const float distance = uniform(1.5, 4.0), focal_mm = uniform(35.0, 85.0),
+              height = uniform(0.0, 0.5);
+  render::BlenderCamera camera;
+  camera.eye = {0.0f, height, distance};
+  camera.fov_y_degrees = float(2.0 * std::atan(18.0 / focal_mm) * 180.0 / M_PI);
+  return camera;
+}
+
+// Replaces the case's frames and cameras by Blender's render of the same motion (the truth
+// stays): the character and its motion written as GLB into work_dir, removed after.
+void render_with_blender(Case& c, int size, const std::string& work_dir) {
+  const std::string dir = work_dir + "/blender-" + c.info.id, glb = dir + "/case.glb";
+  create_directories_or_throw(dir, "eval's Blender folder");
+  const std::vector<unsigned char> bytes = build_glb(
+      c.info.id, c.draw.character.skeleton, c.draw.character.mesh, {{"case", c.draw.motion}});
+  write_file_atomic(glb, std::string(bytes.begin(), bytes.end()));
+  const render::BlenderCamera camera = blender_camera(c.info);
+  const int frames = int(c.video.frames.size());
+  const render::BlenderRender r =
+      render::render_with_blender(glb, dir + "/frames", size, frames, Normalization{}, camera);
+  if (!r.ran) throw InputError("eval --renderer blender: " + r.note);
+  c.video.frames = render::read_blender_frames(dir + "/frames", frames);
+  c.video.cameras.assign(size_t(frames), camera.camera(size));
+  c.camera = {{"renderer", "blender"},
+              {"eye", {camera.eye.x(), camera.eye.y(), camera.eye.z()}},
+              {"fov_y_degrees", camera.fov_y_degrees}};
+  std::filesystem::remove_all(dir);
+}
+
+Case make_case(const Config& config, const data::SampleInfo& info, const EvalOptions& o,
+               const std::string& work_dir) {
   Case c;
   c.info = info;
   c.draw = info.source == "zoo" ? data::draw_zoo(info, o.frames, float(config.data.fps))
@@ -76,6 +117,7 @@ Case make_case(const Config& config, const data::SampleInfo& info, const EvalOpt
   video.fov_y_degrees = render::framed_fov_degrees(rest, video.distance, o.framing);
   c.video =
       render::render_video(c.draw.character.mesh, c.draw.character.skeleton, c.draw.motion, video);
+  if (o.renderer == Renderer::blender) render_with_blender(c, video.size, work_dir);
   // What the sampler reads: the subject framed (sample.frame_subject), or the whole frame.
   const int side = int(config.data.image_size);
   if (config.sample.frame_subject) {
@@ -227,6 +269,7 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
     const JointPositions positions = joint_positions(skeleton, motion);
     const PointSequence vertices = skinned_vertices(mesh, skeleton, motion);
     m["mpjpe"].push_back(mpjpe(positions, truth));
+    m["mpjpe_root_aligned"].push_back(root_aligned_mpjpe(positions, truth));
     // What the trainer's validation sees of a clip: its first model window.
     const int window = int(config.data.frames);
     m["mpjpe_first_window"].push_back(
@@ -288,7 +331,10 @@ std::map<std::string, std::vector<double>> rerigged_metrics(ModelMethod& model, 
 
 // The protocol's camera in words, as results.md states it.
 std::string camera_words(const Config& config, const EvalOptions& options) {
-  std::string words = "front, 2 m, framed on the character (render/framing.h)";
+  std::string words = options.renderer == Renderer::blender
+                          ? "Blender Workbench, a camera per case 1.5-4 away with a 35-85 mm "
+                            "lens, looking at the character (not framed on it)"
+                          : "front, 2 m, framed on the character (render/framing.h)";
   if (options.framing != 1)
     words += fmt::format(" with {:g} times its extent in view", options.framing);
   if (options.heading != 0)
@@ -323,6 +369,7 @@ nlohmann::json protocol_record(const Config& config, const EvalOptions& options,
                              {"video_size", options.video_size},
                              {"framing", options.framing},
                              {"heading", options.heading},
+                             {"renderer", to_string(options.renderer)},
                              {"frame_subject", config.sample.frame_subject},
                              {"model_image_size", config.data.image_size},
                              {"camera", camera_words(config, options)},
@@ -405,10 +452,13 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
   nlohmann::json cases = nlohmann::json::array();
   Progress progress("eval", int64_t(infos.size()));
   // The next case's video drives the swapped check; cases are made one ahead.
-  Case current = make_case(config, infos[0], options);
+  create_directories_or_throw(out_dir, "--out");
+  Case current = make_case(config, infos[0], options, out_dir);
+  std::vector<cv::Mat> first_frames;  // [cases] the contact sheet's tiles
+  std::vector<std::string> labels;    // [cases] "index species" (or family)
   for (size_t i = 0; i < infos.size(); ++i) {
     std::optional<Case> next;
-    if (infos.size() > 1) next = make_case(config, infos[(i + 1) % infos.size()], options);
+    if (infos.size() > 1) next = make_case(config, infos[(i + 1) % infos.size()], options, out_dir);
     nlohmann::json record = {{"id", current.info.id},
                              {"family", current.info.category},
                              {"motion", current.info.motion},
@@ -416,6 +466,10 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                              {"species", current.info.species},
                              {"joints", current.draw.character.skeleton.num_joints()}};
     if (config.sample.frame_subject) record["framing"] = framing_record(current, options);
+    if (!current.camera.is_null()) record["camera"] = current.camera;
+    first_frames.push_back(current.model_frames.front());
+    labels.push_back(std::to_string(i) + " " +
+                     (current.info.species.empty() ? current.info.category : current.info.species));
     for (const std::string& method : options.methods) {
       Prediction p;
       if (method == "model") p = model->predict(current, next ? &*next : nullptr);
@@ -456,7 +510,9 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
     if (seconds.count(method)) r["seconds_per_case"] = to_json(summarize(seconds[method]));
   }
   results["cases"] = cases;
-  create_directories_or_throw(out_dir, "--out");
+  render::write_png(
+      out_dir + "/contact.png",
+      render::contact_sheet(first_frames, std::min(int(first_frames.size()), 10), 96, labels));
   write_file_atomic(out_dir + "/results.json", results.dump(2) + "\n");
   write_file_atomic(out_dir + "/results.md", results_table(results));
   return results;

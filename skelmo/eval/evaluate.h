@@ -19,11 +19,18 @@
 #include <vector>
 
 #include "skelmo/core/config.h"
+#include "skelmo/core/enum.h"
 #include "skelmo/data/sample.h"
 #include "skelmo/eval/report.h"
 #include "skelmo/eval/truth_tracks.h"
 
 namespace skelmo::eval {
+
+// Who renders the cases' videos: SkelMo's rasterizer through the protocol's camera, or Blender
+// (render/blender.h, issue 31: a renderer the model never saw) through a camera drawn per case
+// from the case's seed: 1.5-4 away, a 35-85 mm lens on a 36 mm sensor, 0-0.5 above the origin,
+// looking at it; the frame is then no longer framed on the character.
+SKELMO_ENUM(Renderer, skelmo, blender)
 
 struct EvalOptions {
   std::string checkpoint;  // a checkpoint file or a run directory; needed by "model"
@@ -38,6 +45,7 @@ struct EvalOptions {
   // the camera (90: it faces the image's right, its right side seen). The truth is the turned
   // motion: the sampler must output what the video shows.
   double heading = 0;
+  Renderer renderer = Renderer::skelmo;
   int optimize_iterations = 300;  // the baseline's Adam steps
   // Table 3: the model also animates each mesh re-rigged with sparser chains (rerig.h) from the
   // same video ("model_rerigged"), scored in vertex space against the true rig's animation.
@@ -53,7 +61,8 @@ struct EvalOptions {
 std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int64_t limit);
 
 // Runs every method on every case and writes `out_dir`/results.json (protocol, per-method
-// summaries, per-case values) and results.md; returns results.json's content. Throws InputError
+// summaries, per-case values), results.md and contact.png (each case's first frame as the
+// methods saw it, in case order, 10 to a row); returns results.json's content. Throws InputError
 // for an unknown method, or "model" without a checkpoint.
 nlohmann::json evaluate(const Config& config, const EvalOptions& options,
                         const std::string& out_dir);

@@ -114,6 +114,22 @@ double mpjpe(const JointPositions& predicted, const JointPositions& truth,
   return sum / double(count);
 }
 
+double root_aligned_mpjpe(const JointPositions& predicted, const JointPositions& truth, int root) {
+  check_same(predicted, truth, "root_aligned_mpjpe");
+  if (root < 0 || root >= truth.joints)
+    throw InputError("root_aligned_mpjpe: root " + std::to_string(root) + " of " +
+                     std::to_string(truth.joints) + " joints");
+  JointPositions p = predicted, t = truth;
+  for (int l = 0; l < truth.frames; ++l) {
+    const Eigen::Vector3f p_root = predicted.at(l, root), t_root = truth.at(l, root);
+    for (int j = 0; j < truth.joints; ++j) {
+      p.at(l, j) -= p_root;
+      t.at(l, j) -= t_root;
+    }
+  }
+  return mpjpe(p, t);
+}
+
 double chamfer(const Points& a, const Points& b) {
   if (a.empty() || b.empty())
     throw InputError("chamfer: point sets of " + std::to_string(a.size()) + " and " +

@@ -20,6 +20,11 @@ using PointSequence = std::vector<Points>;  // [L][V] one point set per frame
 double mpjpe(const JointPositions& predicted, const JointPositions& truth,
              const std::vector<uint8_t>& joint_mask = {});
 
+// Root-aligned MPJPE: the same after each frame of both is moved so that joint `root` is at the
+// origin: errors of place (travel, depth) removed, of pose and turn kept. [L, J, 3] each.
+double root_aligned_mpjpe(const JointPositions& predicted, const JointPositions& truth,
+                          int root = 0);
+
 // Symmetric Chamfer distance between two point sets: the mean over a of the distance to its
 // nearest b, and the mean over b of the distance to its nearest a, averaged:
 //   CD(A, B) = ( mean_a min_b |a - b| + mean_b min_a |a - b| ) / 2   (plain, not squared).

@@ -45,6 +45,7 @@ std::string results_table(const nlohmann::json& results) {
   static const std::vector<std::pair<std::string, std::string>> columns = {
       {"mpjpe_before_ik", "MPJPE before IK"},
       {"mpjpe", "MPJPE"},
+      {"mpjpe_root_aligned", "MPJPE, root-aligned"},
       {"mpjpe_first_window", "MPJPE, first window"},
       {"mpjpe_swapped", "MPJPE before IK, swapped video"},
       {"cd", "CD"},

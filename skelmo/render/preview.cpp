@@ -1,8 +1,10 @@
 #include "skelmo/render/preview.h"
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "skelmo/core/error.h"
+#include "skelmo/core/files.h"
 
 namespace skelmo::render {
 
@@ -75,6 +77,14 @@ cv::Mat contact_sheet(const std::vector<cv::Mat>& images, int columns, int cell,
                   1, cv::LINE_AA);
   }
   return sheet;
+}
+
+void write_png(const std::string& path, const cv::Mat& rgb) {
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", bgr, png)) throw Error(path + ": PNG encoding failed");
+  write_file_atomic(path, std::string(png.begin(), png.end()));
 }
 
 }  // namespace skelmo::render

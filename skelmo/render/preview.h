@@ -28,4 +28,7 @@ std::vector<cv::Mat> side_by_side(const std::vector<std::vector<cv::Mat>>& colum
 cv::Mat contact_sheet(const std::vector<cv::Mat>& images, int columns, int cell,
                       const std::vector<std::string>& labels = {});
 
+// Writes an RGB image as PNG, atomically; throws Error if it cannot be encoded.
+void write_png(const std::string& path, const cv::Mat& rgb);
+
 }  // namespace skelmo::render

@@ -21,8 +21,11 @@ namespace {
 Camera camera_at(const VideoOptions& o, int frame, int frames) {
   const Eigen::Vector3f up = Eigen::Vector3f::UnitY();
   switch (o.view) {
-    case View::front:
-      return front_camera(o.size, o.distance, o.height, o.fov_y_degrees);
+    case View::front: {
+      const float e = o.elevation_degrees * float(M_PI) / 180.0f;
+      return Camera::look_at({0.0f, o.height + o.distance * std::sin(e), o.distance * std::cos(e)},
+                             Eigen::Vector3f::Zero(), up, o.fov_y_degrees, o.size, o.size);
+    }
     case View::side:  // from the character's left (+X), looking at the origin
       return Camera::look_at({o.distance, o.height, 0.0f}, Eigen::Vector3f::Zero(), up,
                              o.fov_y_degrees, o.size, o.size);

@@ -18,6 +18,7 @@ struct VideoOptions {
   int size = 256;   // square frame side in pixels
   View view = View::front;
   float distance = 2.0f, height = 0.0f, fov_y_degrees = 50.0f;
+  float elevation_degrees = 0.0f;  // front view: the camera raised on its circle about the origin
   RenderOptions render;
 };
 
