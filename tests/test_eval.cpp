@@ -93,6 +93,28 @@ TEST_CASE("MPJPE of positions shifted by a vector is its length", "[eval]") {
   CHECK_THROWS_WITH(mpjpe(truth, truth, {1, 1}), Contains("joint mask has 2 entries"));
 }
 
+TEST_CASE("the heading error is the turn about the vertical between prediction and truth",
+          "[eval]") {
+  const JointPositions truth = random_positions(4, 9, 3);
+  CHECK(heading_error_degrees(truth, truth) == Approx(0).margin(1e-4));
+  // Turned about a vertical axis through another point, and moved.
+  for (const double degrees : {30.0, -75.0, 150.0}) {
+    const float a = float(degrees * M_PI / 180);
+    JointPositions turned = truth;
+    for (int l = 0; l < truth.frames; ++l)
+      for (int j = 0; j < truth.joints; ++j) {
+        const Eigen::Vector3f p = truth.at(l, j) - Eigen::Vector3f(0.5f, 0, -0.2f);
+        turned.at(l, j) = Eigen::Vector3f(p.x() * std::cos(a) + p.z() * std::sin(a), p.y(),
+                                          p.z() * std::cos(a) - p.x() * std::sin(a)) +
+                          Eigen::Vector3f(1, 0.1f, 2);
+      }
+    CHECK(heading_error_degrees(turned, truth) == Approx(std::abs(degrees)).margin(1e-3));
+    CHECK(heading_error_degrees(truth, turned) == Approx(std::abs(degrees)).margin(1e-3));
+  }
+  CHECK_THROWS_WITH(heading_error_degrees(random_positions(4, 8, 2), truth),
+                    Contains("heading_error_degrees"));
+}
+
 TEST_CASE("Chamfer distance of translated point sets is the translation", "[eval]") {
   CHECK(chamfer({{0, 0, 0}}, {{0, 0.25f, 0}}) == Approx(0.25));
   // A regular grid (spacing 0.1) and a copy shifted by 0.03 < 0.05 along x: every nearest

@@ -270,6 +270,7 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
     const PointSequence vertices = skinned_vertices(mesh, skeleton, motion);
     m["mpjpe"].push_back(mpjpe(positions, truth));
     m["mpjpe_root_aligned"].push_back(root_aligned_mpjpe(positions, truth));
+    m["heading_error_degrees"].push_back(heading_error_degrees(positions, truth));
     // What the trainer's validation sees of a clip: its first model window.
     const int window = int(config.data.frames);
     m["mpjpe_first_window"].push_back(
@@ -301,8 +302,12 @@ std::map<std::string, std::vector<double>> case_metrics(const Config& config, co
     const double costs[] = {c.model, c.searched, c.search};
     for (int i = 0; i < 3; ++i) {
       m[std::string("candidate_") + names[i] + "_cost"].push_back(costs[i]);
-      m[std::string("candidate_") + names[i] + "_mpjpe"].push_back(
-          mpjpe(joint_positions(skeleton, p.candidates[k][size_t(i)]), truth));
+      const JointPositions candidate = joint_positions(skeleton, p.candidates[k][size_t(i)]);
+      m[std::string("candidate_") + names[i] + "_mpjpe"].push_back(mpjpe(candidate, truth));
+      m[std::string("candidate_") + names[i] + "_mpjpe_root_aligned"].push_back(
+          root_aligned_mpjpe(candidate, truth));
+      m[std::string("candidate_") + names[i] + "_heading_error_degrees"].push_back(
+          heading_error_degrees(candidate, truth));
     }
   }
   return m;

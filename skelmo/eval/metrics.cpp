@@ -130,6 +130,32 @@ double root_aligned_mpjpe(const JointPositions& predicted, const JointPositions&
   return mpjpe(p, t);
 }
 
+double heading_error_degrees(const JointPositions& predicted, const JointPositions& truth) {
+  check_same(predicted, truth, "heading_error_degrees");
+  if (truth.frames == 0 || truth.joints == 0)
+    throw InputError("heading_error_degrees: no frames or no joints");
+  double sum = 0;
+  for (int l = 0; l < truth.frames; ++l) {
+    Eigen::Vector3d p_mean = Eigen::Vector3d::Zero(), t_mean = Eigen::Vector3d::Zero();
+    for (int j = 0; j < truth.joints; ++j) {
+      p_mean += predicted.at(l, j).cast<double>();
+      t_mean += truth.at(l, j).cast<double>();
+    }
+    p_mean /= truth.joints;
+    t_mean /= truth.joints;
+    // The turn x' = x cos + z sin, z' = z cos - x sin of p that maximizes sum p' . t.
+    double along = 0, across = 0;
+    for (int j = 0; j < truth.joints; ++j) {
+      const Eigen::Vector3d p = predicted.at(l, j).cast<double>() - p_mean,
+                            t = truth.at(l, j).cast<double>() - t_mean;
+      along += p.x() * t.x() + p.z() * t.z();
+      across += p.z() * t.x() - p.x() * t.z();
+    }
+    sum += std::abs(std::atan2(across, along)) * 180.0 / M_PI;
+  }
+  return sum / truth.frames;
+}
+
 double chamfer(const Points& a, const Points& b) {
   if (a.empty() || b.empty())
     throw InputError("chamfer: point sets of " + std::to_string(a.size()) + " and " +

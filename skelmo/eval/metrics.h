@@ -25,6 +25,12 @@ double mpjpe(const JointPositions& predicted, const JointPositions& truth,
 double root_aligned_mpjpe(const JointPositions& predicted, const JointPositions& truth,
                           int root = 0);
 
+// Which way the body faces, whatever the character: per frame, the turn about the vertical that
+// best aligns the predicted joints to the true ones (each about its own centroid, least squares
+// over the horizontal components), its size in degrees [0, 180], averaged over frames. 0 for a
+// prediction that faces the truth's way; a side view read as a front one is about 90.
+double heading_error_degrees(const JointPositions& predicted, const JointPositions& truth);
+
 // Symmetric Chamfer distance between two point sets: the mean over a of the distance to its
 // nearest b, and the mean over b of the distance to its nearest a, averaged:
 //   CD(A, B) = ( mean_a min_b |a - b| + mean_b min_a |a - b| ) / 2   (plain, not squared).

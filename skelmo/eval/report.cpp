@@ -46,6 +46,7 @@ std::string results_table(const nlohmann::json& results) {
       {"mpjpe_before_ik", "MPJPE before IK"},
       {"mpjpe", "MPJPE"},
       {"mpjpe_root_aligned", "MPJPE, root-aligned"},
+      {"heading_error_degrees", "heading error, deg"},
       {"mpjpe_first_window", "MPJPE, first window"},
       {"mpjpe_swapped", "MPJPE before IK, swapped video"},
       {"cd", "CD"},
