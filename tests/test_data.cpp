@@ -208,6 +208,11 @@ TEST_CASE("dataset build: a random view turns the motion and moves the camera; s
     CHECK((elevation >= 0 && elevation <= 30));
     CHECK((framing >= 0.9f && framing <= 4.0f));
     quadrants.insert(int(std::floor((heading + 180) / 90)));
+    // Which way the body faces in frame 0, as the model is given it.
+    CHECK(a.start_heading == 0.0f);
+    CHECK(b.start_heading == Approx(heading * M_PI / 180).margin(1e-6));
+    const Batch batch = collate({b}, BatchOptions::from(config.data), {1});
+    CHECK(batch.inputs.start_heading[0].item<float>() == Approx(b.start_heading));
     // The same character and motion, turned about the vertical (x' = x cos + z sin) ...
     REQUIRE(a.positions.size() == b.positions.size());
     const float c = std::cos(heading * float(M_PI) / 180),

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "fixtures.h"
+#include "skelmo/asset/gltf_build.h"
 #include "skelmo/core/error.h"
 #include "skelmo/eval/metrics.h"
 #include "skelmo/fit/foreground.h"
@@ -13,6 +14,7 @@
 #include "skelmo/fit/rig.h"
 #include "skelmo/fit/root_search.h"
 #include "skelmo/fit/tracks.h"
+#include "skelmo/fit/video_search.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/rasterizer.h"
 #include "skelmo/render/skinned.h"
@@ -281,4 +283,32 @@ TEST_CASE("foreground mask of a rendered frame matches the rasterizer's coverage
     CHECK(double(both) / either > 0.95);
   }
   CHECK_THROWS_WITH(foreground_mask(cv::Mat(8, 8, CV_8U), 24), Contains("8-bit RGB"));
+}
+
+TEST_CASE("sample.start_heading = search: the rest pose's search finds which way frame 0 faces",
+          "[fit]") {
+  // A quadruped seen from its side (turned 90 degrees) and from three-quarter (-45), still.
+  const zoo::Character dog = zoo::make_character(zoo::Family::quadruped, 2);
+  const Asset asset = make_asset("dog", dog.skeleton, dog.mesh);
+  std::vector<float> rest;
+  for (const Eigen::Vector3f& p : dog.skeleton.rest_positions())
+    rest.insert(rest.end(), {p.x(), p.y(), p.z()});
+  Config config;
+  for (const float degrees : {90.0f, -45.0f}) {
+    const float truth = degrees * float(M_PI) / 180;
+    const Motion turned =
+        turned_about_vertical(dog.skeleton, Motion::rest(dog.skeleton, 6, 24), truth);
+    CHECK(root_heading(dog.skeleton, turned, 3) == Approx(truth).margin(1e-5));
+    const render::Video video = framed_video(dog, turned, 96);
+    config.sample.start_heading = StartHeading::front;  // frame 0 held facing the camera
+    const auto held = search_video(asset, rest, video.frames, config);
+    config.sample.start_heading = StartHeading::search;  // frame 0 free
+    const auto free = search_video(asset, rest, video.frames, config);
+    REQUIRE((held && free));
+    const float found = root_heading(dog.skeleton, free->motion, 0);
+    INFO(degrees << " degrees: found " << found * 180 / M_PI << ", held "
+                 << root_heading(dog.skeleton, held->motion, 0) * 180 / M_PI);
+    CHECK(std::abs(found - truth) < 0.35f);  // the 10-degree grid, and the silhouette's doubt
+    CHECK(std::abs(root_heading(dog.skeleton, held->motion, 0)) < std::abs(found));
+  }
 }

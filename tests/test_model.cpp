@@ -814,6 +814,42 @@ TEST_CASE("model.tracks: a still video gives the model without tracks; a moving 
                 tracked->forward(x_t, t, moving, moved)) > 1e-6);
 }
 
+TEST_CASE("a start heading: the tracks start at the rest turned so, the heading cue adds it",
+          "[model]") {
+  torch::manual_seed(5);
+  ModelConfig config = tiny_config();
+  config.injection.enabled = false;
+  config.tracks = config.heading = true;
+  SkelMoModel model(config);
+  model->eval();
+  SyntheticSizes sizes;
+  sizes.image = 32;
+  auto in = synthetic_batch(sizes).inputs;
+  for (int64_t l = 1; l < sizes.frames; ++l)  // a still video: the tracks' own turn is 0
+    in.video.select(1, l).copy_(in.video.select(1, 0));
+  torch::NoGradGuard no_grad;
+  const auto facing = model->condition(in);
+  // Facing the camera, said or not: the same condition.
+  in.start_heading = torch::zeros({sizes.batch});
+  const auto zero = model->condition(in);
+  CHECK(torch::equal(zero.place, facing.place));
+  CHECK(torch::equal(zero.tracks, facing.tracks));
+  CHECK(torch::equal(zero.heading, facing.heading));
+  // Turned by 0.8 rad in frame 0: places of the turned rest, and the turned rest in every frame.
+  in.start_heading = torch::full({sizes.batch}, 0.8f);
+  const auto turned = model->condition(in);
+  const auto first = fit::start_rest(in.rest, in.start_heading, in.joint_mask);
+  CHECK(max_abs(first, in.rest) > 1e-3);
+  const auto side = int64_t(std::lround(std::sqrt(double(turned.video.size(2)))));  // patches
+  CHECK(torch::allclose(turned.place, fit::joint_grid_place(first, in.joint_mask, side)));
+  const auto frames = in.frame_mask.to(torch::kFloat).view({sizes.batch, -1, 1, 1});
+  const auto expected =
+      fit::turned_rest_offsets(in.rest, torch::full({sizes.batch, sizes.frames}, 0.8f),
+                               in.joint_mask) *
+      frames;
+  CHECK(max_abs(turned.heading, expected) < 1e-4);
+}
+
 TEST_CASE("model.heading joins the frame tokens and goes with the video, not with the patches",
           "[model]") {
   torch::manual_seed(4);

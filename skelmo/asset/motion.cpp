@@ -115,4 +115,11 @@ Motion turned_about_vertical(const Skeleton& skeleton, const Motion& motion, flo
   return out;
 }
 
+float root_heading(const Skeleton& skeleton, const Motion& motion, int frame) {
+  const Eigen::Matrix4f turn =
+      local_transform(skeleton, motion, frame, 0) *
+      local_transform(skeleton, Motion::rest(skeleton, 1, motion.fps), 0, 0).inverse();
+  return std::atan2(turn(0, 2), turn(0, 0));
+}
+
 }  // namespace skelmo

@@ -38,6 +38,10 @@ JointPositions joint_positions(const Skeleton& skeleton, const Motion& motion);
 // The whole motion turned about the vertical axis through the origin by `radians` (x' = x cos +
 // z sin): the root joints' rotations and the root translations; the body articulates as before.
 Motion turned_about_vertical(const Skeleton& skeleton, const Motion& motion, float radians);
+// How far joint 0 (the root) is turned about the vertical at `frame` against the rest, radians
+// (x' = x cos + z sin, as turned_about_vertical): exact for a root turned about the vertical
+// alone, the turn's heading otherwise.
+float root_heading(const Skeleton& skeleton, const Motion& motion, int frame);
 
 // Linear blend skinning of the mesh with one frame's joint globals [J]; returns vertices [V].
 std::vector<Eigen::Vector3f> skin_vertices(const SkinnedMesh& mesh,

@@ -27,6 +27,7 @@ SKELMO_ENUM(Schedule, cosine, linear)
 SKELMO_ENUM(Prediction, eps, x0, v)
 SKELMO_ENUM(Objective, diffusion, regression)
 SKELMO_ENUM(Sampler, ddpm, ddim)
+SKELMO_ENUM(StartHeading, front, search)
 SKELMO_ENUM(Split, train, val, test)
 SKELMO_ENUM(EvalSource, zoo, real)
 
@@ -330,6 +331,7 @@ struct SampleConfig {
   int64_t steps, samples, ik_iterations, max_video_frames;
   double eta, guidance, window_overlap, rigid_advantage, ik_tolerance;
   bool tracks_alone, searched_tracks, choose_by_silhouette, frame_subject, ik;
+  StartHeading start_heading;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
   template <class V>
   void visit(V& v) {
@@ -366,6 +368,11 @@ struct SampleConfig {
       "frame to the square that frames it as the protocol frames the asset; off, or no subject "
       "found: the centred square. Off by default: its scale is off by up to 2x for a subject far "
       "from its rest pose (experiments/framing)");
+    v("start_heading", start_heading, StartHeading::front,
+      "which way the model takes the body to face in the video's first frame (where its point "
+      "tracks start and its heading cue is measured from): front (facing the camera, as the "
+      "protocol's videos), or search (the rest pose's root search's heading in frame 0, against "
+      "the silhouette; the front where the video has no plain backdrop)");
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("max_video_frames", max_video_frames, 2400,

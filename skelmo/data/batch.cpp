@@ -98,11 +98,13 @@ struct Jitter {
   }
 };
 
-// A clip's frames [F, 3, S, S] tracked from the framed places of rest [J, 3] in its first frame
-// -> [F, J, 3].
-torch::Tensor track_clip(const torch::Tensor& clip, const torch::Tensor& rest) {
+// A clip's frames [F, 3, S, S] tracked from the framed places of rest [J, 3] turned by
+// start_heading (radians, Sample::start_heading) in its first frame -> [F, J, 3].
+torch::Tensor track_clip(const torch::Tensor& clip, const torch::Tensor& rest,
+                         float start_heading) {
   const auto joints = torch::ones({1, rest.size(0)}, torch::kBool);
-  const auto places = fit::joint_grid_place(rest.unsqueeze(0), joints, clip.size(2));
+  const auto first = fit::start_rest(rest.unsqueeze(0), torch::full({1}, start_heading), joints);
+  const auto places = fit::joint_grid_place(first, joints, clip.size(2));
   return fit::point_tracks(clip.unsqueeze(0), torch::ones({1, clip.size(0)}, torch::kBool), places,
                            joints)[0];
 }
@@ -168,6 +170,7 @@ Batch empty_batch(const std::vector<Sample>& samples, const BatchOptions& option
   in.visibility = torch::zeros({B, N, V}, torch::kBool);
   in.skin = torch::zeros({B, J, V});
   if (options.clip_tracks) in.tracks = torch::zeros({B, L, J, 3});
+  in.start_heading = torch::zeros({B});
   const bool any_roots =
       std::any_of(samples.begin(), samples.end(), [](const Sample& s) { return !s.roots.empty(); });
   if (any_roots)  // identity (the rest pose) for a sample without a search
@@ -189,6 +192,7 @@ void write_skeleton(Batch& batch, int64_t b, const Sample& s, const Window& w) {
   auto visibility = in.visibility.accessor<bool, 3>();
   auto skin = in.skin.accessor<float, 3>();
   auto motion = batch.motion.accessor<float, 4>();
+  in.start_heading[b] = s.start_heading;
   for (int64_t j = 0; j < Js; ++j) {
     joint_mask[b][j] = true;
     for (int k = 0; k < 3; ++k) rest[b][j][k] = s.rest[size_t(j * 3 + k)];
@@ -237,7 +241,7 @@ void write_video(Batch& batch, int64_t b, const Sample& s, const Window& w,
   if (!options.clip_tracks) return;
   const auto window = torch::arange(w.start, w.start + w.frames, torch::kLong);
   if (track_here) in.video[b].slice(0, 0, w.frames).copy_(clip.index_select(0, window));
-  const auto tracks = track_here ? track_clip(clip, in.rest[b].slice(0, 0, Js))
+  const auto tracks = track_here ? track_clip(clip, in.rest[b].slice(0, 0, Js), s.start_heading)
                                  : stored_tracks(s, stored_side, int(S));
   in.tracks[b].slice(0, 0, w.frames).slice(1, 0, Js).copy_(tracks.index_select(0, window));
 }
@@ -281,7 +285,7 @@ torch::Tensor video_tracks(const Sample& sample, int image_size) {
   for (int64_t l = 0; l < F; ++l)
     write_image(resized(decode_image(sample.video[size_t(l)], sample.info.id), int(S)),
                 clip.data_ptr<float>() + l * 3 * S * S, none.gain, none.offset);
-  return track_clip(clip, torch::tensor(sample.rest).view({J, 3}));
+  return track_clip(clip, torch::tensor(sample.rest).view({J, 3}), sample.start_heading);
 }
 
 void drop_end_joints(Sample& s, int count, uint64_t seed) {

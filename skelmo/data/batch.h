@@ -39,9 +39,9 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
 
 // Point tracks of a sample's whole video from its first frame, [F, J, 3]: fit::point_tracks of
 // its frames decoded as collate decodes them (image_size, no augmentation), from the rest
-// joints' framed places. The tracker is causal, so rows [s, s + L) are the tracks collate gives
-// the window starting at frame s with clip_tracks; the sampler tracks a long video once this
-// way rather than from frame 0 again for every window.
+// joints' framed places (turned by its start_heading). The tracker is causal, so rows [s, s + L)
+// are the tracks collate gives the window starting at frame s with clip_tracks; the sampler tracks
+// a long video once this way rather than from frame 0 again for every window.
 torch::Tensor video_tracks(const Sample& sample, int image_size);
 
 // Topology augmentation (AnyTop), in place: drop `count` end joints (their skin goes to their

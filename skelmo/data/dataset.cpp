@@ -214,6 +214,7 @@ Sample read_sample(const TensorFileHeader& shard, int slot) {
     s.names = record.at("names").get<std::vector<std::string>>();
     s.camera = record.at("camera");
     s.render = record.at("render");
+    s.start_heading = float(s.render.value("heading_degrees", 0.0) * M_PI / 180.0);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(shard.path + ": sample " + std::to_string(slot) + ": " + e.what());
   }

@@ -29,6 +29,10 @@ struct ModelInputs {
   // per frame the rigid transform (R | t) taking the rest joints to the search's, identity where
   // a sample has none; undefined: the rest pose for all.
   torch::Tensor roots;
+  // Optional [B] radians about +Y: which way each body faces in its clip's first frame
+  // (Sample::start_heading); the tracks start at the rest turned so, and the heading cue adds it.
+  // Undefined: facing the camera.
+  torch::Tensor start_heading;
 };
 
 }  // namespace skelmo::data

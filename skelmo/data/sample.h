@@ -53,6 +53,9 @@ struct Sample {
   std::vector<float> skin_weights;          // [V, K], each row sums to 1
   nlohmann::json camera;                    // the video camera (render::Camera::to_json)
   nlohmann::json render;                    // randomized render choices (background, light, ...)
+  // Which way the body faces in frame 0, radians about +Y (x' = x cos + z sin): a random view's
+  // heading (render's heading_degrees), or the sampler's estimate of it; 0: facing the camera.
+  float start_heading = 0;
   // [L, J, 3] clip tracks (row, col, held) in pixels of the stored frames, the ones the sampler
   // reads with sample.searched_tracks (`skelmo dataset tracks`); empty: collate tracks the video
   // itself (fit::point_tracks).

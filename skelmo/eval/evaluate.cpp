@@ -142,6 +142,7 @@ struct Prediction {
   std::vector<std::string> sources;           // [K] the model's: which candidate (sample/animate.h)
   std::vector<sample::CandidateCosts> costs;  // [K] the model's candidates, or empty
   std::vector<std::array<Motion, 3>> candidates;  // [K] their motions
+  double start_heading_degrees = 0;               // the model's: where it took frame 0 to face
   double seconds = 0;
 };
 
@@ -187,6 +188,7 @@ class ModelMethod {
     }
     p.costs = a.costs;
     p.candidates = a.candidates;
+    p.start_heading_degrees = a.start_heading * 180 / M_PI;
     p.seconds = seconds_since(start);  // the swapped run below is a check, not part of the method
     if (partner) {
       std::vector<cv::Mat> frames = partner->model_frames;
@@ -489,6 +491,8 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
         record["metrics"][method][name] = values;
       }
       record["seconds"][method] = p.seconds;
+      if (method == "model" && config.sample.start_heading == StartHeading::search)
+        record["start_heading_degrees"] = p.start_heading_degrees;
       seconds[method].push_back(p.seconds);
     }
     if (options.rerig && model) {

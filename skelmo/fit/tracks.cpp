@@ -140,4 +140,11 @@ torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor
   return offsets * real.unsqueeze(1);
 }
 
+torch::Tensor start_rest(const torch::Tensor& rest, const torch::Tensor& start_heading,
+                         const torch::Tensor& joint_mask) {
+  if (!start_heading.defined()) return rest;
+  const auto heading = start_heading.to(rest.dtype()).view({rest.size(0), 1});
+  return rest + turned_rest_offsets(rest, heading, joint_mask).squeeze(1);
+}
+
 }  // namespace skelmo::fit

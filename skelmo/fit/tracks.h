@@ -36,4 +36,10 @@ torch::Tensor track_heading(const torch::Tensor& tracks, const torch::Tensor& st
 torch::Tensor turned_rest_offsets(const torch::Tensor& rest, const torch::Tensor& heading,
                                   const torch::Tensor& joint_mask);
 
+// The rest [B, J, 3] as the body stands in its clip's first frame: turned about the vertical
+// through its centroid by start_heading [B] (ModelInputs::start_heading); undefined: the rest.
+// Point tracks start at its framed places, and track_heading is measured from it.
+torch::Tensor start_rest(const torch::Tensor& rest, const torch::Tensor& start_heading,
+                         const torch::Tensor& joint_mask);
+
 }  // namespace skelmo::fit

@@ -107,7 +107,11 @@ std::optional<RootSearch> search_video(const Asset& asset, const std::vector<flo
   RootSearch search;
   search.cameras = std::move(*cameras);
   const Motion still = Motion::rest(asset.skeleton, int(frames.size()), float(config.data.fps));
-  search.motion = search_root(asset.skeleton, asset.mesh, still, search.cameras, frames, {},
+  // With sample.start_heading = search, frame 0 may face any way (its heading is what the model
+  // is then given); else it faces the camera, as in the protocol's videos.
+  RootSearchOptions options;
+  if (config.sample.start_heading == StartHeading::search) options.first_heading = 0;
+  search.motion = search_root(asset.skeleton, asset.mesh, still, search.cameras, frames, options,
                               search_terms(config), spots_heading(rest, frames));
   return search;
 }

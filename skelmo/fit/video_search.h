@@ -49,7 +49,8 @@ struct RootSearch {
 };
 
 // The root of the asset's rest pose (normalized space, rest joints `rest` [J * 3]) searched
-// against `frames` through search_cameras (nullopt where they are).
+// against `frames` through search_cameras (nullopt where they are). Frame 0 faces the camera
+// at a cost (RootSearchOptions::first_heading), free with sample.start_heading = search.
 std::optional<RootSearch> search_video(const Asset& asset, const std::vector<float>& rest,
                                        const std::vector<cv::Mat>& frames, const Config& config,
                                        const render::Camera* camera = nullptr);

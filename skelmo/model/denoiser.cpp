@@ -237,7 +237,9 @@ Condition SkelMoModelImpl::character_condition(const data::ModelInputs& in) {
 void SkelMoModelImpl::window_condition(const data::ModelInputs& in, Condition& cond) {
   cond.video = video_condition(in);
   const int64_t side = patch_side(cond.video);
-  cond.place = fit::joint_grid_place(in.rest, in.joint_mask, side);
+  // Where the joints stand in the clip's first frame (it need not face the camera).
+  const auto first = fit::start_rest(in.rest, in.start_heading, in.joint_mask);
+  cond.place = fit::joint_grid_place(first, in.joint_mask, side);
   cond.origin = config_.representation == Representation::search_offset && in.roots.defined()
                     ? moved_rest(in.roots, in.rest, in.joint_mask)
                     : torch::Tensor();
@@ -246,7 +248,7 @@ void SkelMoModelImpl::window_condition(const data::ModelInputs& in, Condition& c
               "model: model.tracks follows the video frames, which are "
               "missing (precomputed video features only)");
   const double pixels = double(in.video.size(3)), per_patch = pixels / double(side);
-  const auto start = fit::joint_grid_place(in.rest, in.joint_mask, in.video.size(3));  // pixels
+  const auto start = fit::joint_grid_place(first, in.joint_mask, in.video.size(3));  // pixels
   const auto track = in.tracks.defined()
                          ? in.tracks
                          : fit::point_tracks(in.video, in.frame_mask, start, in.joint_mask);
@@ -255,10 +257,10 @@ void SkelMoModelImpl::window_condition(const data::ModelInputs& in, Condition& c
   cond.tracks = torch::cat({moved, track.slice(-1, 2)}, -1).to(in.rest.dtype()) * joints;
   if (config_.heading) {
     const auto frames = in.frame_mask.to(in.rest.dtype()).view({in.rest.size(0), -1, 1, 1});
-    cond.heading =
-        fit::turned_rest_offsets(in.rest, fit::track_heading(track, start, in.rest, in.joint_mask),
-                                 in.joint_mask) *
-        frames;
+    auto heading = fit::track_heading(track, start, first, in.joint_mask);  // [B, L] from frame 0
+    if (in.start_heading.defined())
+      heading = heading + in.start_heading.to(heading.dtype()).unsqueeze(1);
+    cond.heading = fit::turned_rest_offsets(in.rest, heading, in.joint_mask) * frames;
   }
 }
 

@@ -28,20 +28,24 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
   const bool searched_tracks = config.sample.searched_tracks && !options.given_tracks.defined();
   const bool candidate = config.sample.choose_by_silhouette;
   const bool origin = config.model.representation == Representation::search_offset;
+  const bool start_heading = config.sample.start_heading == StartHeading::search;
   Animation a;
   auto start = Clock::now();
   std::optional<fit::RootSearch> search;
-  if (searched_tracks || candidate || origin)
+  if (searched_tracks || candidate || origin || start_heading)
     search = fit::search_video(asset, rest.rest, frames, config);
+  data::Sample first = rest;  // the rest as the model takes it to stand in frame 0
   a.searched = search.has_value();
   if (search) {
     if (searched_tracks)
       options.given_tracks = fit::searched_tracks(*search, asset, rest.rest, config);
     if (origin) options.given_roots = fit::searched_roots(*search, asset);
+    if (start_heading) first.start_heading = root_heading(asset.skeleton, search->motion, 0);
   }
   a.search_seconds = seconds_since(start);
 
-  a.generated = generate(model, diffusion, rest, frames, options, device);
+  a.start_heading = first.start_heading;
+  a.generated = generate(model, diffusion, first, frames, options, device);
   start = Clock::now();
   ik::IkOptions ik;
   ik.iterations = int(config.sample.ik_iterations);

@@ -38,7 +38,8 @@ struct Animation {
   std::vector<CandidateCosts> costs;  // [K] with sample.choose_by_silhouette, else empty
   // [K] with costs: the three candidates' motions (model, searched, search), chosen or not
   std::vector<std::array<Motion, 3>> candidates;
-  bool searched = false;  // the search ran (an option asked for it and the backdrop is plain)
+  bool searched = false;    // the search ran (an option asked for it and the backdrop is plain)
+  float start_heading = 0;  // radians the model took frame 0 to face (sample.start_heading)
   double search_seconds = 0, ik_seconds = 0;
 };
 

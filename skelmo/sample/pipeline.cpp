@@ -142,6 +142,9 @@ Animation run_job(SampleJob& job) {
         "root search's {:.4f})",
         k, a.sources[k], a.costs[k].model, a.costs[k].searched, a.costs[k].search);
   if (a.searched) logger->info("root search {:.1f} s", a.search_seconds);
+  if (config.sample.start_heading == StartHeading::search)
+    logger->info("the body taken to face {:.0f} degrees in frame 0 (sample.start_heading)",
+                 a.start_heading * 180 / M_PI);
   return a;
 }
 
@@ -224,6 +227,9 @@ nlohmann::json write_job(SampleJob& job, const Animation& result) {
        {{"sources", result.sources},
         {"choose_by_silhouette", config.sample.choose_by_silhouette},
         {"searched", result.searched},
+        {"start_heading",
+         {{"mode", to_string(config.sample.start_heading)},
+          {"degrees", result.start_heading * 180 / M_PI}}},
         {"video_costs", costs}}},
       {"joints_json", ik ? "ik: the exported motion's joints (exact bone lengths)"
                          : "generated: the joints before IK (sample.ik = false), moved with the "

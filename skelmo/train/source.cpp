@@ -35,6 +35,7 @@ data::ModelInputs map_inputs(const data::ModelInputs& in,
   out.view_features = g(in.view_features);
   out.tracks = g(in.tracks);
   out.roots = g(in.roots);
+  out.start_heading = g(in.start_heading);
   return out;
 }
 
@@ -203,6 +204,7 @@ ValidationSet validation_set(const data::Dataset& dataset, const Config& config,
   set.swapped_video = partner.inputs.video;
   set.swapped_video_features = partner.inputs.video_features;
   set.swapped_roots = partner.inputs.roots;
+  set.swapped_start_heading = partner.inputs.start_heading;
   return set;
 }
 

@@ -64,8 +64,9 @@ struct ValidationSet {
   // The partner's searched roots [B, L, 3, 4] (undefined when it has none): its video's root
   // motion, moving this sample's rest pose (model.representation = search_offset).
   torch::Tensor swapped_roots;
-  std::vector<std::string> reasons;  // split_reason of the whole subset, sorted, unique
-  int64_t total = 0;                 // samples in the whole subset
+  torch::Tensor swapped_start_heading;  // [B] the partner's (data::ModelInputs::start_heading)
+  std::vector<std::string> reasons;     // split_reason of the whole subset, sorted, unique
+  int64_t total = 0;                    // samples in the whole subset
 };
 
 // `train.val_samples` samples of the val split drawn once from run.seed, each a data.frames

@@ -51,13 +51,13 @@ bool searched(const Config& config) {
 }
 
 // Adds the figures of `batch` (a chunk of the subset) to `s`, laid out as in validate(). The
-// swapped videos are the chunk's partners' [B, L, 3, H, W] (and features and roots, when
-// defined).
+// swapped videos are the chunk's partners' [B, L, 3, H, W] (and features, roots and start
+// headings, when defined).
 void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion& diffusion,
                const data::Batch& batch, const torch::Tensor& swapped_video,
                const torch::Tensor& swapped_features, const torch::Tensor& swapped_roots,
-               const std::vector<std::string>& reasons, const Config& config, c10::Device device,
-               double* s) {
+               const torch::Tensor& swapped_start_heading, const std::vector<std::string>& reasons,
+               const Config& config, c10::Device device, double* s) {
   const auto to_device = [&](const torch::Tensor& x) { return x.to(device); };
   const auto in = map_inputs(batch.inputs, to_device);
   const auto truth = batch.motion.to(device);
@@ -91,6 +91,8 @@ void add_chunk(model::SkelMoModelImpl& model, const diffusion::GaussianDiffusion
   if (swapped_features.defined()) swapped_in.video_features = to_device(swapped_features);
   swapped_in.tracks = torch::Tensor();
   swapped_in.roots = swapped_roots.defined() ? to_device(swapped_roots) : torch::Tensor();
+  swapped_in.start_heading =
+      swapped_start_heading.defined() ? to_device(swapped_start_heading) : torch::Tensor();
   auto swapped_cond = cond;
   model.window_condition(swapped_in, swapped_cond);
   const diffusion::DenoiseFn swapped_denoise =
@@ -153,8 +155,9 @@ ValidationResult validate(model::SkelMoModelImpl& model,
       return x.defined() ? x.slice(0, begin, end) : torch::Tensor();
     };
     add_chunk(model, diffusion, slice_batch(set.batch, begin, end), part(set.swapped_video),
-              part(set.swapped_video_features), part(set.swapped_roots), set.reasons, config,
-              device, sums.data_ptr<double>());
+              part(set.swapped_video_features), part(set.swapped_roots),
+              part(set.swapped_start_heading), set.reasons, config, device,
+              sums.data_ptr<double>());
   }
   dist.all_reduce_sum(sums, "validation figures");
   if (was_training) model.train();
