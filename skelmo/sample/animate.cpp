@@ -46,15 +46,35 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
 
   a.start_heading = first.start_heading;
   a.generated = generate(model, diffusion, first, frames, options, device);
-  start = Clock::now();
   ik::IkOptions ik;
   ik.iterations = int(config.sample.ik_iterations);
   ik.tolerance = float(config.sample.ik_tolerance);
-  for (const JointPositions& p : a.generated.positions) {
-    a.solved.push_back(ik::solve(asset.skeleton, p, float(config.data.fps), ik));
-    a.sources.push_back("model");
+  const auto solve = [&](const Generated& generated) {
+    const auto t0 = Clock::now();
+    std::vector<ik::IkResult> solved;
+    for (const JointPositions& p : generated.positions)
+      solved.push_back(ik::solve(asset.skeleton, p, float(config.data.fps), ik));
+    a.ik_seconds += seconds_since(t0);
+    return solved;
+  };
+  a.solved = solve(a.generated);
+  a.sources.assign(a.solved.size(), "model");
+  // The search's frame-0 heading can be far off (a side view mirrored, the back taken for the
+  // front), and a model trained on true headings believes it: the motion generated facing the
+  // camera competes, per output, by how well it explains the silhouette (ties to the camera).
+  if (search && first.start_heading != 0) {
+    const Generated facing = generate(model, diffusion, rest, frames, options, device);
+    a.generated.sampling_seconds += facing.sampling_seconds;
+    const std::vector<ik::IkResult> facing_solved = solve(facing);
+    for (size_t k = 0; k < a.solved.size(); ++k) {
+      const std::vector<double> c = fit::video_costs(
+          search->cameras, asset, frames, {a.solved[k].motion, facing_solved[k].motion}, config);
+      if (c[1] > c[0]) continue;
+      a.solved[k] = facing_solved[k];
+      a.generated.positions[k] = facing.positions[k];
+      if (k == 0) a.start_heading = 0;
+    }
   }
-  a.ik_seconds = seconds_since(start);
   if (!candidate || !search) return a;
 
   start = Clock::now();

@@ -38,8 +38,10 @@ struct Animation {
   std::vector<CandidateCosts> costs;  // [K] with sample.choose_by_silhouette, else empty
   // [K] with costs: the three candidates' motions (model, searched, search), chosen or not
   std::vector<std::array<Motion, 3>> candidates;
-  bool searched = false;    // the search ran (an option asked for it and the backdrop is plain)
-  float start_heading = 0;  // radians the model took frame 0 to face (sample.start_heading)
+  bool searched = false;  // the search ran (an option asked for it and the backdrop is plain)
+  // Radians output 0's model took frame 0 to face (sample.start_heading = search: the search's
+  // frame-0 heading, or 0 where the motion generated facing the camera explains the video better)
+  float start_heading = 0;
   double search_seconds = 0, ik_seconds = 0;
 };
 
