@@ -152,6 +152,7 @@ set(SKELMO_EVAL_SOURCES
 )
 # The benchmark protocol: the model's methods and the baselines (fit/ holds the optimization).
 set(SKELMO_EVAL_TORCH_SOURCES
+  skelmo/eval/cases.cpp
   skelmo/eval/evaluate.cpp
   skelmo/eval/truth_tracks.cpp
 )
