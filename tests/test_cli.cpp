@@ -100,8 +100,7 @@ TEST_CASE("skelmo bench render writes its figures into a run directory", "[cli]"
   CHECK_THAT(r.out, Contains("| size | skin ms/frame |"));
   CHECK_THAT(r.out, Contains("multi-view + visibility: 2 views at 32x32"));
   // The Blender script it runs is the repository's own.
-  CHECK(
-      std::filesystem::is_regular_file(skelmo::source_dir() + "/scripts/blender_render.py"));
+  CHECK(std::filesystem::is_regular_file(skelmo::source_dir() + "/scripts/blender_render.py"));
   const Run bad = run_skelmo("bench render --sizes 16,0 --set run.dir=" + dir.path("runs") +
                              " --set run.name=bad");
   CHECK(bad.code == 2);

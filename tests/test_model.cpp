@@ -814,19 +814,32 @@ TEST_CASE("model.tracks: a still video gives the model without tracks; a moving 
                 tracked->forward(x_t, t, moving, moved)) > 1e-6);
 }
 
-TEST_CASE("a start heading: the tracks start at the rest turned so, the heading cue adds it",
-          "[model]") {
-  torch::manual_seed(5);
+namespace {
+
+// A tiny model with model.tracks and model.heading (no injection), in eval mode, seeded, and a
+// synthetic batch of 32 px frames (sizes.image is set), each frame l frame 0 shifted
+// `shift` * l px right.
+std::pair<SkelMoModel, skelmo::data::ModelInputs> heading_model(uint64_t seed, int64_t shift,
+                                                                SyntheticSizes& sizes) {
+  torch::manual_seed(seed);
   ModelConfig config = tiny_config();
   config.injection.enabled = false;
   config.tracks = config.heading = true;
   SkelMoModel model(config);
   model->eval();
-  SyntheticSizes sizes;
   sizes.image = 32;
   auto in = synthetic_batch(sizes).inputs;
-  for (int64_t l = 1; l < sizes.frames; ++l)  // a still video: the tracks' own turn is 0
-    in.video.select(1, l).copy_(in.video.select(1, 0));
+  for (int64_t l = 1; l < sizes.frames; ++l)
+    in.video.select(1, l).copy_(torch::roll(in.video.select(1, 0), {shift * l}, {3}));
+  return {model, in};
+}
+
+}  // namespace
+
+TEST_CASE("a start heading: the tracks start at the rest turned so, the heading cue adds it",
+          "[model]") {
+  SyntheticSizes sizes;
+  auto [model, in] = heading_model(5, 0, sizes);  // a still video: the tracks' own turn is 0
   torch::NoGradGuard no_grad;
   const auto facing = model->condition(in);
   // Facing the camera, said or not: the same condition.
@@ -852,17 +865,8 @@ TEST_CASE("a start heading: the tracks start at the rest turned so, the heading 
 
 TEST_CASE("model.heading joins the frame tokens and goes with the video, not with the patches",
           "[model]") {
-  torch::manual_seed(4);
-  ModelConfig config = tiny_config();
-  config.injection.enabled = false;
-  config.tracks = config.heading = true;
-  SkelMoModel model(config);
-  model->eval();
   SyntheticSizes sizes;
-  sizes.image = 32;
-  auto in = synthetic_batch(sizes).inputs;
-  for (int64_t l = 1; l < sizes.frames; ++l)  // the video shifted 2 px right per frame
-    in.video.select(1, l).copy_(torch::roll(in.video.select(1, 0), {2 * l}, {3}));
+  auto [model, in] = heading_model(4, 2, sizes);  // the video shifted 2 px right per frame
   torch::NoGradGuard no_grad;
   const auto cond = model->condition(in);
   REQUIRE(cond.heading.sizes() == torch::IntArrayRef({sizes.batch, sizes.frames, sizes.joints, 3}));
