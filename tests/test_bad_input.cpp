@@ -1210,6 +1210,13 @@ std::vector<Row> eval_rows() {
        2,
        {"--framing", "nan"},
        {"e"}},
+      {"eval --renderer bogus",
+       [](const TempDir& d) {
+         return "eval -c configs/ci.yaml --methods static --renderer bogus --out " + d.path("e");
+       },
+       2,
+       {"--renderer", "bogus"},
+       {"e"}},
   };
 }
 
