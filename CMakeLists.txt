@@ -55,9 +55,11 @@ set(SKELMO_CORE_SOURCES
   skelmo/core/config_retired.cpp
   skelmo/core/files.cpp
   skelmo/core/image_size.cpp
+  skelmo/core/limits.cpp
   skelmo/core/log.cpp
   skelmo/core/progress.cpp
   skelmo/core/run_dir.cpp
+  skelmo/core/subprocess.cpp
   skelmo/core/tensor_file.cpp
 )
 set(SKELMO_ASSET_SOURCES

@@ -16,6 +16,18 @@ run:
   device: auto
   # console and run-log verbosity; one of trace|debug|info|warn|error
   log_level: info
+  # bounds on the files and videos read (hostile input)
+  limits:
+    # largest file an asset is or refers to (GLB, glTF buffer, texture); 2 GiB, rigs are MBs; must be in [1, 1e+12]
+    file_bytes: 2147483648
+    # deepest nesting of a glTF's JSON (glTF nests about 6); must be in [8, 256]
+    json_depth: 64
+    # longest animation clip (glTF, BVH) in frames at its rate: a day at 12 fps; must be in [1, 1e+08]
+    clip_frames: 1000000
+    # largest side in pixels of an image an asset holds (an 8K frame is 7,680); must be in [16, 32768]
+    image_side: 16384
+    # most memory the frames of one rendered video may take, GiB; must be in (0, 256]
+    video_gib: 4.0
 
 # datasets, videos and renders
 data:
@@ -224,7 +236,7 @@ sample:
   rigid_advantage: 0.5
   # find the subject in the driving video (the foreground over its backdrop) and cut every frame to the square that frames it as the protocol frames the asset; off, or no subject found: the centred square. Off by default: its scale is off by up to 2x for a subject far from its rest pose (experiments/framing)
   frame_subject: false
-  # which way the model takes the body to face in the video's first frame (where its point tracks start and its heading cue is measured from): front (facing the camera, as the protocol's videos), or search (the rest pose's root search's heading in frame 0, against the silhouette; the front where the video has no plain backdrop); one of front|search
+  # which way the model takes the body to face in the video's first frame (where its point tracks start and its heading cue is measured from): front (facing the camera, as the protocol's videos), or search (the rest pose's root search's heading in frame 0, against the silhouette; the front where the video has no plain backdrop), whose motion then competes with the front's by its cost against the video; one of front|search
   start_heading: front
   # fit rotations to the generated joints (paper Sec. 5.1)
   ik: true

@@ -800,7 +800,7 @@ TEST_CASE("bad input: deeply nested JSON, an asset that is not a regular file", 
   const std::string nest = std::string(100000, '[') + std::string(100000, ']');
   text.replace(text.find("\"extras\":[]"), 11, "\"extras\":" + nest);
   CHECK_THAT(import_error(dir.write("deep.gltf", text)),
-             Contains("deep.gltf: JSON nested deeper than 64"));
+             Contains("deep.gltf: JSON nested deeper than the run.limits.json_depth limit of 64"));
   std::string glb = "glTF";  // the same JSON as a GLB's JSON chunk
   auto u32 = [&](uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
   while (text.size() % 4) text += ' ';
@@ -809,7 +809,7 @@ TEST_CASE("bad input: deeply nested JSON, an asset that is not a regular file", 
   u32(uint32_t(text.size()));
   u32(0x4E4F534A);  // JSON
   CHECK_THAT(import_error(dir.write("deep.glb", glb + text)),
-             Contains("deep.glb: JSON nested deeper than 64"));
+             Contains("deep.glb: JSON nested deeper than the run.limits.json_depth limit of 64"));
   // Brackets inside strings do not count.
   auto quoted = chain_rig();
   quoted.doc["nodes"][0]["name"] = std::string(200, '[');

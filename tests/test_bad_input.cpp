@@ -375,7 +375,7 @@ std::vector<Row> asset_access_rows() {
           {"glb JSON chunk nested 100,000 deep",
            [](const TempDir& d) { return "info " + deep_glb(d, 100000); },
            2,
-           {"deep.glb", "JSON nested deeper than 64"}},
+           {"deep.glb", "JSON nested deeper than the run.limits.json_depth limit of 64"}},
       },
       cli, info_line);
 }
@@ -389,9 +389,10 @@ std::vector<Row> asset_field_rows() {
       return "info " + b.write(d.path(name));
     };
   };
-  const std::vector<std::string> cli = {"asset over the 2 GiB limit (sparse)",
-                                        "texture PNG claiming 60000 x 60000",
-                                        "texture PNG claiming 20000 x 20000"};
+  const std::vector<std::string> cli = {
+      "asset over the 2 GiB limit (sparse)", "texture PNG claiming 60000 x 60000",
+      "texture PNG claiming 20000 x 20000", "texture over a lowered run.limits.image_side",
+      "asset over a lowered run.limits.file_bytes"};
   return in_process(
       {
           {"asset over the 2 GiB limit (sparse)",
@@ -401,7 +402,7 @@ std::vector<Row> asset_field_rows() {
              return "info " + file;
            },
            2,
-           {"big.glb", "more than the 2 GiB limit"}},
+           {"big.glb", "3221225472 bytes", "run.limits.file_bytes limit of 2147483648"}},
           {"skeleton over data.max_joints",
            [](const TempDir& d) {
              return "info " + tiny_rig().write(d.path("rig.glb")) + " --set data.max_joints=2";
@@ -415,11 +416,24 @@ std::vector<Row> asset_field_rows() {
           {"texture PNG claiming 60000 x 60000",
            [](const TempDir& d) { return "info " + rig_with_texture(d, 60000, 60000); },
            2,
-           {"tex.glb", "image 0", "60000 x 60000", "16384"}},
+           {"tex.glb", "image 0", "60000 x 60000", "run.limits.image_side limit of 16384"}},
           {"texture PNG claiming 20000 x 20000",
            [](const TempDir& d) { return "info " + rig_with_texture(d, 20000, 20000); },
            2,
            {"tex.glb", "image 0", "20000 x 20000", "16384"}},
+          {"texture over a lowered run.limits.image_side",
+           [](const TempDir& d) {
+             return "info " + rig_with_texture(d, 2000, 2000) + " --set run.limits.image_side=1000";
+           },
+           2,
+           {"tex.glb", "image 0", "2000 x 2000", "run.limits.image_side limit of 1000"}},
+          {"asset over a lowered run.limits.file_bytes",
+           [](const TempDir& d) {
+             return "info " + tiny_rig().write(d.path("rig.glb")) +
+                    " --set run.limits.file_bytes=100";
+           },
+           2,
+           {"rig.glb", "run.limits.file_bytes limit of 100 bytes"}},
           {"asset.version 1.0",
            changed("v1.glb", [](GltfBuilder& b) { b.doc["asset"]["version"] = "1.0"; }),
            2,
@@ -561,7 +575,7 @@ std::vector<Row> info_flag_rows() {
          return "info " + rig(d) + " --anim 0 --fps 1e6 --joints-out " + d.path("j.json");
        },
        2,
-       {"rig.glb", "animation 'Bend'", "frames at", "more than 1000000"},
+       {"rig.glb", "animation 'Bend'", "frames at", "run.limits.clip_frames limit of 1000000"},
        {"j.json"}},
       {"info --fps 1e12 (frames past int)",
        [rig](const TempDir& d) {
@@ -779,7 +793,7 @@ std::vector<Row> zoo_rows() {
          return "zoo sample --family fish --frames 10000 --size 2048 --out " + d.path("o");
        },
        2,
-       {"10000 frames of 2048 x 2048 pixels", "more than the 4 GiB limit"},
+       {"10000 frames of 2048 x 2048 pixels", "run.limits.video_gib limit of 4"},
        {"o"}},
       {"zoo sample --seed -1",
        [](const TempDir& d) { return "zoo sample --seed -1 --frames 2 --out " + d.path("o"); },
@@ -831,7 +845,7 @@ std::vector<Row> render_import_rows() {
                 d.path("o");
        },
        2,
-       {"24001 frames of 2048 x 2048 pixels", "more than the 4 GiB limit"},
+       {"24001 frames of 2048 x 2048 pixels", "run.limits.video_gib limit of 4"},
        {"o"}},
       {"render --out an existing file",
        [rig](const TempDir& d) {

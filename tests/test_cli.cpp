@@ -149,7 +149,8 @@ TEST_CASE("skelmo zoo and render refuse bad input with exit 2 and one line", "[c
   const Run huge =
       run_skelmo("zoo sample --family fish --frames 10000 --size 2048 --out " + dir.path("h"));
   CHECK(huge.code == 2);
-  CHECK_THAT(huge.err, Contains("10000 frames of 2048 x 2048 pixels") && Contains("4 GiB limit"));
+  CHECK_THAT(huge.err, Contains("10000 frames of 2048 x 2048 pixels") &&
+                           Contains("run.limits.video_gib limit of 4"));
   CHECK_FALSE(std::filesystem::exists(dir.path("h")));
   for (const Run* r : {&motion, &kind, &missing, &size, &unwritable, &huge})
     CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);

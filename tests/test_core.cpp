@@ -6,6 +6,7 @@
 #include "skelmo/core/files.h"
 #include "skelmo/core/progress.h"
 #include "skelmo/core/run_dir.h"
+#include "skelmo/core/subprocess.h"
 
 using namespace skelmo;
 using Catch::Matchers::Contains;
@@ -76,4 +77,20 @@ TEST_CASE("a run directory records the config, its layers and the build", "[core
   const RunDir b = RunDir::create(resolved, "test", {});
   CHECK(a.path() != b.path());
   CHECK_THAT(a.path(), Contains("/test-"));
+}
+
+TEST_CASE("a program runs with its arguments as given, no shell between", "[core]") {
+  // A quote, a semicolon and a command substitution reach the program as text.
+  const std::string text = "it's; $(touch /tmp/skelmo-injected) `id`";
+  std::filesystem::remove("/tmp/skelmo-injected");
+  const ProcessResult echoed = run_process({"printf", "%s", text});
+  CHECK(echoed.exit_code == 0);
+  CHECK(echoed.output == text);
+  CHECK_FALSE(std::filesystem::exists("/tmp/skelmo-injected"));
+  // stderr is read with stdout, or discarded.
+  CHECK(run_process({"sh", "-c", "echo out; echo err >&2"}).output == "out\nerr\n");
+  CHECK(run_process({"sh", "-c", "echo out; echo err >&2"}, false).output == "out\n");
+  CHECK(run_process({"sh", "-c", "exit 3"}).exit_code == 3);
+  CHECK(run_process({"skelmo-no-such-program"}).exit_code == -1);
+  CHECK(run_process({}).exit_code == -1);
 }

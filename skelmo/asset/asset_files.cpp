@@ -4,12 +4,19 @@
 
 #include "skelmo/asset/gltf_source.h"
 #include "skelmo/core/error.h"
+#include "skelmo/core/limits.h"
 
 // The files an asset is read from, whatever its format: the asset itself and what it refers to
 // (glTF uris, Assimp's textures and external files), confined to the asset's folder.
 namespace skelmo {
 
-constexpr uintmax_t kMaxAssetFileBytes = uintmax_t(2) << 30;  // 2 GiB: far above any rig's data
+namespace {
+// "more than the run.limits.file_bytes limit of 2147483648 bytes"
+std::string file_bytes_limit() {
+  return "more than the run.limits.file_bytes limit of " + std::to_string(limits().file_bytes) +
+         " bytes";
+}
+}  // namespace
 
 void check_asset_file(const std::string& path) {
   std::error_code ec;
@@ -18,12 +25,12 @@ void check_asset_file(const std::string& path) {
         path + (std::filesystem::exists(path, ec) ? ": not a regular file" : ": cannot open file"));
   const uintmax_t size = std::filesystem::file_size(path, ec);
   if (ec) throw InputError(path + ": cannot read its size");
-  if (size > kMaxAssetFileBytes)
-    throw InputError(path + ": " + std::to_string(size) + " bytes, more than the 2 GiB limit");
+  if (size > uintmax_t(limits().file_bytes))
+    throw InputError(path + ": " + std::to_string(size) + " bytes, " + file_bytes_limit());
   if (size == 0) throw InputError(path + ": empty file");
 }
 
-// The file's bytes: a regular file under 2 GiB (the GLB's own limit is 4 GiB; rigs are MBs).
+// The file's bytes: a regular file within run.limits.file_bytes (the GLB's own limit is 4 GiB).
 std::vector<unsigned char> read_asset_bytes(const std::string& path) {
   check_asset_file(path);
   std::error_code ec;
@@ -46,7 +53,8 @@ std::string confinement_problem(const std::filesystem::path& folder, const std::
   if (!fs::is_regular_file(file, ec)) return "not a regular file: refused";
   const uintmax_t size = fs::file_size(file, ec);
   if (ec) return "cannot read its size";
-  if (size > kMaxAssetFileBytes) return "larger than 2 GiB: refused";
+  if (size > uintmax_t(limits().file_bytes))
+    return std::to_string(size) + " bytes, " + file_bytes_limit() + ": refused";
   return "";
 }
 

@@ -119,7 +119,7 @@ std::string assimp_extensions() {
 }
 
 Asset import_assimp(const std::string& path, const ImportOptions& options) {
-  check_asset_file(path);  // regular, non-empty, under the glTF path's 2 GiB
+  check_asset_file(path);  // regular, non-empty, within run.limits.file_bytes
   const fs::path folder = asset_folder(path);
   Assimp::Importer importer;
   auto* io = new ConfinedIOSystem(folder);

@@ -8,12 +8,12 @@
 
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
+#include "skelmo/core/limits.h"
 
 namespace skelmo {
 namespace {
 
 constexpr float kDegrees = 180.0f / float(M_PI);
-constexpr int kMaxBvhFrames = 1000000;  // as a glTF clip's limit (gltf_clip.cpp)
 
 bool known_channel(const std::string& name) {
   for (const char* c :
@@ -120,11 +120,13 @@ void check_frame_count(const std::vector<BvhJoint>& joints, const std::vector<st
     if (joints[j].channels.empty()) fail("joint '" + names[j] + "' has no CHANNELS");
     channels += joints[j].channels.size();
   }
-  if (frames > kMaxBvhFrames || size_t(frames) * channels > (left + 1) / 2)
+  if (size_t(frames) * channels > (left + 1) / 2)
     fail("Frames: " + std::to_string(frames) + " needs " +
          std::to_string(size_t(frames) * channels) + " values; the " + std::to_string(left) +
-         " bytes after the header cannot hold them (limit " + std::to_string(kMaxBvhFrames) +
-         " frames)");
+         " bytes after the header cannot hold them");
+  if (frames > limits().clip_frames)
+    fail("Frames: " + std::to_string(frames) + ", more than the run.limits.clip_frames limit of " +
+         std::to_string(limits().clip_frames));
 }
 
 }  // namespace

@@ -6,11 +6,10 @@
 
 #include "skelmo/asset/gltf_source.h"
 #include "skelmo/core/error.h"
+#include "skelmo/core/limits.h"
 
 namespace skelmo {
-namespace {
-constexpr int kMaxClipFrames = 1000000;  // a day at 12 fps: longer means corrupt key times
-}  // namespace
+namespace {}  // namespace
 
 int ClipInfo::frames(float fps) const {
   if (!(duration > 0) || !(fps > 0)) return 0;
@@ -46,10 +45,11 @@ Motion sample_clip(const Asset& asset, int clip, float fps, JointPositions* exac
   if (L == 0)
     throw InputError(where + ": zero-length clip (every keyframe at t = 0" +
                      std::string(c.channels.empty() ? ", or no channels" : "") + ")");
-  if (L > kMaxClipFrames)
+  if (L > limits().clip_frames)
     throw InputError(where + ": " + std::to_string(c.duration) + " s is " + std::to_string(L) +
-                     " frames at " + std::to_string(fps) + " fps, more than " +
-                     std::to_string(kMaxClipFrames));
+                     " frames at " + std::to_string(fps) +
+                     " fps, more than the run.limits.clip_frames limit of " +
+                     std::to_string(limits().clip_frames));
   const int J = asset.skeleton.num_joints();
   const Eigen::Matrix4f norm = asset.normalization.matrix();
   Motion m;

@@ -11,6 +11,7 @@
 #include "skelmo/asset/gltf_source.h"
 #include "skelmo/core/config.h"
 #include "skelmo/core/error.h"
+#include "skelmo/core/limits.h"
 #include "skelmo/core/log.h"
 
 namespace skelmo {
@@ -99,13 +100,12 @@ bool no_writes(std::string* err, const std::string&, const std::vector<unsigned 
   return false;
 }
 
-constexpr int kMaxJsonDepth = 64;  // glTF nests about 6 deep; tinygltf recurses per level
-
-// Refuses JSON nested deeper than kMaxJsonDepth before tinygltf parses it (a deep enough nesting
-// overflows its recursive conversion of extras: SIGSEGV). [begin, end) is the JSON text.
+// Refuses JSON nested deeper than run.limits.json_depth before tinygltf parses it (a deep enough
+// nesting overflows its recursive conversion of extras: SIGSEGV). [begin, end) is the JSON text.
 void check_json_depth(const unsigned char* begin, const unsigned char* end,
                       const std::string& path) {
-  int depth = 0;
+  const int64_t max_depth = limits().json_depth;  // tinygltf recurses per level
+  int64_t depth = 0;
   bool in_string = false, escaped = false;
   for (const unsigned char* c = begin; c < end; ++c) {
     if (in_string) {
@@ -118,9 +118,10 @@ void check_json_depth(const unsigned char* begin, const unsigned char* end,
     } else if (*c == '"') {
       in_string = true;
     } else if (*c == '{' || *c == '[') {
-      if (++depth > kMaxJsonDepth)
-        throw InputError(path + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
-                         " levels (at byte " + std::to_string(c - begin) + ")");
+      if (++depth > max_depth)
+        throw InputError(path + ": JSON nested deeper than the run.limits.json_depth limit of " +
+                         std::to_string(max_depth) + " levels (at byte " +
+                         std::to_string(c - begin) + ")");
     } else if (*c == '}' || *c == ']') {
       --depth;
     }

@@ -74,7 +74,8 @@ std::string confinement_problem(const std::filesystem::path& folder, const std::
 // The asset's canonical folder, as confinement_problem takes it.
 std::filesystem::path asset_folder(const std::string& path);
 
-// The bytes of an asset file: a regular, non-empty file under 2 GiB, or an InputError naming it.
+// The bytes of an asset file: a regular, non-empty file within run.limits.file_bytes, or an
+// InputError naming it.
 std::vector<unsigned char> read_asset_bytes(const std::string& path);
 // The same checks without reading (for importers that open the file themselves).
 void check_asset_file(const std::string& path);

@@ -34,7 +34,7 @@ CLI::Validator finite_range(double min, double max);
 // --yaw: degrees about +Y, finite and within ten turns.
 CLI::Validator angle_degrees();
 
-// Applies run.* to this process (log level, threads); returns the thread count in use.
+// Applies run.* to this process (log level, limits, threads); returns the thread count in use.
 int start_program(const Config& config);
 
 // argv as given to main, recorded in run directories.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "skelmo/core/limits.h"
 #include "skelmo/core/log.h"
 #include "skelmo/core/machine.h"
 
@@ -50,6 +51,7 @@ CLI::Validator angle_degrees() {
 
 int start_program(const Config& config) {
   log::set_level(config.run.log_level);
+  set_limits(config.run.limits);
   return configure_threads(config.run.threads);
 }
 

@@ -2,30 +2,29 @@
 
 #include <torch/version.h>
 
-#include <array>
-#include <cstdio>
-#include <memory>
+#include <vector>
+
+#include "skelmo/core/subprocess.h"
 
 namespace skelmo {
 namespace {
 
-std::string run_command(const std::string& command) {
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(command.c_str(), "r"), ::pclose);
-  if (!pipe) return "";
-  std::string out;
-  std::array<char, 256> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
-  return out;
+// git's output with trailing white space trimmed, or "" where it failed.
+std::string git(const std::vector<std::string>& arguments) {
+  std::vector<std::string> argv = {"git", "-C", SKELMO_SOURCE_DIR};
+  argv.insert(argv.end(), arguments.begin(), arguments.end());
+  ProcessResult r = run_process(argv, /*keep_stderr=*/false);
+  if (r.exit_code != 0) return "";
+  while (!r.output.empty() && (r.output.back() == '\n' || r.output.back() == ' '))
+    r.output.pop_back();
+  return r.output;
 }
 
 // Asked at run time (not baked in at configure time, where it would go stale between commits).
 std::string git_commit() {
-  const std::string git = "git -C '" SKELMO_SOURCE_DIR "' ";
-  std::string commit = run_command(git + "rev-parse --verify --quiet HEAD 2>/dev/null");
+  std::string commit = git({"rev-parse", "--verify", "--quiet", "HEAD"});
   if (commit.empty()) return "unknown";
-  if (!run_command(git + "status --porcelain --untracked-files=no 2>/dev/null").empty())
-    commit += "+dirty";
+  if (!git({"status", "--porcelain", "--untracked-files=no"}).empty()) commit += "+dirty";
   return commit;
 }
 

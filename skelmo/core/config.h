@@ -51,11 +51,37 @@ struct DefaultSetter {
     visit(setter);                    \
   }
 
+// Bounds on what a program reads, checked before anything is allocated for it: a hostile or broken
+// file is refused naming the limit. Process-wide (core/limits.h); the joint, vertex and video-frame
+// limits are data.max_joints, data.max_vertices and sample.max_video_frames.
+struct LimitsConfig {
+  int64_t file_bytes, json_depth, clip_frames, image_side;
+  double video_gib;
+  SKELMO_SECTION_DEFAULTS(LimitsConfig)
+  template <class V>
+  void visit(V& v) {
+    v("file_bytes", file_bytes, int64_t(2) << 30,
+      "largest file an asset is or refers to (GLB, glTF buffer, texture); 2 GiB, rigs are MBs",
+      in_range(1, 1e12));
+    v("json_depth", json_depth, 64, "deepest nesting of a glTF's JSON (glTF nests about 6)",
+      in_range(8, 256));
+    v("clip_frames", clip_frames, 1000000,
+      "longest animation clip (glTF, BVH) in frames at its rate: a day at 12 fps",
+      in_range(1, 1e8));
+    v("image_side", image_side, 16384,
+      "largest side in pixels of an image an asset holds (an 8K frame is 7,680)",
+      in_range(16, 32768));
+    v("video_gib", video_gib, 4.0, "most memory the frames of one rendered video may take, GiB",
+      in_open_closed(0.0, 256.0));
+  }
+};
+
 struct RunConfig {
   std::string name, dir;
   int64_t seed, threads;
   Device device;
   LogLevel log_level;
+  LimitsConfig limits;
   SKELMO_SECTION_DEFAULTS(RunConfig)
   template <class V>
   void visit(V& v) {
@@ -65,6 +91,7 @@ struct RunConfig {
     v("threads", threads, 0, "CPU threads for torch and BLAS; 0 = all cores", at_least(0));
     v("device", device, Device::auto_, "compute device; auto = cuda when available");
     v("log_level", log_level, LogLevel::info, "console and run-log verbosity");
+    v.section("limits", limits, "bounds on the files and videos read (hostile input)");
   }
 };
 
@@ -372,7 +399,8 @@ struct SampleConfig {
       "which way the model takes the body to face in the video's first frame (where its point "
       "tracks start and its heading cue is measured from): front (facing the camera, as the "
       "protocol's videos), or search (the rest pose's root search's heading in frame 0, against "
-      "the silhouette; the front where the video has no plain backdrop)");
+      "the silhouette; the front where the video has no plain backdrop), whose motion then "
+      "competes with the front's by its cost against the video");
     v("ik", ik, true, "fit rotations to the generated joints (paper Sec. 5.1)");
     v("ik_iterations", ik_iterations, 150, "IK iterations (paper: 150)", in_range(1, 100000));
     v("max_video_frames", max_video_frames, 2400,

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "skelmo/core/error.h"
 
@@ -63,6 +64,18 @@ void create_directories_or_throw(const std::string& dir, const std::string& what
                      (ec ? ec.message() : std::string("exists and is not a folder")) + ")");
   if (::access(dir.c_str(), W_OK) != 0)
     throw InputError(what + " '" + dir + "': folder is not writable");
+}
+
+ScratchDir::ScratchDir(const std::string& purpose) {
+  std::random_device random;
+  path_ = std::filesystem::temp_directory_path() /
+          ("skelmo-" + purpose + "-" + std::to_string(::getpid()) + "-" + std::to_string(random()));
+  create_directories_or_throw(path_.string(), "temporary folder");
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
 }
 
 }  // namespace skelmo

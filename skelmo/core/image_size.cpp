@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "skelmo/core/error.h"
+#include "skelmo/core/limits.h"
 
 namespace skelmo {
 namespace {
@@ -48,10 +49,11 @@ ImageSize encoded_image_size(const unsigned char* b, size_t size) {
 
 void check_image_size(const unsigned char* bytes, size_t size, const std::string& where) {
   const ImageSize s = encoded_image_size(bytes, size);
-  if (s.width > kMaxImageSide || s.height > kMaxImageSide)
+  const int64_t side = limits().image_side;
+  if (s.width > side || s.height > side)
     throw InputError(where + ": " + std::to_string(s.width) + " x " + std::to_string(s.height) +
-                     " pixels, more than the " + std::to_string(kMaxImageSide) +
-                     "-pixel limit per side");
+                     " pixels, more than the run.limits.image_side limit of " +
+                     std::to_string(side) + " pixels per side");
 }
 
 }  // namespace skelmo

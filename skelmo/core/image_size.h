@@ -8,15 +8,13 @@
 
 namespace skelmo {
 
-inline constexpr int64_t kMaxImageSide = 16384;  // pixels per side: an 8K frame is 7,680
-
 struct ImageSize {
   int64_t width = 0, height = 0;  // 0 x 0: not a PNG or JPEG, or its header is cut short
 };
 ImageSize encoded_image_size(const unsigned char* bytes, size_t size);
 
-// Throws InputError "<where>: W x H pixels, more than the 16384-pixel limit per side" when the
-// header declares more than kMaxImageSide on a side.
+// Throws InputError "<where>: W x H pixels, more than the run.limits.image_side limit of 16384
+// pixels per side" when the header declares more than run.limits.image_side on a side.
 void check_image_size(const unsigned char* bytes, size_t size, const std::string& where);
 
 }  // namespace skelmo

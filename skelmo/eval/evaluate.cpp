@@ -369,14 +369,16 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
   std::map<std::string, std::vector<double>> seconds;
   nlohmann::json cases = nlohmann::json::array();
   Progress progress("eval", int64_t(infos.size()));
-  // The next case's video drives the swapped check; cases are made one ahead.
-  create_directories_or_throw(out_dir, "--out");
-  Case current = make_case(config, infos[0], options, out_dir);
+  // The next case's video drives the swapped check; cases are made one ahead. --out is made
+  // only when the results are written: a failed case leaves nothing there.
+  const ScratchDir work("eval");  // Blender's files
+  Case current = make_case(config, infos[0], options, work.path());
   std::vector<cv::Mat> first_frames;  // [cases] the contact sheet's tiles
   std::vector<std::string> labels;    // [cases] "index species" (or family)
   for (size_t i = 0; i < infos.size(); ++i) {
     std::optional<Case> next;
-    if (infos.size() > 1) next = make_case(config, infos[(i + 1) % infos.size()], options, out_dir);
+    if (infos.size() > 1)
+      next = make_case(config, infos[(i + 1) % infos.size()], options, work.path());
     nlohmann::json record = case_record(config, current, options);
     first_frames.push_back(current.model_frames.front());
     labels.push_back(std::to_string(i) + " " +
@@ -423,6 +425,7 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
     if (seconds.count(method)) r["seconds_per_case"] = to_json(summarize(seconds[method]));
   }
   results["cases"] = cases;
+  create_directories_or_throw(out_dir, "--out");
   render::write_png(
       out_dir + "/contact.png",
       render::contact_sheet(first_frames, std::min(int(first_frames.size()), 10), 96, labels));

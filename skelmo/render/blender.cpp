@@ -1,14 +1,17 @@
 #include "skelmo/render/blender.h"
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
-#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "skelmo/core/build_info.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
+#include "skelmo/core/subprocess.h"
 
 namespace skelmo::render {
 namespace {
@@ -50,17 +53,30 @@ BlenderRender render_with_blender(const std::string& glb, const std::string& out
   }
   const std::string script = blender_script();
   create_directories_or_throw(out_dir, "blender frames");
-  char command[4096];
-  std::snprintf(command, sizeof command,
-                "xvfb-run -a blender -b --factory-startup --python '%s' -- '%s' '%s' %d %d %.9g "
-                "%.9g %.9g %.9g %.9g %.9g %.9g %.9g 2>&1",
-                script.c_str(), glb.c_str(), out_dir.c_str(), size, frames, n.scale,
-                n.translation.x(), n.translation.y(), n.translation.z(), camera.eye.x(),
-                camera.eye.y(), camera.eye.z(), camera.fov_y_degrees);
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(command, "r"), ::pclose);
-  char line[4096];
-  while (pipe && std::fgets(line, sizeof line, pipe.get()))
-    if (std::sscanf(line, "SKELMO_BLENDER load_s=%lf render_s=%lf frames=%d", &r.load_s,
+  const auto number = [](double x) { return fmt::format("{:.9g}", x); };
+  const ProcessResult run = run_process({"xvfb-run",
+                                         "-a",
+                                         "blender",
+                                         "-b",
+                                         "--factory-startup",
+                                         "--python",
+                                         script,
+                                         "--",
+                                         glb,
+                                         out_dir,
+                                         std::to_string(size),
+                                         std::to_string(frames),
+                                         number(n.scale),
+                                         number(n.translation.x()),
+                                         number(n.translation.y()),
+                                         number(n.translation.z()),
+                                         number(camera.eye.x()),
+                                         number(camera.eye.y()),
+                                         number(camera.eye.z()),
+                                         number(camera.fov_y_degrees)});
+  std::istringstream lines(run.output);
+  for (std::string line; std::getline(lines, line);)
+    if (std::sscanf(line.c_str(), "SKELMO_BLENDER load_s=%lf render_s=%lf frames=%d", &r.load_s,
                     &r.render_s, &r.frames) == 3)
       r.ran = true;
   if (!r.ran) r.note = "blender ran but printed no timing (see " + script + ")";

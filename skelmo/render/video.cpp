@@ -1,5 +1,7 @@
 #include "skelmo/render/video.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include "skelmo/asset/joints_json.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
+#include "skelmo/core/limits.h"
 #include "skelmo/render/preview.h"
 #include "skelmo/render/skinned.h"
 #include "skelmo/render/views.h"
@@ -50,13 +53,13 @@ Video render_video(const SkinnedMesh& mesh, const Skeleton& skeleton, const Moti
     throw InputError("render: no frames to render (motion has " + std::to_string(motion.frames) +
                      ", asked for " + std::to_string(options.frames) + ")");
   // The frames are held in memory until written: 10,000 frames of 2048 x 2048 are 126 GB.
-  constexpr double kMaxVideoBytes = double(uint64_t(4) << 30);
-  const double bytes = double(L) * options.size * options.size * 3;
-  if (bytes > kMaxVideoBytes)
+  const double gib = double(L) * options.size * options.size * 3 / double(uint64_t(1) << 30);
+  if (gib > limits().video_gib)
     throw InputError("render: " + std::to_string(L) + " frames of " + std::to_string(options.size) +
                      " x " + std::to_string(options.size) + " pixels are " +
-                     std::to_string(int64_t(bytes / 1e9)) +
-                     " GB in memory, more than the 4 GiB limit (fewer frames or a smaller size)");
+                     std::to_string(int64_t(gib)) + " GiB in memory, more than the " +
+                     "run.limits.video_gib limit of " + fmt::format("{:g}", limits().video_gib) +
+                     " (fewer frames or a smaller size)");
   RenderMesh posed = to_render_mesh(mesh);
   check_mesh(posed);
   Rasterizer rasterizer;

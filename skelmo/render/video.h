@@ -30,8 +30,8 @@ struct Video {
 };
 
 // Renders min(options.frames, motion.frames) frames of the skinned motion.
-// Throws InputError for zero frames, a size outside [1, limit], frames over 4 GiB in all or an
-// undrawable mesh.
+// Throws InputError for zero frames, a size outside [1, limit], frames over run.limits.video_gib in
+// all or an undrawable mesh.
 Video render_video(const SkinnedMesh& mesh, const Skeleton& skeleton, const Motion& motion,
                    const VideoOptions& options, int size_limit = 4096);
 

@@ -1,9 +1,6 @@
 #include "skelmo/sample/settings.h"
 
-#include <unistd.h>
-
 #include <filesystem>
-#include <random>
 #include <sstream>
 
 #include "skelmo/core/error.h"
@@ -12,29 +9,6 @@
 
 namespace skelmo::sample {
 namespace {
-
-namespace fs = std::filesystem;
-
-// A private folder for the checkpoint's config as a layer file, removed on scope exit.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("skelmo-sample-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
-    create_directories_or_throw(path_.string(), "temporary folder");
-  }
-  ~ScratchDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 std::string number_text(double x) {
   std::ostringstream s;
@@ -64,7 +38,7 @@ ResolvedConfig resolve_sample_config(const Config& checkpoint, const std::string
   if (files.empty() && all.empty()) return {checkpoint, {base}, {}};
 
   // The config layer reads files, so the checkpoint's config becomes the first file.
-  ScratchDir scratch;
+  const ScratchDir scratch("sample");  // the checkpoint's config as a layer file
   const std::string layer = scratch.file("checkpoint-config.yaml");
   write_file_atomic(layer, dump_config(checkpoint, {"config of " + checkpoint_path}));
   std::vector<std::string> layers = {layer};

@@ -6,6 +6,7 @@
 #include "skelmo/core/config_io.h"
 #include "skelmo/core/error.h"
 #include "skelmo/core/files.h"
+#include "skelmo/core/limits.h"
 #include "skelmo/core/log.h"
 #include "skelmo/core/machine.h"
 #include "skelmo/core/run_dir.h"
@@ -47,8 +48,12 @@ std::string config_mismatch(const Config& run, int64_t step, const Config& given
   return "";
 }
 
-// Threads per process: run.threads, or the cores shared among the processes of this machine.
-int threads_for(const Config& config, const DistributedEnv& env) {
+// Applies run.* to this process (as cli::start_program, per rank): the log level (warnings only
+// beside rank 0), the limits, and the threads: run.threads, or the cores shared among the
+// processes of this machine. Returns the thread count.
+int start_rank(const Config& config, const DistributedEnv& env) {
+  log::set_level(env.rank == 0 ? config.run.log_level : LogLevel::warn);
+  set_limits(config.run.limits);
   if (config.run.threads > 0 || env.local_world_size <= 1)
     return configure_threads(config.run.threads);
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -94,8 +99,7 @@ void run_training(const TrainCommand& command) {
                      " is below the " + std::to_string(env.world_size) +
                      " processes; each needs at least one sample");
 
-  log::set_level(env.rank == 0 ? config.run.log_level : LogLevel::warn);
-  const int threads = threads_for(config, env);
+  const int threads = start_rank(config, env);
   auto logger = log::get("train");
   install_interrupt_handler();
   Distributed dist(env, config.train.dist_timeout, resolve_device(config.run.device));
