@@ -23,8 +23,6 @@ if ((sanitize)); then
   # Any report fails its test: UBSan stops at the first (-fno-sanitize-recover), ASan always.
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:check_initialization_order=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-  # Leaks inside libraries (OpenCV's libusb device list), each named in the file.
-  export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/lsan_suppressions.txt}
   ctest --preset asan -j"$(nproc)"
   echo "[test] all tests passed under ASan + UBSan in $((SECONDS - start)) s"
   exit 0

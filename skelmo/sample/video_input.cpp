@@ -75,13 +75,15 @@ class Resampler {
   std::vector<cv::Mat> frames_;
 };
 
-// Opens a video with FFmpeg (then any other backend) without the libraries' own messages on
-// stderr for files they cannot read: the error we throw says it in one line.
+// Opens a video with FFmpeg (then OpenCV's own MJPEG reader) without the libraries' own messages
+// on stderr for files they cannot read: the error we throw says it in one line. Only file
+// readers: CAP_ANY would also try the camera backends (gPhoto2 scans the USB bus for a camera
+// named like the file, and leaks what it found).
 void open_quietly(cv::VideoCapture& capture, const std::string& path) {
   ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);  // AV_LOG_QUIET; read once, at FFmpeg's first use
   const auto level = cv::utils::logging::getLogLevel();
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-  if (!capture.open(path, cv::CAP_FFMPEG)) capture.open(path, cv::CAP_ANY);
+  if (!capture.open(path, cv::CAP_FFMPEG)) capture.open(path, cv::CAP_OPENCV_MJPEG);
   cv::utils::logging::setLogLevel(level);
 }
 
