@@ -236,6 +236,8 @@ sample:
   rigid_advantage: 0.5
   # find the subject in the driving video (the foreground over its backdrop) and cut every frame to the square that frames it as the protocol frames the asset; off, or no subject found: the centred square. Off by default: its scale is off by up to 2x for a subject far from its rest pose (experiments/framing)
   frame_subject: false
+  # with frame_subject, the cut shows this many times the protocol's extent about the subject (as eval --framing), and the root search's camera frames as widely: above 1, a cut whose scale is off stays inside the framings a model trained on views saw (data.view_max_framing); must be in [0.5, 4]
+  frame_margin: 1.0
   # which way the model takes the body to face in the video's first frame (where its point tracks start and its heading cue is measured from): front (facing the camera, as the protocol's videos), or search (the rest pose's root search's heading in frame 0, against the silhouette; the front where the video has no plain backdrop), whose motion then competes with the front's by its cost against the video; one of front|search
   start_heading: front
   # fit rotations to the generated joints (paper Sec. 5.1)

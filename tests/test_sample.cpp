@@ -210,6 +210,13 @@ TEST_CASE("the subject is framed as the protocol frames the asset, whatever the 
     CHECK(std::abs(crop.width / truth - 1) < 0.2);
     CHECK(std::abs(crop.x + crop.width / 2 - size / 2.0) < 0.1 * truth);
     CHECK(std::abs(crop.y + crop.height / 2 - size / 2.0) < 0.1 * truth);
+    // With sample.frame_margin 1.5: the same square widened 1.5 times about its centre.
+    sample::SubjectFraming wide;
+    sample::cut_to_subject(video.frames, sample::rest_frame(dog.mesh, dog.skeleton, 1.5), 32,
+                           &wide);
+    CHECK(wide.crop.width == Approx(1.5 * crop.width));
+    CHECK(wide.crop.x + wide.crop.width / 2 == Approx(crop.x + crop.width / 2));
+    CHECK(wide.crop.y + wide.crop.height / 2 == Approx(crop.y + crop.height / 2));
   }
 
   // A textured backdrop that stays still (a camera on a tripod): read as the temporal median.

@@ -356,7 +356,7 @@ struct EvalConfig {
 struct SampleConfig {
   Sampler sampler;
   int64_t steps, samples, ik_iterations, max_video_frames;
-  double eta, guidance, window_overlap, rigid_advantage, ik_tolerance;
+  double eta, guidance, window_overlap, rigid_advantage, ik_tolerance, frame_margin;
   bool tracks_alone, searched_tracks, choose_by_silhouette, frame_subject, ik;
   StartHeading start_heading;
   SKELMO_SECTION_DEFAULTS(SampleConfig)
@@ -395,6 +395,12 @@ struct SampleConfig {
       "frame to the square that frames it as the protocol frames the asset; off, or no subject "
       "found: the centred square. Off by default: its scale is off by up to 2x for a subject far "
       "from its rest pose (experiments/framing)");
+    v("frame_margin", frame_margin, 1.0,
+      "with frame_subject, the cut shows this many times the protocol's extent about the subject "
+      "(as eval --framing), and the root search's camera frames as widely: above 1, a cut whose "
+      "scale is off stays inside the framings a model trained on views saw "
+      "(data.view_max_framing)",
+      in_range(0.5, 4.0));
     v("start_heading", start_heading, StartHeading::front,
       "which way the model takes the body to face in the video's first frame (where its point "
       "tracks start and its heading cue is measured from): front (facing the camera, as the "

@@ -92,8 +92,10 @@ Case make_case(const Config& config, const data::SampleInfo& info, const EvalOpt
   const int side = int(config.data.image_size);
   if (config.sample.frame_subject) {
     c.model_frames = sample::cut_to_subject(
-        c.video.frames, sample::rest_frame(c.draw.character.mesh, c.draw.character.skeleton), side,
-        &c.framing);
+        c.video.frames,
+        sample::rest_frame(c.draw.character.mesh, c.draw.character.skeleton,
+                           config.sample.frame_margin),
+        side, &c.framing);
   } else {
     for (const cv::Mat& frame : c.video.frames) {
       cv::Mat small;

@@ -253,8 +253,8 @@ std::string camera_words(const Config& config, const EvalOptions& options) {
 }
 
 // How the sampler's framing cut a case's video (sample.frame_subject), with its error: the
-// crop's side against the square the protocol frames (the rendered side over options.framing),
-// and its centre's offset in that square's sides.
+// crop's side against the square the protocol frames (the rendered side over options.framing;
+// exact: sample.frame_margin), and its centre's offset in that square's sides.
 nlohmann::json framing_record(const Case& c, const EvalOptions& options) {
   const double side = c.video.frames[0].cols, truth = side / options.framing;
   const cv::Rect2d& crop = c.framing.crop;

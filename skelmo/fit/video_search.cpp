@@ -93,7 +93,10 @@ std::optional<std::vector<render::Camera>> search_cameras(const Asset& asset,
   for (const cv::Mat& frame : frames)
     plain += plain_backdrop(frame, terms.background_threshold / 2);
   if (frames.empty() || 2 * plain < frames.size()) return std::nullopt;
-  const float fov = render::framed_fov_degrees(asset.skeleton.rest_positions(), 2.0f);
+  // The protocol's framing, or the subject's cut with its margin (sample.frame_margin).
+  const float fov = render::framed_fov_degrees(
+      asset.skeleton.rest_positions(), 2.0f,
+      config.sample.frame_subject ? float(config.sample.frame_margin) : 1.0f);
   return std::vector<render::Camera>(
       frames.size(), camera ? *camera : render::front_camera(frames[0].cols, 2.0f, 0.0f, fov));
 }

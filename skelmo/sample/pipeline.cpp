@@ -72,7 +72,8 @@ SampleJob load_job(const SampleRequest& request) {
   video.source_fps = request.video_fps;
   video.max_frames = request.max_frames;
   video.frame_limit = int(config.sample.max_video_frames);
-  if (config.sample.frame_subject) video.rest = rest_frame(job.asset.mesh, job.asset.skeleton);
+  if (config.sample.frame_subject)
+    video.rest = rest_frame(job.asset.mesh, job.asset.skeleton, config.sample.frame_margin);
   job.video = read_driving_video(request.video, video);
 
   job.device = resolve_device(config.run.device);

@@ -62,11 +62,12 @@ double median_of(std::vector<double> v) {
 
 }  // namespace
 
-RestFrame rest_frame(const SkinnedMesh& mesh, const Skeleton& skeleton) {
+RestFrame rest_frame(const SkinnedMesh& mesh, const Skeleton& skeleton, double margin) {
   // The rest mesh in the protocol's square (render/framing.h, the camera 2 m away), turned about
   // the vertical as a video's subject may be, shaded grey on black.
   constexpr int kSide = 128;
   RestFrame frame;
+  frame.margin = margin;
   if (mesh.faces.empty()) return frame;  // a skeleton alone: the defaults
   const render::Camera camera = render::front_camera(
       kSide, 2.0f, 0.0f, render::framed_fov_degrees(skeleton.rest_positions(), 2.0f));
@@ -171,8 +172,9 @@ SubjectFraming frame_subject(const std::vector<cv::Mat>& frames, double to_sourc
   }
   if (sides.empty()) return framing;
   framing.found = true;
-  const double s = median_of(sides);
-  framing.crop = {median_of(xs), median_of(ys), s, s};
+  // The protocol's square, then widened about its centre by the margin (a wider camera view).
+  const double s = median_of(sides), wide = s * rest.margin;
+  framing.crop = {median_of(xs) - (wide - s) / 2, median_of(ys) - (wide - s) / 2, wide, wide};
   return framing;
 }
 

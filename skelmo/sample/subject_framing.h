@@ -25,8 +25,9 @@ namespace skelmo::sample {
 struct RestFrame {
   cv::Rect2d front{0.25, 0.25, 0.5, 0.5};  // the front view's box, in shares of the square's side
   double widest = 0.5;  // the box's largest width over headings 0, 45, 90 and 135 degrees, shares
+  double margin = 1.0;  // the cut's square over the protocol's, about its centre (frame_margin)
 };
-RestFrame rest_frame(const SkinnedMesh& mesh, const Skeleton& skeleton);
+RestFrame rest_frame(const SkinnedMesh& mesh, const Skeleton& skeleton, double margin = 1.0);
 
 struct SubjectFraming {
   std::string backdrop;  // "borders", "temporal median" or "none" (no subject separated)
