@@ -91,11 +91,11 @@ Case make_case(const Config& config, const data::SampleInfo& info, const EvalOpt
   // What the sampler reads: the subject framed (sample.frame_subject), or the whole frame.
   const int side = int(config.data.image_size);
   if (config.sample.frame_subject) {
-    c.model_frames = sample::cut_to_subject(
-        c.video.frames,
-        sample::rest_frame(c.draw.character.mesh, c.draw.character.skeleton,
-                           config.sample.frame_margin),
-        side, &c.framing);
+    c.model_frames =
+        sample::cut_to_subject(c.video.frames,
+                               sample::rest_frame(c.draw.character.mesh, c.draw.character.skeleton,
+                                                  config.sample.frame_margin),
+                               side, &c.framing);
   } else {
     for (const cv::Mat& frame : c.video.frames) {
       cv::Mat small;
