@@ -613,13 +613,27 @@ TEST_CASE("the one-step regression mode learns motion that only the video carrie
 TEST_CASE("dropout zeroes a fraction p in training, rescales the rest, and is off in eval",
           "[model]") {
   torch::manual_seed(11);
-  const auto x = torch::ones({200, 100});
+  const auto x = torch::ones({400, 400});
   const auto y = inverted_dropout(x, 0.3, /*training=*/true);
   const double zeros = (y == 0).to(torch::kFloat).mean().item<double>();
   CHECK(zeros == Approx(0.3).margin(0.02));
   CHECK(y.mean().item<double>() == Approx(1.0).margin(0.03));
   CHECK(max_abs(y.masked_select(y != 0), torch::full({1}, 1.0 / 0.7)) < 1e-6);
   CHECK(torch::equal(inverted_dropout(x, 0.3, /*training=*/false), x));
+  // Each call draws a new mask; the seed repeats them, at any thread count.
+  const auto again = inverted_dropout(x, 0.3, /*training=*/true);
+  CHECK((again == 0).logical_xor(y == 0).to(torch::kFloat).mean().item<double>() ==
+        Approx(2 * 0.3 * 0.7).margin(0.02));
+  const int threads = torch::get_num_threads();
+  torch::set_num_threads(1);
+  torch::manual_seed(11);
+  const auto repeated = inverted_dropout(x, 0.3, /*training=*/true);
+  torch::set_num_threads(threads);
+  CHECK(torch::equal(repeated, y));
+  // Neighbouring values are independent: the mask's rows are not shifted copies of each other.
+  const auto kept = (y != 0).to(torch::kFloat);
+  const auto both = (kept.slice(1, 1) * kept.slice(1, 0, -1)).mean().item<double>();
+  CHECK(both == Approx(0.7 * 0.7).margin(0.02));
 }
 
 TEST_CASE("sampling reuses one condition, keeps padding at zero and is deterministic with DDIM",

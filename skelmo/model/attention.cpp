@@ -1,6 +1,10 @@
 #include "skelmo/model/attention.h"
 
+#include <ATen/Parallel.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -157,10 +161,50 @@ torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
   return inverted_dropout(fc2->forward(h), dropout_, is_training());
 }
 
+namespace {
+
+// A keyed 32-bit hash (Wellons' "lowbias32", twice): a counter-based random stream that any thread
+// can compute at any index, in 8-wide integer vector code.
+inline uint32_t mix32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  return x ^ (x >> 16);
+}
+
+__attribute__((target_clones("avx2", "default"))) void fill_keep_scale(float* out, int64_t begin,
+                                                                       int64_t end, uint32_t key0,
+                                                                       uint32_t key1,
+                                                                       uint32_t threshold,
+                                                                       float scale) {
+  for (int64_t i = begin; i < end; ++i)
+    out[i] = mix32(mix32(uint32_t(i) ^ key0) ^ key1) >= threshold ? scale : 0.0f;
+}
+
+}  // namespace
+
+torch::Tensor dropout_keep_scale(torch::IntArrayRef sizes, double p,
+                                 const torch::TensorOptions& options) {
+  TORCH_CHECK(p >= 0.0 && p < 1.0, "dropout: p ", p, " must be in [0, 1)");
+  // The key comes from torch's generator, so torch::manual_seed makes the masks repeatable.
+  const auto key = torch::randint(std::numeric_limits<int32_t>::max(), {2}, torch::kLong);
+  const auto k = key.accessor<int64_t, 1>();
+  auto keep = torch::empty(sizes, options.dtype(torch::kFloat));
+  const int64_t n = keep.numel();
+  TORCH_CHECK(n <= std::numeric_limits<uint32_t>::max(), "dropout: ", n, " values is too many");
+  const auto threshold = uint32_t(std::min(p * 4294967296.0, 4294967295.0));
+  const float scale = float(1.0 / (1.0 - p));
+  float* out = keep.data_ptr<float>();
+  at::parallel_for(0, n, 1 << 16, [&](int64_t begin, int64_t end) {
+    fill_keep_scale(out, begin, end, uint32_t(k[0]), uint32_t(k[1]), threshold, scale);
+  });
+  return keep.to(options.dtype());
+}
+
 torch::Tensor inverted_dropout(const torch::Tensor& x, double p, bool training) {
   if (!training || p <= 0.0) return x;
-  const auto keep = (torch::rand_like(x) >= p).to(x.dtype());
-  return x * keep * (1.0 / (1.0 - p));
+  return x * dropout_keep_scale(x.sizes(), p, x.options());
 }
 
 torch::Tensor sinusoidal_embedding(const torch::Tensor& positions, int64_t dim) {

@@ -87,9 +87,16 @@ class MlpImpl : public torch::nn::Module {
 };
 TORCH_MODULE(Mlp);
 
-// Inverted dropout in training (x [...] -> same). Same contract as torch::dropout, about 3x
-// faster on CPU here: LibTorch 1.13's bernoulli path costs ~20% of a small.yaml step.
+// Inverted dropout in training (x [...] -> same): x times dropout_keep_scale. Same contract as
+// torch::dropout; LibTorch 1.13 without MKL draws its random numbers on one thread (uniform_
+// and bernoulli_ were 10-20% of a small.yaml step).
 torch::Tensor inverted_dropout(const torch::Tensor& x, double p, bool training);
+
+// A dropout mask of `sizes`: 0 with probability p, else 1 / (1 - p), from a counter-based hash
+// keyed by two draws of torch's generator (repeatable under torch::manual_seed, the same at any
+// thread count), filled in parallel.
+torch::Tensor dropout_keep_scale(torch::IntArrayRef sizes, double p,
+                                 const torch::TensorOptions& options);
 
 // Sinusoidal embedding of positions or timesteps: positions [N] (any dtype) -> [N, C] float.
 torch::Tensor sinusoidal_embedding(const torch::Tensor& positions, int64_t dim);
