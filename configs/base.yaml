@@ -69,6 +69,8 @@ data:
   max_render_size: 2048
   # probability that a training sample's skeleton is augmented (joints removed or inserted); must be in [0, 1]
   topology_augment: 0.0
+  # probability that a training sample's model is told the wrong start heading, as the sampler's search gets it wrong (sample.start_heading = search): the body mirrored (-h) or its back taken for its front (180 - h); its point tracks start there too, the motion is the true one; must be in [0, 1]
+  heading_error: 0.0
   # point tracks (model.tracks) follow the whole clip from its first frame and a window takes its rows of them (how far each spot has moved since the clip began), rather than starting at the window's first frame; needs model.tracks
   clip_tracks: false
   # folder written by `skelmo import` (index.json and GLBs) whose characters' clips join the dataset beside the zoo; empty: none

@@ -213,6 +213,22 @@ TEST_CASE("dataset build: a random view turns the motion and moves the camera; s
     CHECK(b.start_heading == Approx(heading * M_PI / 180).margin(1e-6));
     const Batch batch = collate({b}, BatchOptions::from(config.data), {1});
     CHECK(batch.inputs.start_heading[0].item<float>() == Approx(b.start_heading));
+    // data.heading_error: told a heading a silhouette cannot tell from the truth (mirrored, or
+    // the back for the front), the true motion kept; every seed one of the two, both seen.
+    BatchOptions mistaken = BatchOptions::training(config.data);
+    mistaken.heading_error = 1;
+    mistaken.random_crop = false;
+    std::set<int> kinds;
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+      const Batch told = collate({b}, mistaken, {seed});
+      const double h = b.start_heading, t = told.inputs.start_heading[0].item<float>();
+      const bool mirrored = std::abs(t + h) < 1e-5;
+      const bool back = std::abs(std::remainder(t - (M_PI - h), 2 * M_PI)) < 1e-5;
+      CHECK((mirrored || back));
+      kinds.insert(mirrored ? 0 : 1);
+      CHECK(torch::equal(told.motion, batch.motion));
+    }
+    CHECK(kinds.size() == 2);
     // The same character and motion, turned about the vertical (x' = x cos + z sin) ...
     REQUIRE(a.positions.size() == b.positions.size());
     const float c = std::cos(heading * float(M_PI) / 180),

@@ -102,7 +102,7 @@ struct DataConfig {
   int64_t zoo_count, shard_size, jpeg_quality, workers;
   int64_t fps, frames, image_size, views, view_size, vertex_samples, max_joints, max_vertices,
       max_render_size;
-  double topology_augment;
+  double topology_augment, heading_error;
   bool clip_tracks;
   std::string real_root;
   int64_t real_count;
@@ -145,6 +145,12 @@ struct DataConfig {
       in_range(16, 16384));
     v("topology_augment", topology_augment, 0.0,
       "probability that a training sample's skeleton is augmented (joints removed or inserted)",
+      in_range(0.0, 1.0));
+    v("heading_error", heading_error, 0.0,
+      "probability that a training sample's model is told the wrong start heading, as the "
+      "sampler's search gets it wrong (sample.start_heading = search): the body mirrored (-h) or "
+      "its back taken for its front (180 - h); its point tracks start there too, the motion is "
+      "the true one",
       in_range(0.0, 1.0));
     v("clip_tracks", clip_tracks, false,
       "point tracks (model.tracks) follow the whole clip from its first frame and a window takes "

@@ -1,6 +1,7 @@
 #include "skelmo/data/batch.h"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -259,6 +260,16 @@ void write_roots(Batch& batch, int64_t b, const Sample& s, const Window& w) {
         roots[b][l][r][c] = s.roots[size_t((w.start + l) * 12 + r * 4 + c)];
 }
 
+// With probability p the start heading h the model is told (and its tracks start from) becomes
+// one a silhouette cannot tell from it: mirrored (-h) or the back taken for the front (180 - h).
+void mistake_heading(Sample& s, double p, std::mt19937_64& rng) {
+  if (p <= 0.0 || std::uniform_real_distribution<double>(0.0, 1.0)(rng) >= p) return;
+  const float h = s.start_heading;
+  s.start_heading = std::bernoulli_distribution(0.5)(rng)
+                        ? -h
+                        : float(std::remainder(M_PI - double(h), 2.0 * M_PI));
+}
+
 }  // namespace
 
 BatchOptions BatchOptions::from(const DataConfig& data) {
@@ -275,6 +286,7 @@ BatchOptions BatchOptions::training(const DataConfig& data) {
   options.random_crop = true;
   options.topology_augment = data.topology_augment;
   options.image_augment = true;
+  options.heading_error = data.heading_error;
   return options;
 }
 
@@ -337,6 +349,7 @@ Batch collate(std::vector<Sample> samples, const BatchOptions& options,
   int64_t J = 0;
   for (int64_t b = 0; b < B; ++b) {
     Sample& s = samples[size_t(b)];
+    mistake_heading(s, options.heading_error, rngs[size_t(b)]);
     if (s.num_views() != N || s.num_vertices() != V)
       throw InputError(s.info.id + ": " + std::to_string(s.num_views()) + " views and " +
                        std::to_string(s.num_vertices()) + " vertices, the batch has " +

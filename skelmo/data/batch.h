@@ -19,6 +19,7 @@ struct BatchOptions {
   double topology_augment = 0.0;  // probability of dropping 10-30% of end joints or
                                   // inserting a joint on a bone (AnyTop)
   bool image_augment = false;     // light colour jitter of video and views
+  double heading_error = 0.0;     // probability of a wrong start heading (data.heading_error)
   bool clip_tracks = false;       // point tracks over the clip up to the window (inputs.tracks)
   int window_start = -1;          // a fixed window start (the sampler's windows); -1: above
   static BatchOptions from(const DataConfig& data);      // sizes from the config, no augmentation
