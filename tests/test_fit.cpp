@@ -21,6 +21,7 @@
 #include "skelmo/render/video.h"
 #include "skelmo/render/views.h"
 #include "skelmo/zoo/character.h"
+#include "skelmo/zoo/motion.h"
 
 using namespace skelmo;
 using namespace skelmo::fit;
@@ -283,6 +284,34 @@ TEST_CASE("foreground mask of a rendered frame matches the rasterizer's coverage
     CHECK(double(both) / either > 0.95);
   }
   CHECK_THROWS_WITH(foreground_mask(cv::Mat(8, 8, CV_8U), 24), Contains("8-bit RGB"));
+}
+
+TEST_CASE("search_framing finds how widely the video is framed, and the search then keeps depth",
+          "[fit]") {
+  // A zoo quadruped walking, framed as the protocol frames it and at 2 and 4 times that extent;
+  // the search is started from the true motion, as from a model that read the video right.
+  const zoo::Character dog = zoo::make_character(zoo::Family::quadruped, 2);
+  const Motion walk = zoo::make_motion(dog, zoo::MotionKind::walk, 5, 16);
+  const Asset asset = make_asset("dog", dog.skeleton, dog.mesh);
+  const JointPositions truth = joint_positions(dog.skeleton, walk);
+  const Config config;
+  for (const float extent : {1.0f, 2.0f, 4.0f}) {
+    const render::Video video = framed_video(dog, walk, 128, extent);
+    const auto cameras = search_cameras(asset, video.frames, config);
+    REQUIRE(cameras);
+    const FramedCameras framed = search_framing(*cameras, asset, video.frames, walk, config);
+    const auto error = [&](const std::vector<render::Camera>& through) {
+      const Motion found = search_start_root(through, asset, video.frames, walk, config);
+      return eval::mpjpe(joint_positions(dog.skeleton, found), truth);
+    };
+    const double protocol = error(*cameras), chosen = error(framed.cameras);
+    INFO("extent " << extent << ": framing found " << framed.framing << "; the search's MPJPE "
+                   << protocol << " through the protocol's camera, " << chosen << " through it");
+    CHECK(std::abs(std::log2(framed.framing / extent)) < 0.3);  // the nearest step of sqrt(2)
+    CHECK(framed.cameras[0].fx == Approx((*cameras)[0].fx / framed.framing));
+    CHECK(chosen < 0.05);
+    if (extent > 1) CHECK(chosen < 0.5 * protocol);
+  }
 }
 
 TEST_CASE("sample.start_heading = search: the rest pose's search finds which way frame 0 faces",

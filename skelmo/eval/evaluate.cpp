@@ -43,6 +43,7 @@ struct Prediction {
   std::vector<sample::CandidateCosts> costs;  // [K] the model's candidates, or empty
   std::vector<std::array<Motion, 3>> candidates;  // [K] their motions
   double start_heading_degrees = 0;               // the model's: where it took frame 0 to face
+  double search_framing = 1;                      // the candidates' (fit::search_framing)
   double seconds = 0;
 };
 
@@ -89,6 +90,7 @@ class ModelMethod {
     p.costs = a.costs;
     p.candidates = a.candidates;
     p.start_heading_degrees = a.start_heading * 180 / M_PI;
+    p.search_framing = a.framing;
     p.seconds = seconds_since(start);  // the swapped run below is a check, not part of the method
     if (partner) {
       std::vector<cv::Mat> frames = partner->model_frames;
@@ -399,6 +401,8 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
       record["seconds"][method] = p.seconds;
       if (method == "model" && config.sample.start_heading == StartHeading::search)
         record["start_heading_degrees"] = p.start_heading_degrees;
+      if (method == "model" && config.sample.choose_by_silhouette)
+        record["search_framing"] = p.search_framing;
       seconds[method].push_back(p.seconds);
     }
     if (options.rerig && model) {

@@ -1,5 +1,7 @@
 #include "skelmo/fit/video_search.h"
 
+#include <limits>
+
 #include "skelmo/fit/foreground.h"
 #include "skelmo/fit/root_search.h"
 #include "skelmo/fit/tracks.h"
@@ -82,7 +84,56 @@ RootSearchOptions start_search_options() {
   return o;
 }
 
+// Every `step`-th frame of a motion, from frame 0.
+Motion every_nth_frame(const Motion& motion, int step) {
+  Motion out;
+  out.fps = motion.fps / float(step);
+  out.joints = motion.joints;
+  for (int l = 0; l < motion.frames; l += step, ++out.frames) {
+    out.root_translations.push_back(motion.root_translations[size_t(l)]);
+    for (int j = 0; j < motion.joints; ++j) out.rotations.push_back(motion.rotation(l, j));
+  }
+  return out;
+}
+
+template <class T>
+std::vector<T> every_nth(const std::vector<T>& items, int step) {
+  std::vector<T> out;
+  for (size_t i = 0; i < items.size(); i += size_t(step)) out.push_back(items[i]);
+  return out;
+}
+
 }  // namespace
+
+std::vector<render::Camera> widened(std::vector<render::Camera> cameras, float framing) {
+  for (render::Camera& c : cameras) {
+    c.fx /= framing;
+    c.fy /= framing;
+  }
+  return cameras;
+}
+
+FramedCameras search_framing(const std::vector<render::Camera>& cameras, const Asset& asset,
+                             const std::vector<cv::Mat>& frames, const Motion& start,
+                             const Config& config) {
+  // Every 4th frame: the framing is the clip's, and a quarter of the frames tell it.
+  constexpr int kStep = 4;
+  const std::vector<cv::Mat> some_frames = every_nth(frames, kStep);
+  const Motion some_start = every_nth_frame(start, kStep);
+  const OptimizeOptions terms = search_terms(config);
+  FramedCameras best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const float framing : {0.71f, 1.0f, 1.41f, 2.0f, 2.83f, 4.0f}) {
+    const std::vector<render::Camera> some = every_nth(widened(cameras, framing), kStep);
+    const Motion found = search_root(asset.skeleton, asset.mesh, some_start, some, some_frames,
+                                     start_search_options(), terms);
+    const double cost =
+        video_costs(asset.skeleton, asset.mesh, some, some_frames, {found}, terms)[0];
+    if (cost < best_cost) best_cost = cost, best.framing = framing;
+  }
+  best.cameras = widened(cameras, best.framing);
+  return best;
+}
 
 std::optional<std::vector<render::Camera>> search_cameras(const Asset& asset,
                                                           const std::vector<cv::Mat>& frames,

@@ -62,6 +62,25 @@ Motion search_start_root(const std::vector<render::Camera>& cameras, const Asset
                          const std::vector<cv::Mat>& frames, const Motion& start,
                          const Config& config);
 
+// `cameras` with their field of view widened `framing` times (tan of the half angle; the frame
+// then spans that many times the extent it did, as eval --framing renders).
+std::vector<render::Camera> widened(std::vector<render::Camera> cameras, float framing);
+
+// The video's framing, which a user's camera leaves unknown (nearer or farther than the
+// protocol's, another lens, a cut whose scale is off): `cameras` (search_cameras') widened by
+// each of 0.71-4 in steps of sqrt(2), `start` (the model's motion) searched through each
+// (search_start_root, every 4th frame), the one of least video cost kept. A search through the
+// wrong framing turns the scale into depth and travel: views-v2's sampler at framing 2 was 1.38x
+// the rest pose's MPJPE through the protocol's camera, 0.79x through the true framing's
+// (experiments/framing).
+struct FramedCameras {
+  float framing = 1;                    // the widening chosen
+  std::vector<render::Camera> cameras;  // [F] `cameras` widened so
+};
+FramedCameras search_framing(const std::vector<render::Camera>& cameras, const Asset& asset,
+                             const std::vector<cv::Mat>& frames, const Motion& start,
+                             const Config& config);
+
 // projected_tracks of the search's motion, in the data.image_size px video.
 torch::Tensor searched_tracks(const RootSearch& search, const Asset& asset,
                               const std::vector<float>& rest, const Config& config);

@@ -77,18 +77,26 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
   }
   if (!candidate || !search) return a;
 
+  // The candidates' searches see the video through the framing that explains it best with output
+  // 0's motion (fit::search_framing); the rest pose's search is redone through it where it is
+  // not the protocol's.
   start = Clock::now();
+  const fit::FramedCameras framed =
+      fit::search_framing(search->cameras, asset, frames, a.solved[0].motion, config);
+  const std::vector<render::Camera>& cameras = framed.cameras;
+  a.framing = framed.framing;
   ik::IkResult rigid;
   rigid.motion = search->motion;
+  if (framed.framing != 1.0f)
+    if (const auto again = fit::search_video(asset, rest.rest, frames, config, &cameras[0]))
+      rigid.motion = again->motion;
   rigid.positions = joint_positions(asset.skeleton, rigid.motion);
   for (size_t k = 0; k < a.solved.size(); ++k) {
     ik::IkResult searched = a.solved[k];
-    searched.motion =
-        fit::search_start_root(search->cameras, asset, frames, a.solved[k].motion, config);
+    searched.motion = fit::search_start_root(cameras, asset, frames, a.solved[k].motion, config);
     searched.positions = joint_positions(asset.skeleton, searched.motion);
-    const std::vector<double> c =
-        fit::video_costs(search->cameras, asset, frames,
-                         {a.solved[k].motion, searched.motion, rigid.motion}, config);
+    const std::vector<double> c = fit::video_costs(
+        cameras, asset, frames, {a.solved[k].motion, searched.motion, rigid.motion}, config);
     a.costs.push_back({c[0], c[1], c[2]});
     a.candidates.push_back({a.solved[k].motion, searched.motion, rigid.motion});
     // Articulation first: the rest pose turned and moved must explain the video clearly better

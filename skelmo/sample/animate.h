@@ -14,6 +14,8 @@
 //                                  better of the two (a whole body turning, which the model
 //                                  misses; a rigidly turned rest pose fits any outline a little).
 //                                Otherwise the cheaper of the first two, ties to the model.
+//                                Their searches and costs see the video through the framing
+//                                that explains it best (fit::search_framing).
 // The rest pose's search runs once per video before the model (also for searched tracks and the
 // search_offset representation's origin); a video without a plain backdrop skips every search
 // (no silhouette): the tracks then follow spots, the outputs are the model's.
@@ -42,6 +44,9 @@ struct Animation {
   // Radians output 0's model took frame 0 to face (sample.start_heading = search: the search's
   // frame-0 heading, or 0 where the motion generated facing the camera explains the video better)
   float start_heading = 0;
+  // With the candidates: how many times wider than the protocol's framing the candidates'
+  // searches took the video to be (fit::search_framing)
+  float framing = 1;
   double search_seconds = 0, ik_seconds = 0;
 };
 

@@ -142,6 +142,11 @@ Animation run_job(SampleJob& job) {
         "sample {}: {} (video costs: the model's {:.4f}, with its root searched {:.4f}, the "
         "root search's {:.4f})",
         k, a.sources[k], a.costs[k].model, a.costs[k].searched, a.costs[k].search);
+  if (!a.costs.empty())
+    logger->info(
+        "the candidates' searches took the video framed {:.2f} times as wide as the "
+        "protocol's (fit::search_framing)",
+        a.framing);
   if (a.searched) logger->info("root search {:.1f} s", a.search_seconds);
   if (config.sample.start_heading == StartHeading::search)
     logger->info("the body taken to face {:.0f} degrees in frame 0 (sample.start_heading)",
@@ -231,7 +236,8 @@ nlohmann::json write_job(SampleJob& job, const Animation& result) {
         {"start_heading",
          {{"mode", to_string(config.sample.start_heading)},
           {"degrees", result.start_heading * 180 / M_PI}}},
-        {"video_costs", costs}}},
+        {"video_costs", costs},
+        {"search_framing", result.framing}}},
       {"joints_json", ik ? "ik: the exported motion's joints (exact bone lengths)"
                          : "generated: the joints before IK (sample.ik = false), moved with the "
                            "searched root or the root search's where outputs.sources says so; "
