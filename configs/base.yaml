@@ -234,8 +234,8 @@ sample:
   searched_tracks: false
   # output, for each sampled motion, the candidate that explains the video's silhouette best (sample/animate.h): the model's motion, the same with its root turned and moved per frame to the silhouette at a cost, or the rest pose turned and moved where it explains it clearly better; videos without a plain backdrop keep the model's
   choose_by_silhouette: true
-  # choose_by_silhouette takes the rest pose turned and moved only where its video cost is below this share of the better articulated candidate's (0: never; 1: whenever lower); calibrated on the val cases (experiments/root-search); must be in [0, 1]
-  rigid_advantage: 0.5
+  # choose_by_silhouette takes the rest pose turned and moved only where its video cost is below this share of the better articulated candidate's (0: never; 1: whenever lower); calibrated on the val cases (experiments/root-search, experiments/framing); must be in [0, 1]
+  rigid_advantage: 0.35
   # find the subject in the driving video (the foreground over its backdrop) and cut every frame to the square that frames it as the protocol frames the asset; off, or no subject found: the centred square. Off by default: its scale is off by up to 2x for a subject far from its rest pose (experiments/framing)
   frame_subject: false
   # with frame_subject, the cut shows this many times the protocol's extent about the subject (as eval --framing), and the root search's camera frames as widely: above 1, a cut whose scale is off stays inside the framings a model trained on views saw (data.view_max_framing); must be in [0.5, 4]

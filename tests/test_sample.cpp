@@ -512,8 +512,9 @@ TEST_CASE("sample.choose_by_silhouette keeps the candidate that explains the vid
   const double model_error = skelmo::eval::mpjpe(model_only.solved[0].positions, video.joints);
   const double chosen_error = skelmo::eval::mpjpe(chosen.solved[0].positions, video.joints);
   const sample::CandidateCosts& c = chosen.costs[0];
-  INFO("video costs: model " << c.model << ", searched " << c.searched << ", search " << c.search
-                             << "; MPJPE model " << model_error << ", output " << chosen_error);
+  INFO("framing " << chosen.framing << "; video costs: model " << c.model << ", searched "
+                  << c.searched << ", search " << c.search << "; MPJPE model " << model_error
+                  << ", output " << chosen_error);
   // The random model's pose is no fish's: the rest pose turned explains the turn far better.
   CHECK(c.search < config.sample.rigid_advantage * std::min(c.model, c.searched));
   CHECK(chosen.sources[0] == "root search");

@@ -391,10 +391,10 @@ struct SampleConfig {
       "best (sample/animate.h): the model's motion, the same with its root turned and moved "
       "per frame to the silhouette at a cost, or the rest pose turned and moved where it "
       "explains it clearly better; videos without a plain backdrop keep the model's");
-    v("rigid_advantage", rigid_advantage, 0.5,
+    v("rigid_advantage", rigid_advantage, 0.35,
       "choose_by_silhouette takes the rest pose turned and moved only where its video cost is "
       "below this share of the better articulated candidate's (0: never; 1: whenever lower); "
-      "calibrated on the val cases (experiments/root-search)",
+      "calibrated on the val cases (experiments/root-search, experiments/framing)",
       in_range(0.0, 1.0));
     v("frame_subject", frame_subject, false,
       "find the subject in the driving video (the foreground over its backdrop) and cut every "

@@ -119,17 +119,23 @@ FramedCameras search_framing(const std::vector<render::Camera>& cameras, const A
   // Every 4th frame: the framing is the clip's, and a quarter of the frames tell it.
   constexpr int kStep = 4;
   const std::vector<cv::Mat> some_frames = every_nth(frames, kStep);
-  const Motion some_start = every_nth_frame(start, kStep);
+  // The model's motion and the rest pose: a model that misreads the pose (a whole body turning,
+  // an untrained one) must not choose a framing that only its wrong pose fits.
+  const std::vector<Motion> starts = {
+      every_nth_frame(start, kStep),
+      every_nth_frame(Motion::rest(asset.skeleton, start.frames, start.fps), kStep)};
   const OptimizeOptions terms = search_terms(config);
   FramedCameras best;
   double best_cost = std::numeric_limits<double>::infinity();
   for (const float framing : {0.71f, 1.0f, 1.41f, 2.0f, 2.83f, 4.0f}) {
     const std::vector<render::Camera> some = every_nth(widened(cameras, framing), kStep);
-    const Motion found = search_root(asset.skeleton, asset.mesh, some_start, some, some_frames,
-                                     start_search_options(), terms);
-    const double cost =
-        video_costs(asset.skeleton, asset.mesh, some, some_frames, {found}, terms)[0];
-    if (cost < best_cost) best_cost = cost, best.framing = framing;
+    for (const Motion& some_start : starts) {
+      const Motion found = search_root(asset.skeleton, asset.mesh, some_start, some, some_frames,
+                                       start_search_options(), terms);
+      const double cost =
+          video_costs(asset.skeleton, asset.mesh, some, some_frames, {found}, terms)[0];
+      if (cost < best_cost) best_cost = cost, best.framing = framing;
+    }
   }
   best.cameras = widened(cameras, best.framing);
   return best;
