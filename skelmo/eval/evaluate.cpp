@@ -305,6 +305,14 @@ nlohmann::json protocol_record(const Config& config, const EvalOptions& options,
   return protocol;
 }
 
+// What the sampler chose for a case besides its motions: where it took frame 0 to face
+// (sample.start_heading = search) and the framing its candidates' searches took.
+void record_choices(const Config& config, const Prediction& p, nlohmann::json& record) {
+  if (config.sample.start_heading == StartHeading::search)
+    record["start_heading_degrees"] = p.start_heading_degrees;
+  if (config.sample.choose_by_silhouette) record["search_framing"] = p.search_framing;
+}
+
 }  // namespace
 
 std::vector<data::SampleInfo> eval_cases(const Config& config, Split split, int64_t limit) {
@@ -399,10 +407,7 @@ nlohmann::json evaluate(const Config& config, const EvalOptions& options,
         record["metrics"][method][name] = values;
       }
       record["seconds"][method] = p.seconds;
-      if (method == "model" && config.sample.start_heading == StartHeading::search)
-        record["start_heading_degrees"] = p.start_heading_degrees;
-      if (method == "model" && config.sample.choose_by_silhouette)
-        record["search_framing"] = p.search_framing;
+      if (method == "model") record_choices(config, p, record);
       seconds[method].push_back(p.seconds);
     }
     if (options.rerig && model) {
