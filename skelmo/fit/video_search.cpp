@@ -127,7 +127,10 @@ FramedCameras search_framing(const std::vector<render::Camera>& cameras, const A
   const OptimizeOptions terms = search_terms(config);
   FramedCameras best;
   double best_cost = std::numeric_limits<double>::infinity();
-  for (const float framing : {0.71f, 1.0f, 1.41f, 2.0f, 2.83f, 4.0f}) {
+  // Never tighter than the protocol's (which frames the rest pose with a margin): a body turning
+  // rigidly fits a little better a little nearer, and its search then moves it in depth (two zoo
+  // test fish turns taken to 0.71: the rest pose's search 0.35 off instead of 0.05).
+  for (const float framing : {1.0f, 1.41f, 2.0f, 2.83f, 4.0f}) {
     const std::vector<render::Camera> some = every_nth(widened(cameras, framing), kStep);
     for (const Motion& some_start : starts) {
       const Motion found = search_root(asset.skeleton, asset.mesh, some_start, some, some_frames,
