@@ -306,11 +306,11 @@ nlohmann::json protocol_record(const Config& config, const EvalOptions& options,
 }
 
 // What the sampler chose for a case besides its motions: where it took frame 0 to face
-// (sample.start_heading = search) and the framing its candidates' searches took.
+// (sample.start_heading = search) and, where the candidates ran, the framing their searches took.
 void record_choices(const Config& config, const Prediction& p, nlohmann::json& record) {
   if (config.sample.start_heading == StartHeading::search)
     record["start_heading_degrees"] = p.start_heading_degrees;
-  if (config.sample.choose_by_silhouette) record["search_framing"] = p.search_framing;
+  if (!p.costs.empty()) record["search_framing"] = p.search_framing;
 }
 
 }  // namespace

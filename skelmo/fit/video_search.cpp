@@ -1,5 +1,6 @@
 #include "skelmo/fit/video_search.h"
 
+#include <algorithm>
 #include <limits>
 
 #include "skelmo/fit/foreground.h"
@@ -116,29 +117,39 @@ std::vector<render::Camera> widened(std::vector<render::Camera> cameras, float f
 FramedCameras search_framing(const std::vector<render::Camera>& cameras, const Asset& asset,
                              const std::vector<cv::Mat>& frames, const Motion& start,
                              const Config& config) {
-  // Every 4th frame: the framing is the clip's, and a quarter of the frames tell it.
-  constexpr int kStep = 4;
-  const std::vector<cv::Mat> some_frames = every_nth(frames, kStep);
+  // About six frames spread over the clip: the framing is the clip's, a few frames tell it, and
+  // the cost then stays the same for a clip of any length.
+  constexpr int kFrames = 6;
+  const int step = std::max(1, (int(frames.size()) + kFrames - 1) / kFrames);
+  const std::vector<cv::Mat> some_frames = every_nth(frames, step);
   // The model's motion and the rest pose: a model that misreads the pose (a whole body turning,
   // an untrained one) must not choose a framing that only its wrong pose fits.
   const std::vector<Motion> starts = {
-      every_nth_frame(start, kStep),
-      every_nth_frame(Motion::rest(asset.skeleton, start.frames, start.fps), kStep)};
+      every_nth_frame(start, step),
+      every_nth_frame(Motion::rest(asset.skeleton, start.frames, start.fps), step)};
   const OptimizeOptions terms = search_terms(config);
-  FramedCameras best;
-  double best_cost = std::numeric_limits<double>::infinity();
-  // Never tighter than the protocol's (which frames the rest pose with a margin): a body turning
-  // rigidly fits a little better a little nearer, and its search then moves it in depth (two zoo
-  // test fish turns taken to 0.71: the rest pose's search 0.35 off instead of 0.05).
-  for (const float framing : {1.0f, 1.41f, 2.0f, 2.83f, 4.0f}) {
-    const std::vector<render::Camera> some = every_nth(widened(cameras, framing), kStep);
+  const auto cost_at = [&](float framing) {
+    const std::vector<render::Camera> some = every_nth(widened(cameras, framing), step);
+    double least = std::numeric_limits<double>::infinity();
     for (const Motion& some_start : starts) {
       const Motion found = search_root(asset.skeleton, asset.mesh, some_start, some, some_frames,
                                        start_search_options(), terms);
-      const double cost =
-          video_costs(asset.skeleton, asset.mesh, some, some_frames, {found}, terms)[0];
-      if (cost < best_cost) best_cost = cost, best.framing = framing;
+      least = std::min(
+          least, video_costs(asset.skeleton, asset.mesh, some, some_frames, {found}, terms)[0]);
     }
+    return least;
+  };
+  // From the protocol's framing outward while the cost falls (it falls toward the video's framing
+  // and rises past it). Never tighter than the protocol's (which frames the rest pose with a
+  // margin): a body turning rigidly fits a little better a little nearer, and its search then
+  // moves it in depth (two zoo test fish turns taken to 0.71: the rest pose's search 0.35 off
+  // instead of 0.05).
+  FramedCameras best;
+  double best_cost = cost_at(best.framing);
+  for (const float framing : {1.41f, 2.0f, 2.83f, 4.0f}) {
+    const double cost = cost_at(framing);
+    if (cost >= best_cost) break;
+    best_cost = cost, best.framing = framing;
   }
   best.cameras = widened(cameras, best.framing);
   return best;

@@ -68,8 +68,9 @@ std::vector<render::Camera> widened(std::vector<render::Camera> cameras, float f
 
 // The video's framing, which a user's camera leaves unknown (nearer or farther than the
 // protocol's, another lens, a cut whose scale is off): `cameras` (search_cameras') widened by
-// each of 1-4 in steps of sqrt(2), `start` (the model's motion) and the rest pose searched
-// through each (search_start_root, every 4th frame), the one of least video cost kept. A search
+// 1, then sqrt(2) times more as long as the video cost falls (up to 4), `start` (the model's
+// motion) and the rest pose searched through each (search_start_root, on about six frames spread
+// over the clip), the one of least video cost kept. A search
 // through the wrong framing turns the scale into depth and travel: views-v2's sampler at framing 2
 // was 1.38x the rest pose's MPJPE through the protocol's camera, 0.79x through the true framing's
 // (experiments/framing).
