@@ -65,10 +65,13 @@ done
 echo "== skelmo sample on the demo's clip (the bundled model, every default stage)"
 $skelmo zoo sample --family humanoid --motion walk --seed 7 --frames 40 --out "$runs/demo/character" >/dev/null
 $skelmo zoo sample --family humanoid --motion walk --seed 11 --frames 40 --out "$runs/demo/driver" >/dev/null
-for i in $(seq "$reps"); do
+for i in $(seq "$reps"); do  # its default steps (DDIM-1), and DDIM-50 as the target has it
   $skelmo sample --checkpoint experiments/real-characters/model.pt \
     --asset "$runs/demo/character/character.glb" --video "$runs/demo/driver/video.mp4" \
     --out "$runs/demo/sample-$i" >/dev/null 2>&1
+  $skelmo sample --checkpoint experiments/real-characters/model.pt --steps 50 \
+    --asset "$runs/demo/character/character.glb" --video "$runs/demo/driver/video.mp4" \
+    --out "$runs/demo/ddim50-$i" >/dev/null 2>&1
 done
 
 echo "== the sampler per stage against the optimization baseline, on the demo's size and on 43 joints / 6,225 vertices"

@@ -62,16 +62,25 @@ def step_rows(runs):
     return rows, parts, summary
 
 
-def sampler_rows(runs):
-    demo = min((load(p) for p in sorted(runs.glob("demo/sample-*/sample.json"))),
-               key=lambda r: r["seconds"]["total"])
+def demo_row(runs, pattern, target):
+    """The fastest of the demo's repeated `skelmo sample` runs matching `pattern`."""
+    demo = min((load(p) for p in sorted(runs.glob(pattern))), key=lambda r: r["seconds"]["total"])
     s = demo["seconds"]
     stages = ", ".join(f"{k} {v:.2f}" for k, v in s.items() if k != "total")
-    rows = [row(f"`skelmo sample`, the demo's clip ({demo['asset']['joints']} joints, "
-                f"{demo['asset']['vertices']} vertices, {demo['frames']} frames, DDIM "
-                f"{demo['steps']}), end to end (s)", f"{s['total']:.2f} ({stages})", "<= 3",
-                s["total"] <= 3)]
-    summary = {"demo": s}
+    label = (f"`skelmo sample`, the demo's clip ({demo['asset']['joints']} joints, "
+             f"{demo['asset']['vertices']} vertices, {demo['frames']} frames, DDIM "
+             f"{demo['steps']}), end to end (s)")
+    if target is None:
+        return row(label, f"{s['total']:.2f} ({stages})"), s
+    return row(label, f"{s['total']:.2f} ({stages})", f"<= {target:g}", s["total"] <= target), s
+
+
+def sampler_rows(runs):
+    # The issue's target is at DDIM-50; the bundled model's default (DDIM-1) beside it.
+    default_row, default = demo_row(runs, "demo/sample-*/sample.json", None)
+    ddim50_row, ddim50 = demo_row(runs, "demo/ddim50-*/sample.json", 3.0)
+    rows = [ddim50_row, default_row]
+    summary = {"demo": ddim50, "demo_default": default}
     for name, target in (("sample-24", None), ("sample-43", 4.0)):
         r = load(runs / name / "results.json")
         total = r["rows"][0]["seconds"]["total"]

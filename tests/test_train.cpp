@@ -297,16 +297,29 @@ TEST_CASE("export: the EMA weights (or the raw ones) with the config, without th
   const auto weights = [](const torch::nn::Module& m) {
     return torch::nn::utils::parameters_to_vector(m.parameters());
   };
-  const LoadedModel exported = export_model(path, dir.path("model.pt"));
-  CHECK(exported.step == 9);
+  export_model(load_model(path), dir.path("model.pt"));
   const LoadedModel reloaded = load_model(dir.path("model.pt"));
   CHECK(reloaded.step == 9);
   CHECK(reloaded.config == config);
   CHECK(torch::equal(weights(*reloaded.model), weights(*ema)));
   CHECK_FALSE(CheckpointFile(dir.path("model.pt")).has_ema());
   CHECK(fs::file_size(dir.path("model.pt")) < fs::file_size(path) / 2);
-  export_model(path, dir.path("raw.pt"), false);
+  export_model(load_model(path, false), dir.path("raw.pt"));
   CHECK(torch::equal(weights(*load_model(dir.path("raw.pt")).model), weights(*raw)));
+
+  // Sampling settings layered on at export; what the model depends on refused, nothing written.
+  const test::Run layered = test::run_skelmo("export --checkpoint " + path + " --out " +
+                                             dir.path("fast.pt") + " --set sample.steps=3");
+  REQUIRE(layered.code == 0);
+  const LoadedModel fast = load_model(dir.path("fast.pt"));
+  CHECK(fast.config.sample.steps == 3);
+  CHECK(fast.config.model.dim == config.model.dim);
+  CHECK(torch::equal(weights(*fast.model), weights(*ema)));
+  const test::Run refused = test::run_skelmo("export --checkpoint " + path + " --out " +
+                                             dir.path("x.pt") + " --set model.dim=8");
+  CHECK(refused.code == 2);
+  CHECK_THAT(refused.err, Contains("model.dim: the checkpoint has"));
+  CHECK_FALSE(fs::exists(dir.path("x.pt")));
 
   const test::Run missing =
       test::run_skelmo("export --checkpoint " + dir.path("none.pt") + " --out " + dir.path("x.pt"));

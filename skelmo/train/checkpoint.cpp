@@ -300,12 +300,9 @@ LoadedModel load_model(const std::string& checkpoint_or_run_dir, bool ema) {
   return {file.config(), model, file.state().step, path};
 }
 
-LoadedModel export_model(const std::string& checkpoint_or_run_dir, const std::string& out,
-                         bool ema) {
-  LoadedModel loaded = load_model(checkpoint_or_run_dir, ema);
+void export_model(const LoadedModel& loaded, const std::string& out) {
   const TrainState state = CheckpointFile(loaded.path).state();
   save_checkpoint(out, {&loaded.config, &state, loaded.model.ptr().get(), nullptr, nullptr});
-  return loaded;
 }
 
 bool fixes_the_model(const std::string& key) {

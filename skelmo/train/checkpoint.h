@@ -91,11 +91,10 @@ struct LoadedModel {
 };
 LoadedModel load_model(const std::string& checkpoint_or_run_dir, bool ema = true);
 
-// A checkpoint for sampling and evaluation only: the config, the state and the EMA weights (or
-// the raw ones, ema = false) as its model; no optimizer, about a quarter of the size. Atomic.
-// Returns the model that was written.
-LoadedModel export_model(const std::string& checkpoint_or_run_dir, const std::string& out,
-                         bool ema = true);
+// `loaded` (load_model's: the EMA weights or the raw ones) as a checkpoint for sampling and
+// evaluation only: its config (the file's, or a sampling config layered over it), the state of
+// the file it was read from and its weights; no optimizer, about a quarter of the size. Atomic.
+void export_model(const LoadedModel& loaded, const std::string& out);
 
 // Whether a config key fixes what a model's weights mean, so that a checkpoint's config and a
 // config used with its model must agree on it: model.*, diffusion.* but cond_dropout and
