@@ -238,7 +238,8 @@ nlohmann::json write_job(SampleJob& job, const Animation& result) {
           {"degrees", result.start_heading * 180 / M_PI}}},
         {"video_costs", costs},
         // null where the candidates did not run (no plain backdrop, choose_by_silhouette off)
-        {"search_framing", result.costs.empty() ? nlohmann::json() : nlohmann::json(result.framing)}}},
+        {"search_framing",
+         result.costs.empty() ? nlohmann::json() : nlohmann::json(result.framing)}}},
       {"joints_json", ik ? "ik: the exported motion's joints (exact bone lengths)"
                          : "generated: the joints before IK (sample.ik = false), moved with the "
                            "searched root or the root search's where outputs.sources says so; "
