@@ -31,10 +31,9 @@ void run_export(const ExportArgs& args) {
     throw InputError("--out " + args.out + ": no folder '" + folder.string() + "'");
   train::LoadedModel loaded =
       train::load_model(args.run.empty() ? args.checkpoint : args.run, !args.no_ema);
-  if (!args.sampling.files.empty() || !args.sampling.overrides.empty())
-    loaded.config = sample::resolve_sample_config(loaded.config, loaded.path, args.sampling.files,
-                                                  args.sampling.overrides, {})
-                        .config;
+  loaded.config = sample::resolve_sample_config(loaded.config, loaded.path, args.sampling.files,
+                                                args.sampling.overrides, {})
+                      .config;  // the checkpoint's as it is without -c and --set
   train::export_model(loaded, args.out);
   log::get("export")->info("{} (step {}, {} weights) -> {} ({:.1f} MB)", loaded.path, loaded.step,
                            args.no_ema ? "raw" : "EMA", args.out,
