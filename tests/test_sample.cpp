@@ -251,6 +251,43 @@ TEST_CASE("the subject is framed as the protocol frames the asset, whatever the 
   CHECK(padded.at<cv::Vec3b>(19, 19) == cv::Vec3b(0, 0, 0));
 }
 
+TEST_CASE("zoomed brings a widely framed subject to the protocol's scale, wherever it stands",
+          "[sample]") {
+  // A zoo quadruped walking, framed as the protocol frames it and showing twice that extent, at
+  // 128 px both; the wide one also moved 12 px right and down (a subject off the frame's centre).
+  const skelmo::zoo::Character dog = skelmo::zoo::make_character(skelmo::zoo::Family::quadruped, 2);
+  const skelmo::Motion walk = skelmo::zoo::make_motion(dog, skelmo::zoo::MotionKind::walk, 5, 8);
+  const skelmo::render::Video near = framed_video(dog, walk, 128),
+                              wide = framed_video(dog, walk, 128, 2);
+  std::vector<cv::Mat> off;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 12, 0, 1, 12);
+  for (const cv::Mat& frame : wide.frames) {
+    cv::Mat moved;
+    cv::warpAffine(frame, moved, shift, frame.size(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+    off.push_back(moved);
+  }
+  const auto box = [](const cv::Mat& frame) {  // the foreground's
+    return cv::Rect2d(cv::boundingRect(skelmo::fit::foreground_mask(frame, 24)));
+  };
+  for (const auto* frames : std::vector<const std::vector<cv::Mat>*>{&wide.frames, &off}) {
+    const std::vector<cv::Mat> zoomed =
+        sample::zoomed(*frames, 2, sample::rest_frame(dog.mesh, dog.skeleton));
+    REQUIRE(zoomed.size() == near.frames.size());
+    CHECK(zoomed[0].size() == near.frames[0].size());
+    for (size_t l = 0; l < zoomed.size(); ++l) {
+      const cv::Rect2d truth = box(near.frames[l]), got = box(zoomed[l]), was = box((*frames)[l]);
+      INFO("frame " << l << ": the subject's box " << got << " zoomed, " << was << " as it was, "
+                    << truth << " framed as the protocol frames it");
+      CHECK(got.height / truth.height == Approx(1).margin(0.15));  // the scale, less edge blur
+      CHECK(got.width / truth.width == Approx(1).margin(0.15));
+      CHECK(was.height / truth.height < 0.6);
+      const cv::Point2d centre(got.x + got.width / 2, got.y + got.height / 2),
+          true_centre(truth.x + truth.width / 2, truth.y + truth.height / 2);
+      CHECK(cv::norm(centre - true_centre) < 0.1 * truth.height);
+    }
+  }
+}
+
 TEST_CASE("driving video: centre crop, resize, RGB, resampling, frames folders", "[sample]") {
   // A 60x40 BGR frame: blue left third, green middle, red right third.
   cv::Mat frame(40, 60, CV_8UC3, cv::Scalar(0, 255, 0));

@@ -4,6 +4,7 @@
 
 #include "skelmo/core/stopwatch.h"
 #include "skelmo/fit/video_search.h"
+#include "skelmo/sample/subject_framing.h"
 
 namespace skelmo::sample {
 
@@ -18,6 +19,23 @@ void move_with_root(JointPositions& p, const Skeleton& skeleton, const Motion& f
         local_transform(skeleton, to, l, 0) * local_transform(skeleton, from, l, 0).inverse();
     for (int j = 0; j < p.joints; ++j) p.at(l, j) = (move * p.at(l, j).homogeneous()).head<3>();
   }
+}
+
+// A subject framed more widely than the protocol's reads better brought to its scale (the model
+// alone on the real test characters at framing 4: 1.26x the rest pose's MPJPE as it is, 0.82x
+// zoomed; experiments/framing): a.generated again from `frames` zoomed to `framing`, facing as
+// output 0 was chosen to, the time of both passes kept.
+void generate_nearer(Animation& a, model::SkelMoModelImpl& model,
+                     const diffusion::GaussianDiffusion& diffusion, const Asset& asset,
+                     data::Sample rest, const std::vector<cv::Mat>& frames, float framing,
+                     const GenerateOptions& options, c10::Device device) {
+  rest.start_heading = a.start_heading;
+  const std::vector<cv::Mat> near_frames =
+      zoomed(frames, framing, rest_frame(asset.mesh, asset.skeleton));
+  Generated near = generate(model, diffusion, rest, near_frames, options, device);
+  near.condition_seconds += a.generated.condition_seconds;
+  near.sampling_seconds += a.generated.sampling_seconds;
+  a.generated = std::move(near);
 }
 
 }  // namespace
@@ -85,6 +103,12 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
       fit::search_framing(search->cameras, asset, frames, a.solved[0].motion, config);
   const std::vector<render::Camera>& cameras = framed.cameras;
   a.framing = framed.framing;
+  a.search_seconds += seconds_since(start);
+  if (framed.framing > 1.0f) {  // the model reads the subject at its scale (generate_nearer)
+    generate_nearer(a, model, diffusion, asset, first, frames, framed.framing, options, device);
+    a.solved = solve(a.generated);
+  }
+  start = Clock::now();
   ik::IkResult rigid;
   rigid.motion = search->motion;
   if (framed.framing != 1.0f)

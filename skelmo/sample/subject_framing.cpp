@@ -201,4 +201,22 @@ cv::Mat crop_square(const cv::Mat& frame, const cv::Rect2d& crop, int size) {
   return out;
 }
 
+std::vector<cv::Mat> zoomed(const std::vector<cv::Mat>& frames, double framing,
+                            const RestFrame& rest) {
+  const int S = frames[0].cols;
+  const double side = S / framing;
+  cv::Rect2d crop((S - side) / 2, (S - side) / 2, side, side);  // the centre without a subject
+  for (const cv::Mat& frame : frames) {
+    const cv::Rect2d box = subject_box(fit::foreground_mask(frame, kThreshold));
+    if (box.area() <= 0) continue;
+    // The first box's centre where the rest box's centre sits in the protocol's square.
+    crop.x = box.x + box.width / 2 - (rest.front.x + rest.front.width / 2) * side;
+    crop.y = box.y + box.height / 2 - (rest.front.y + rest.front.height / 2) * side;
+    break;
+  }
+  std::vector<cv::Mat> out;
+  for (const cv::Mat& frame : frames) out.push_back(crop_square(frame, crop, S));
+  return out;
+}
+
 }  // namespace skelmo::sample

@@ -59,4 +59,12 @@ cv::Rect2d centre_square(int width, int height);
 // `frame` cut to `crop` (pixels past its edge repeat the edge) and resized to size x size.
 cv::Mat crop_square(const cv::Mat& frame, const cv::Rect2d& crop, int size);
 
+// `frames` [F] (RGB, one square size, a plain backdrop) seen `framing` times nearer: each cut to
+// the square of 1/framing its side that puts the subject's box in the first frame it is found in
+// where the protocol's camera puts the rest mesh's (`rest`, margin unused; the centred square
+// where no subject is found), and resized back. With the framing the silhouette search found
+// (fit::search_framing), the model reads the subject at the scale and place it was trained on.
+std::vector<cv::Mat> zoomed(const std::vector<cv::Mat>& frames, double framing,
+                            const RestFrame& rest);
+
 }  // namespace skelmo::sample
