@@ -22,7 +22,7 @@ void move_with_root(JointPositions& p, const Skeleton& skeleton, const Motion& f
 }
 
 // A subject framed more widely than the protocol's reads better brought to its scale (the model
-// alone on the real test characters at framing 4: 1.26x the rest pose's MPJPE as it is, 0.82x
+// alone on the real test characters at framing 4: 1.26x the rest pose's MPJPE as it is, 0.94x
 // zoomed; experiments/framing): a.generated again from `frames` zoomed to `framing`, facing as
 // output 0 was chosen to, the time of both passes kept.
 void generate_nearer(Animation& a, model::SkelMoModelImpl& model,
