@@ -55,6 +55,13 @@ cv::Rect2d subject_box(const cv::Mat& mask) {
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
+// The top-left corner of the square of `side` that puts `box`'s centre where the rest box's
+// centre sits in the protocol's square (same pixels as `box`).
+cv::Point2d square_corner(const cv::Rect2d& box, const RestFrame& rest, double side) {
+  return {box.x + box.width / 2 - (rest.front.x + rest.front.width / 2) * side,
+          box.y + box.height / 2 - (rest.front.y + rest.front.height / 2) * side};
+}
+
 double median_of(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
   return v[v.size() / 2];
@@ -163,11 +170,9 @@ SubjectFraming frame_subject(const std::vector<cv::Mat>& frames, double to_sourc
     if (int(sides.size()) < kFramesForCrop) {
       const double side = std::max(box.height / rest.front.height, box.width / rest.widest);
       sides.push_back(side * to_source);
-      // The box's centre sits where the rest box's centre sits in the protocol's square.
-      xs.push_back((box.x + box.width / 2 - (rest.front.x + rest.front.width / 2) * side) *
-                   to_source);
-      ys.push_back((box.y + box.height / 2 - (rest.front.y + rest.front.height / 2) * side) *
-                   to_source);
+      const cv::Point2d corner = square_corner(box, rest, side);
+      xs.push_back(corner.x * to_source);
+      ys.push_back(corner.y * to_source);
     }
   }
   if (sides.empty()) return framing;
@@ -209,9 +214,8 @@ std::vector<cv::Mat> zoomed(const std::vector<cv::Mat>& frames, double framing,
   for (const cv::Mat& frame : frames) {
     const cv::Rect2d box = subject_box(fit::foreground_mask(frame, kThreshold));
     if (box.area() <= 0) continue;
-    // The first box's centre where the rest box's centre sits in the protocol's square.
-    crop.x = box.x + box.width / 2 - (rest.front.x + rest.front.width / 2) * side;
-    crop.y = box.y + box.height / 2 - (rest.front.y + rest.front.height / 2) * side;
+    const cv::Point2d corner = square_corner(box, rest, side);  // placed by the first box
+    crop.x = corner.x, crop.y = corner.y;
     break;
   }
   std::vector<cv::Mat> out;
