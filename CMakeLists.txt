@@ -136,6 +136,7 @@ set(SKELMO_IK_SOURCES
 set(SKELMO_DATA_SOURCES
   skelmo/data/build.cpp
   skelmo/data/dataset.cpp
+  skelmo/data/proportions.cpp
   skelmo/data/real_source.cpp
   skelmo/data/sample.cpp
   skelmo/data/stats.cpp

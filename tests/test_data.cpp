@@ -15,6 +15,7 @@
 #include "skelmo/core/tensor_file.h"
 #include "skelmo/data/build.h"
 #include "skelmo/data/loader.h"
+#include "skelmo/data/proportions.h"
 #include "skelmo/data/real_source.h"
 #include "skelmo/fit/tracks.h"
 #include "skelmo/model/representation.h"
@@ -355,6 +356,126 @@ TEST_CASE("dataset build: imported characters join the zoo, split by species; re
   CHECK(real == 300);
   config.data.real_root = dir.path("nowhere");
   CHECK_THROWS_WITH(plan_real(config, config.data.real_root), Catch::Contains("no index.json"));
+}
+
+TEST_CASE("proportioned: bones scaled in mirrored pairs, the skin following, normalized again",
+          "[data]") {
+  CHECK(unsided_name("Bovidae_FrontCalf_left") == "bovidae frontcalf");
+  CHECK(unsided_name("Bovidae_FrontCalf_right") == "bovidae frontcalf");
+  CHECK(unsided_name("l_femur") == "femur");
+  CHECK(unsided_name("Boar_Hip_Left") == "boar hip");
+  CHECK(unsided_name("LeftArm") == "arm");
+  CHECK(unsided_name("Bip01 R Thigh") == "bip01 thigh");
+  CHECK(unsided_name("leg") == "leg");
+
+  // A root with a left and a right two-bone leg, a vertex at each joint and at each bone's middle,
+  // each carried wholly by the bone's upper joint (a leaf carries its own).
+  Skeleton skeleton;
+  skeleton.names = {"hip", "thigh_L", "shin_L", "thigh_R", "shin_R"};
+  skeleton.parents = {-1, 0, 1, 0, 3};
+  skeleton.rest_local.resize(5);
+  skeleton.rest_local[1].translation = {0.2f, -0.4f, 0};
+  skeleton.rest_local[2].translation = {0, -0.3f, 0.1f};
+  skeleton.rest_local[3].translation = {-0.2f, -0.4f, 0};
+  skeleton.rest_local[4].translation = {0, -0.3f, 0.1f};
+  const std::vector<Eigen::Vector3f> joints = skeleton.rest_positions();
+  SkinnedMesh mesh;
+  std::vector<int> carrier;  // per vertex
+  auto add = [&](const Eigen::Vector3f& at, int joint) {
+    mesh.vertices.push_back(at);
+    mesh.add_influences({{joint, 1.0f}});
+    carrier.push_back(joint);
+  };
+  for (int j = 0; j < 5; ++j) add(joints[size_t(j)], j);
+  for (int j : {1, 3}) {
+    add((joints[size_t(j)] + joints[size_t(j) + 1]) / 2, j);  // middle of the thigh's bone
+    add(joints[size_t(j) + 1], j);                            // the knee, carried by the thigh
+  }
+  mesh.faces = {{0, 1, 2}};
+  mesh.face_materials = {0};
+  mesh.materials.resize(1);
+  mesh.bind_to_rest(skeleton.rest_global());
+  const Motion motion = test::bend(skeleton, 4);
+
+  const Proportioned same = proportioned(skeleton, mesh, motion, 0, 1);
+  CHECK(same.mesh.vertices == mesh.vertices);
+  CHECK(same.motion.root_translations == motion.root_translations);
+
+  const float spread = 0.3f;
+  int changed = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    const Proportioned p = proportioned(skeleton, mesh, motion, spread, seed);
+    const std::vector<Eigen::Vector3f> moved = p.skeleton.rest_positions();
+    // Largest side 1 and centred: normalized as imported characters are.
+    Eigen::Vector3f lo = p.mesh.vertices[0], hi = lo;
+    for (const auto& v : p.mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    CHECK((hi - lo).maxCoeff() == Approx(1.0f).margin(1e-5));
+    CHECK(((hi + lo) / 2).norm() < 1e-5f);
+    // Each bone's length over its length before: the normalization's scale times the bone's
+    // factor, alike on the two sides, and every factor within exp(+-spread) of every other.
+    std::vector<float> ratio(5, 0);
+    for (int j = 1; j < 5; ++j) {
+      const int parent = skeleton.parents[size_t(j)];
+      ratio[size_t(j)] = (moved[size_t(j)] - moved[size_t(parent)]).norm() /
+                         (joints[size_t(j)] - joints[size_t(parent)]).norm();
+    }
+    CHECK(ratio[1] == Approx(ratio[3]).epsilon(1e-4));
+    CHECK(ratio[2] == Approx(ratio[4]).epsilon(1e-4));
+    CHECK(ratio[2] / ratio[1] <= std::exp(2 * spread) * 1.0001f);
+    CHECK(ratio[2] / ratio[1] >= std::exp(-2 * spread) / 1.0001f);
+    if (std::abs(ratio[2] / ratio[1] - 1) > 0.01f) ++changed;
+    // The skin follows: the joints' vertices stay on their joints, the middle of a bone stays in
+    // its middle, and the knee carried by the thigh lands on the moved knee.
+    for (int j = 0; j < 5; ++j)
+      CHECK((p.mesh.vertices[size_t(j)] - moved[size_t(j)]).norm() < 1e-5f);
+    for (int k = 0; k < 2; ++k) {
+      const int j = k == 0 ? 1 : 3;
+      CHECK((p.mesh.vertices[size_t(5 + 2 * k)] - (moved[size_t(j)] + moved[size_t(j) + 1]) / 2)
+                .norm() < 1e-5f);
+      CHECK((p.mesh.vertices[size_t(6 + 2 * k)] - moved[size_t(j) + 1]).norm() < 1e-5f);
+    }
+    // The motion keeps its rotations and its root path its direction (scaled with the body).
+    CHECK(p.motion.rotations == motion.rotations);
+    const Eigen::Vector3f path = motion.root_translations[3] - motion.root_translations[0];
+    const Eigen::Vector3f moved_path =
+        p.motion.root_translations[3] - p.motion.root_translations[0];
+    CHECK(moved_path.norm() > 0);
+    CHECK(moved_path.normalized().dot(path.normalized()) == Approx(1.0f).margin(1e-5));
+  }
+  CHECK(changed >= 6);  // the draws do change the proportions
+}
+
+TEST_CASE("dataset build: data.real_proportions reshapes train windows only", "[data]") {
+  test::TempDir dir;
+  test::write_import(dir, {{"adder", "adder"}, {"boa", "boa"}, {"cobra", "cobra"}});
+  Config config = small_data_config();
+  config.data.real_root = dir.path("import");
+  config.data.real_test_species = {"boa"};
+  config.data.real_val_species = {"cobra"};
+  config.data.real_test_fraction = 0;
+  config.data.val_fraction = 0;
+  config.data.real_count = 9;
+  config.data.zoo_count = 0;
+  build_dataset(config, zoo_build(dir.path("as-imported"), 0));
+  config.data.real_proportions = 0.3;
+  build_dataset(config, zoo_build(dir.path("reshaped"), 0));
+  const auto a = Dataset::open(dir.path("as-imported")), b = Dataset::open(dir.path("reshaped"));
+  REQUIRE(a->samples().size() == 9);
+  int train = 0;
+  for (int64_t i = 0; i < int64_t(a->samples().size()); ++i) {
+    const Sample before = a->read(i), after = b->read(i);
+    REQUIRE(before.info.id == after.info.id);
+    if (before.info.split == Split::train) {
+      ++train;
+      CHECK(before.rest != after.rest);
+      CHECK(before.video != after.video);
+    } else {
+      CHECK(before.rest == after.rest);
+      CHECK(before.video == after.video);
+    }
+  }
+  CHECK(train > 0);
+  CHECK(train < 9);
 }
 
 TEST_CASE("collate pads mixed joint counts with correct masks", "[data]") {

@@ -107,7 +107,7 @@ struct DataConfig {
   std::string real_root;
   int64_t real_count;
   Names real_test_species, real_val_species;
-  double real_test_fraction;
+  double real_test_fraction, real_proportions;
   double view_share, view_max_elevation, view_max_framing;
   SKELMO_SECTION_DEFAULTS(DataConfig)
   template <class V>
@@ -171,6 +171,11 @@ struct DataConfig {
       "share of the other imported characters held out for test (paper Sec. 5.1: unseen "
       "characters of seen families); data.val_fraction more go to val",
       in_range(0.0, 0.5));
+    v("real_proportions", real_proportions, 0.0,
+      "spread of the proportion augmentation of imported training characters: each bone (a "
+      "left/right pair alike) scaled by exp(u * spread), u uniform in [-1, 1], drawn anew per "
+      "window; 0: the characters as imported (val and test windows always are)",
+      in_range(0.0, 1.0));
     v("view_share", view_share, 0.0,
       "share of the samples `skelmo dataset build` renders from a random view (the motion turned "
       "by a heading drawn from the whole circle, the camera raised by up to "

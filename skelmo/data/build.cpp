@@ -16,6 +16,7 @@
 #include "skelmo/core/log.h"
 #include "skelmo/core/progress.h"
 #include "skelmo/data/dataset.h"
+#include "skelmo/data/proportions.h"
 #include "skelmo/data/real_source.h"
 #include "skelmo/render/framing.h"
 #include "skelmo/render/video.h"
@@ -229,6 +230,7 @@ Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item
   const Skeleton* skeleton = nullptr;
   const SkinnedMesh* mesh = nullptr;
   zoo::Character character;
+  Proportioned reshaped;
   Motion motion;
   if (item.asset < 0) {
     ZooDraw draw = draw_zoo(item.info, int(data.frames), float(data.fps));
@@ -242,6 +244,13 @@ Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item
                     item.info.frames);
     skeleton = &asset.skeleton;
     mesh = &asset.mesh;
+    if (item.info.split == Split::train && data.real_proportions > 0) {
+      reshaped = proportioned(asset.skeleton, asset.mesh, motion, float(data.real_proportions),
+                              zoo::mix_seed(item.info.seed, 6));
+      skeleton = &reshaped.skeleton;
+      mesh = &reshaped.mesh;
+      motion = std::move(reshaped.motion);
+    }
   }
   sample.info.joints = skeleton->num_joints();
   const View view = random_view(data, rng);
@@ -291,6 +300,7 @@ nlohmann::json build_parameters(const Config& config, const BuildOptions& option
             {"real_test_species", d.real_test_species},
             {"real_val_species", d.real_val_species},
             {"real_test_fraction", d.real_test_fraction}}},
+          {"real_proportions", d.real_proportions},
           {"random_views",
            {{"share", d.view_share},
             {"max_elevation", d.view_max_elevation},

@@ -16,16 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// FNV-1a: a seed from a name that is the same on every machine (std::hash is not promised to be).
-uint64_t name_seed(const std::string& name) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : name) h = (h ^ c) * 1099511628211ull;
-  return h;
-}
-
 // Unseen species first, then held-out characters of the other species.
 void assign_split(SampleInfo& info, const DataConfig& data, const std::string& character) {
-  const float u = zoo::Rng(zoo::mix_seed(name_seed(character), 91)).uniform();
+  const float u = zoo::Rng(zoo::mix_seed(zoo::name_seed(character), 91)).uniform();
   auto set = [&](Split split, const char* reason) {
     info.split = split;
     info.split_reason = reason;
@@ -87,7 +80,7 @@ PlanItem make_window(const Config& config, const Character& c, const ClipInfo& c
                     : clip.name;
   info.source = c.file;
   info.species = c.species;
-  info.seed = zoo::mix_seed(uint64_t(config.run.seed), name_seed(id));
+  info.seed = zoo::mix_seed(uint64_t(config.run.seed), zoo::name_seed(id));
   info.clip = clip.index;
   info.start_frame = start;
   info.frames = std::min(int(config.data.frames), clip_frames - start);

@@ -4,6 +4,7 @@
 // standard libraries), so a seed gives the same character and motion everywhere.
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace skelmo::zoo {
@@ -32,6 +33,13 @@ inline uint64_t mix_seed(uint64_t seed, uint64_t salt) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
+}
+
+// FNV-1a: a seed from a name that is the same on every machine (std::hash is not promised to be).
+inline uint64_t name_seed(const std::string& name) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : name) h = (h ^ c) * 1099511628211ull;
+  return h;
 }
 
 }  // namespace skelmo::zoo
