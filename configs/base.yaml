@@ -83,6 +83,8 @@ data:
   real_val_species: ["wolf", "goat", "hawk"]
   # share of the other imported characters held out for test (paper Sec. 5.1: unseen characters of seen families); data.val_fraction more go to val; must be in [0, 0.5]
   real_test_fraction: 0.1
+  # spread of the proportion augmentation of imported training characters: each bone (a left/right pair alike) scaled by exp(u * spread), u uniform in [-1, 1], drawn anew per window; 0: the characters as imported (val and test windows always are); must be in [0, 1]
+  real_proportions: 0.0
   # share of the samples `skelmo dataset build` renders from a random view (the motion turned by a heading drawn from the whole circle, the camera raised by up to data.view_max_elevation and framed by up to data.view_max_framing times the protocol's extent); the others get the protocol's front camera (0: all, as the benchmark); must be in [0, 1]
   view_share: 0.0
   # largest camera elevation of a random view, in degrees (drawn uniformly from 0); must be in [0, 80]
