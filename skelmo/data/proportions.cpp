@@ -85,8 +85,10 @@ Proportioned proportioned(const Skeleton& skeleton, const SkinnedMesh& mesh, con
   if (!out.mesh.normals.empty())
     out.mesh.normals = render::vertex_normals(out.mesh.vertices, out.mesh.faces);
 
-  // Normalized again (no turn: the rotations stay), the root's path moved and scaled with it.
-  const Normalization n = compute_normalization(out.mesh.vertices);
+  // Normalized again as imports are (the rest vertices, or the joints where there is no mesh; no
+  // turn, so the rotations stay), the root's path moved and scaled with it.
+  const Normalization n = compute_normalization(
+      out.mesh.vertices.empty() ? out.skeleton.rest_positions() : out.mesh.vertices);
   apply_normalization(n, out.skeleton, out.mesh);
   for (Eigen::Vector3f& t : out.motion.root_translations) t = n.scale * t + n.translation;
   out.mesh.bind_to_rest(out.skeleton.rest_global());
