@@ -596,50 +596,6 @@ TEST_CASE("sample.choose_by_silhouette keeps the candidate that explains the vid
   CHECK(unsearched.costs.empty());
 }
 
-TEST_CASE("sample.choose_by_silhouette: a side view turns the model's motion to the side",
-          "[sample]") {
-  const auto& f = fixture();
-  auto loaded = skelmo::train::load_model(f.checkpoint);
-  // A zoo quadruped idling side-on to the camera (frame 0 turned 90 degrees): the random model
-  // knows nothing of the view; the rest pose's search turns to the side after frame 0.
-  const auto dog = skelmo::zoo::make_character(skelmo::zoo::Family::quadruped, 2);
-  const float side = float(M_PI) / 2;
-  const skelmo::Motion idle = skelmo::turned_about_vertical(
-      dog.skeleton, skelmo::zoo::make_motion(dog, skelmo::zoo::MotionKind::idle, 5, 12), side);
-  const skelmo::render::Video video = framed_video(dog, idle, 96);
-  skelmo::Asset asset;
-  asset.path = "dog";
-  asset.skeleton = dog.skeleton;
-  asset.mesh = dog.mesh;
-  skelmo::Config config = f.config;
-  config.sample.choose_by_silhouette = true;
-  config.sample.rigid_advantage = 0;  // the model's articulation, whatever the rest pose's fit
-  const auto rest = sample::rest_sample(asset, config);
-  const skelmo::diffusion::GaussianDiffusion diffusion(config.diffusion);
-  auto options = sample::GenerateOptions::from(config);
-  options.diffusion.steps = 2;
-  const sample::Animation a = sample::animate(*loaded.model, diffusion, asset, rest, video.frames,
-                                              options, config, torch::kCPU);
-  REQUIRE(a.candidates.size() == 1);
-  const skelmo::Motion& model = a.candidates[0][0];
-  const skelmo::Motion& output = a.solved[0].motion;
-  const auto heading_off = [&](const skelmo::Motion& m) {
-    return std::abs(
-               std::remainder(skelmo::root_heading(dog.skeleton, m, 0) - side, 2 * float(M_PI))) *
-           180 / float(M_PI);
-  };
-  INFO("frame 0 heading off the truth: model " << heading_off(model) << " deg, output "
-                                               << heading_off(output) << " deg, search "
-                                               << heading_off(a.candidates[0][2]) << " deg");
-  CHECK(a.sources[0] == "model searched");
-  CHECK(heading_off(model) > 45);
-  CHECK(heading_off(output) < 30);
-  // Turned, not re-posed: the model's articulation is kept.
-  for (int l = 0; l < model.frames; ++l)
-    for (int j = 1; j < model.joints; ++j)
-      REQUIRE(output.rotation(l, j).isApprox(model.rotation(l, j)));
-}
-
 TEST_CASE("model.representation=search_offset: a model that adds nothing gives the search's motion",
           "[sample]") {
   // The fixture's fish turning side-on, longer than one window; a model whose output layer is

@@ -1,6 +1,5 @@
 #include "skelmo/sample/animate.h"
 
-#include <cmath>
 #include <optional>
 
 #include "skelmo/core/stopwatch.h"
@@ -20,37 +19,6 @@ void move_with_root(JointPositions& p, const Skeleton& skeleton, const Motion& f
         local_transform(skeleton, to, l, 0) * local_transform(skeleton, from, l, 0).inverse();
     for (int j = 0; j < p.joints; ++j) p.at(l, j) = (move * p.at(l, j).homogeneous()).head<3>();
   }
-}
-
-// How far `to` faces from `from` about the vertical, radians in (-pi, pi]: the circular mean over
-// frames of their root headings' difference.
-float mean_turn(const Skeleton& skeleton, const Motion& from, const Motion& to) {
-  double sin_sum = 0, cos_sum = 0;
-  for (int l = 0; l < from.frames; ++l) {
-    const float d = root_heading(skeleton, to, l) - root_heading(skeleton, from, l);
-    sin_sum += std::sin(d), cos_sum += std::cos(d);
-  }
-  return float(std::atan2(sin_sum, cos_sum));
-}
-
-// The model's motion `model` [F] with its root searched against the video (fit::search_start_root).
-// A model that never saw a side view reads one as a front one, and a search from its root stays
-// near its heading; the rest pose's search `rigid` turns to the side (after frame 0, which it
-// holds to the camera at a cost). Where the two face more than kTurnToSearch apart over the
-// clip, the model's motion turned by that much is searched too, and the one whose silhouette
-// explains the video better is kept (ties: the model's own heading).
-Motion search_model_root(const std::vector<render::Camera>& cameras, const Asset& asset,
-                         const std::vector<cv::Mat>& frames, const Motion& model,
-                         const Motion& rigid, const Config& config) {
-  constexpr float kTurnToSearch = float(M_PI) / 6;  // 30 degrees
-  Motion searched = fit::search_start_root(cameras, asset, frames, model, config);
-  const float turn = mean_turn(asset.skeleton, model, rigid);
-  if (std::abs(turn) < kTurnToSearch) return searched;
-  Motion turned = fit::search_start_root(
-      cameras, asset, frames, turned_about_vertical(asset.skeleton, model, turn), config);
-  const std::vector<double> c =
-      fit::video_costs(cameras, asset, frames, {searched, turned}, config);
-  return c[1] < c[0] ? std::move(turned) : std::move(searched);
 }
 
 // A subject framed more widely than the protocol's reads better brought to its scale (the model
@@ -149,8 +117,7 @@ Animation animate(model::SkelMoModelImpl& model, const diffusion::GaussianDiffus
   rigid.positions = joint_positions(asset.skeleton, rigid.motion);
   for (size_t k = 0; k < a.solved.size(); ++k) {
     ik::IkResult searched = a.solved[k];
-    searched.motion =
-        search_model_root(cameras, asset, frames, a.solved[k].motion, rigid.motion, config);
+    searched.motion = fit::search_start_root(cameras, asset, frames, a.solved[k].motion, config);
     searched.positions = joint_positions(asset.skeleton, searched.motion);
     const std::vector<double> c = fit::video_costs(
         cameras, asset, frames, {a.solved[k].motion, searched.motion, rigid.motion}, config);

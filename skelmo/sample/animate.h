@@ -8,10 +8,7 @@
 //                                - the model's motion;
 //                                - the same with its root searched against the silhouette
 //                                  (fit::search_start_root): its articulation explains the
-//                                  outline first, its root turns and moves at a cost; where
-//                                  the rest pose's search faces over 30 degrees away over the
-//                                  clip (a side view the model reads as a front one), also from
-//                                  the model's motion turned by that much, the cheaper kept;
+//                                  outline first, its root turns and moves at a cost;
 //                                - the root search's, the rest pose turned and moved, taken only
 //                                  where it costs less than sample.rigid_advantage times the
 //                                  better of the two (a whole body turning, which the model
