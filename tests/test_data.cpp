@@ -380,11 +380,9 @@ TEST_CASE("proportioned: bones scaled in mirrored pairs, the skin following, nor
   skeleton.rest_local[4].translation = {0, -0.3f, 0.1f};
   const std::vector<Eigen::Vector3f> joints = skeleton.rest_positions();
   SkinnedMesh mesh;
-  std::vector<int> carrier;  // per vertex
   auto add = [&](const Eigen::Vector3f& at, int joint) {
     mesh.vertices.push_back(at);
     mesh.add_influences({{joint, 1.0f}});
-    carrier.push_back(joint);
   };
   for (int j = 0; j < 5; ++j) add(joints[size_t(j)], j);
   for (int j : {1, 3}) {
@@ -412,7 +410,7 @@ TEST_CASE("proportioned: bones scaled in mirrored pairs, the skin following, nor
     CHECK((hi - lo).maxCoeff() == Approx(1.0f).margin(1e-5));
     CHECK(((hi + lo) / 2).norm() < 1e-5f);
     // Each bone's length over its length before: the normalization's scale times the bone's
-    // factor, alike on the two sides, and every factor within exp(+-spread) of every other.
+    // factor, alike on the two sides, any two factors within exp(2 spread) of each other.
     std::vector<float> ratio(5, 0);
     for (int j = 1; j < 5; ++j) {
       const int parent = skeleton.parents[size_t(j)];

@@ -4,6 +4,7 @@
 // model more body shapes than their own (a camel is a horse with longer legs and neck). The bones
 // of a left/right pair change alike. torch-free.
 #include <cstdint>
+#include <string>
 
 #include "skelmo/asset/mesh.h"
 #include "skelmo/asset/motion.h"
