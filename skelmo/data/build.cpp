@@ -244,7 +244,8 @@ Sample build_sample(const Config& config, const Plan& plan, const PlanItem& item
                     item.info.frames);
     skeleton = &asset.skeleton;
     mesh = &asset.mesh;
-    if (item.info.split == Split::train && data.real_proportions > 0) {
+    const bool imported = !item.info.species.empty();  // data.real_root's, not --assets'
+    if (imported && item.info.split == Split::train && data.real_proportions > 0) {
       reshaped = proportioned(asset.skeleton, asset.mesh, motion, float(data.real_proportions),
                               zoo::mix_seed(item.info.seed, 6));
       skeleton = &reshaped.skeleton;
