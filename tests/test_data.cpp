@@ -46,6 +46,18 @@ Config small_data_config() {
   return config;
 }
 
+// small_data_config reading the snakes test::write_import writes into `dir`: species boa for test,
+// cobra for val, every other character for train.
+Config snake_species_config(const test::TempDir& dir) {
+  Config config = small_data_config();
+  config.data.real_root = dir.path("import");
+  config.data.real_test_species = {"boa"};
+  config.data.real_val_species = {"cobra"};
+  config.data.real_test_fraction = 0;
+  config.data.val_fraction = 0;
+  return config;
+}
+
 // Sample 2 of a 4-sample zoo build at 12 frames of 64 px into `dir`, the config it was built with.
 std::pair<Sample, Config> twelve_frame_sample(const test::TempDir& dir) {
   Config config = small_data_config();
@@ -312,12 +324,7 @@ TEST_CASE("dataset build: imported characters join the zoo, split by species; re
   test::TempDir dir;
   test::write_import(
       dir, {{"adder", "adder"}, {"boa", "boa"}, {"cobra", "cobra"}, {"giraffe_a", "giraffe"}});
-  Config config = small_data_config();
-  config.data.real_root = dir.path("import");
-  config.data.real_test_species = {"boa"};
-  config.data.real_val_species = {"cobra"};
-  config.data.real_test_fraction = 0;
-  config.data.val_fraction = 0;
+  Config config = snake_species_config(dir);
   const RealSource every = plan_real(config, config.data.real_root);
   CHECK(every.skipped == 1);  // the giraffe: a reserved species
   REQUIRE(every.assets.size() == 3);
@@ -446,12 +453,7 @@ TEST_CASE("proportioned: bones scaled in mirrored pairs, the skin following, nor
 TEST_CASE("dataset build: data.real_proportions reshapes train windows only", "[data]") {
   test::TempDir dir;
   test::write_import(dir, {{"adder", "adder"}, {"boa", "boa"}, {"cobra", "cobra"}});
-  Config config = small_data_config();
-  config.data.real_root = dir.path("import");
-  config.data.real_test_species = {"boa"};
-  config.data.real_val_species = {"cobra"};
-  config.data.real_test_fraction = 0;
-  config.data.val_fraction = 0;
+  Config config = snake_species_config(dir);
   config.data.real_count = 9;
   config.data.zoo_count = 0;
   build_dataset(config, zoo_build(dir.path("as-imported"), 0));
